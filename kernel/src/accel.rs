@@ -1,0 +1,33 @@
+//! The choice of acceleration structure behind the closest-hit and any-hit queries.
+//!
+//! A tagged union rather than a trait object: the kernel has no allocator, and every variant must
+//! return exactly what [`brute`](crate::brute) returns.
+
+use crate::brute;
+use crate::ray::Ray;
+use crate::triangle::{Hit, Triangle};
+
+/// An acceleration structure over a scene's triangle slice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum Accel {
+    /// Test every triangle.
+    #[default]
+    Brute,
+}
+
+impl Accel {
+    /// The closest hit of `ray` among `triangles`.
+    pub fn closest_hit(&self, triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
+        match self {
+            Accel::Brute => brute::closest_hit(triangles, ray),
+        }
+    }
+
+    /// Whether `ray` hits anything among `triangles`.
+    pub fn any_hit(&self, triangles: &[Triangle], ray: &Ray) -> bool {
+        match self {
+            Accel::Brute => brute::any_hit(triangles, ray),
+        }
+    }
+}

@@ -1,0 +1,81 @@
+//! Brute-force closest-hit and any-hit queries: every triangle is tested.
+//!
+//! This is the oracle that every accelerator is checked against, bit for bit, and it stays.
+
+use crate::ray::Ray;
+use crate::triangle::{Hit, ShearedRay, Triangle};
+
+/// The closest hit of `ray` among `triangles` under [`Hit::is_closer_than`], or `None`.
+pub fn closest_hit(triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
+    let mut sheared = ShearedRay::new(ray);
+    let mut best: Option<Hit> = None;
+    for (tri, index) in triangles.iter().zip(0u32..) {
+        // A hit at exactly the current best `t` with a lower index must still win, so the
+        // interval is not shrunk below the best `t` (`with_tmax` is open at `tmax`): shrink it
+        // to the next float above instead.
+        if let Some(hit) = sheared.intersect(tri, index) {
+            if best.is_none_or(|b| hit.is_closer_than(&b)) {
+                best = Some(hit);
+                sheared = sheared.with_tmax(next_up(hit.t));
+            }
+        }
+    }
+    best
+}
+
+/// Whether `ray` hits any of `triangles` inside its interval.
+pub fn any_hit(triangles: &[Triangle], ray: &Ray) -> bool {
+    let sheared = ShearedRay::new(ray);
+    triangles
+        .iter()
+        .zip(0u32..)
+        .any(|(tri, index)| sheared.intersect(tri, index).is_some())
+}
+
+/// The smallest `f32` greater than a finite, non-negative-or-negative `x`; `x` itself for
+/// infinities and NaN.
+pub fn next_up(x: f32) -> f32 {
+    if !x.is_finite() {
+        return x;
+    }
+    if x == 0.0 {
+        return f32::from_bits(1);
+    }
+    let bits = x.to_bits();
+    f32::from_bits(if x > 0.0 { bits + 1 } else { bits - 1 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn next_up_steps_one_ulp() {
+        assert_eq!(next_up(1.0), 1.0 + f32::EPSILON);
+        assert_eq!(next_up(-1.0), -1.0 + f32::EPSILON / 2.0);
+        assert_eq!(next_up(0.0), f32::from_bits(1));
+        assert_eq!(next_up(-0.0), f32::from_bits(1));
+        assert_eq!(next_up(f32::INFINITY), f32::INFINITY);
+        assert_eq!(next_up(f32::MAX), f32::INFINITY);
+    }
+
+    #[test]
+    fn equal_t_prefers_lower_index() {
+        let tri = Triangle::new(
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        );
+        let ray = Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);
+        let tris = [tri, tri, tri];
+        assert_eq!(closest_hit(&tris, &ray).map(|h| h.index), Some(0));
+        // The same from a slice where the duplicate comes first in memory but has a higher index
+        // is impossible; instead check the order rule directly.
+        let mut a = closest_hit(&tris, &ray).unwrap();
+        let b = Hit { index: 1, ..a };
+        assert!(a.is_closer_than(&b) && !b.is_closer_than(&a));
+        a.t = next_up(a.t);
+        assert!(b.is_closer_than(&a));
+    }
+}

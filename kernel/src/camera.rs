@@ -1,0 +1,156 @@
+//! The pinhole camera.
+//!
+//! A camera looks from `position` towards `target` with a vertical field of view. Pixel `(x, y)`
+//! covers `[x, x + 1) x [y, y + 1)` in raster space, `y` growing downwards. The shutter is open
+//! over `[open, close]`; each ray carries its instant (the lens of depth of field comes later, on
+//! top of the same raster mapping).
+
+use crate::ray::Ray;
+use glam::Vec3;
+
+/// Why a camera could not be built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum CameraError {
+    /// A coordinate or angle is NaN or infinite.
+    NotFinite,
+    /// `position == target`: no viewing direction.
+    NoDirection,
+    /// `up` is zero or parallel to the viewing direction.
+    DegenerateUp,
+    /// The field of view is not strictly between 0 and 180 degrees.
+    FieldOfView,
+    /// Width or height is zero.
+    EmptyImage,
+    /// The shutter closes before it opens.
+    Shutter,
+}
+
+/// A pinhole camera bound to an image size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    position: Vec3,
+    forward: Vec3,
+    right: Vec3,
+    up: Vec3,
+    inv_width: f32,
+    inv_height: f32,
+    shutter: [f32; 2],
+}
+
+impl Camera {
+    /// A camera at `position` looking at `target`, `up` giving the vertical, with vertical field of
+    /// view `fov_degrees`, for an image of `width x height` pixels and a shutter `[open, close]`.
+    pub fn look_at(
+        position: Vec3,
+        target: Vec3,
+        up: Vec3,
+        fov_degrees: f32,
+        width: u32,
+        height: u32,
+        shutter: [f32; 2],
+    ) -> Result<Self, CameraError> {
+        let finite = position.is_finite()
+            && target.is_finite()
+            && up.is_finite()
+            && fov_degrees.is_finite()
+            && shutter.iter().all(|s| s.is_finite());
+        if !finite {
+            return Err(CameraError::NotFinite);
+        }
+        if width == 0 || height == 0 {
+            return Err(CameraError::EmptyImage);
+        }
+        if !(fov_degrees > 0.0 && fov_degrees < 180.0) {
+            return Err(CameraError::FieldOfView);
+        }
+        if !(shutter[0] <= shutter[1]) {
+            return Err(CameraError::Shutter);
+        }
+        let forward = (target - position)
+            .try_normalize()
+            .ok_or(CameraError::NoDirection)?;
+        let right = forward
+            .cross(up)
+            .try_normalize()
+            .ok_or(CameraError::DegenerateUp)?;
+        let true_up = right.cross(forward);
+        let half = libm::tanf(fov_degrees * (core::f32::consts::PI / 360.0));
+        let aspect = width as f32 / height as f32;
+        Ok(Self {
+            position,
+            forward,
+            right: right * (half * aspect),
+            up: true_up * half,
+            inv_width: 1.0 / width as f32,
+            inv_height: 1.0 / height as f32,
+            shutter,
+        })
+    }
+
+    /// The camera's position.
+    pub fn position(&self) -> Vec3 {
+        self.position
+    }
+
+    /// The shutter interval `[open, close]`.
+    pub fn shutter(&self) -> [f32; 2] {
+        self.shutter
+    }
+
+    /// The instant at fraction `u` in `[0, 1)` of the shutter interval.
+    pub fn time(&self, u: f32) -> f32 {
+        self.shutter[0] + (self.shutter[1] - self.shutter[0]) * u
+    }
+
+    /// The primary ray through raster position `(x, y)` (pixel units, `y` down) at shutter
+    /// fraction `time_u`. The direction is normalized, so `t` is a distance.
+    pub fn ray(&self, x: f32, y: f32, time_u: f32) -> Ray {
+        let sx = 2.0 * x * self.inv_width - 1.0;
+        let sy = 1.0 - 2.0 * y * self.inv_height;
+        let dir = (self.forward + self.right * sx + self.up * sy).normalize_or_zero();
+        Ray::new(self.position, dir).at_time(self.time(time_u))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn camera() -> Camera {
+        Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 90.0, 200, 100, [0.0, 1.0])
+            .unwrap()
+    }
+
+    #[test]
+    fn centre_ray_looks_at_target() {
+        let r = camera().ray(100.0, 50.0, 0.5);
+        assert!((r.dir - -Vec3::Z).length() < 1e-6);
+        assert_eq!(r.time, 0.5);
+    }
+
+    #[test]
+    fn corners_follow_field_of_view() {
+        // 90 degrees vertical: the top edge is at 45 degrees; the aspect is 2.
+        let r = camera().ray(200.0, 0.0, 0.0);
+        let expected = Vec3::new(2.0, 1.0, -1.0).normalize();
+        assert!((r.dir - expected).length() < 1e-6, "{}", r.dir);
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        let ok = |p, t, u, f, w, h, s| Camera::look_at(p, t, u, f, w, h, s).err();
+        let z = Vec3::ZERO;
+        let p = Vec3::Z;
+        assert_eq!(ok(p, z, Vec3::Y, 0.0, 1, 1, [0.0, 0.0]), Some(CameraError::FieldOfView));
+        assert_eq!(ok(p, z, Vec3::Y, 180.0, 1, 1, [0.0, 0.0]), Some(CameraError::FieldOfView));
+        assert_eq!(ok(p, p, Vec3::Y, 40.0, 1, 1, [0.0, 0.0]), Some(CameraError::NoDirection));
+        assert_eq!(ok(p, z, Vec3::Z, 40.0, 1, 1, [0.0, 0.0]), Some(CameraError::DegenerateUp));
+        assert_eq!(ok(p, z, Vec3::Y, 40.0, 0, 1, [0.0, 0.0]), Some(CameraError::EmptyImage));
+        assert_eq!(ok(p, z, Vec3::Y, 40.0, 1, 1, [1.0, 0.0]), Some(CameraError::Shutter));
+        assert_eq!(
+            ok(Vec3::NAN, z, Vec3::Y, 40.0, 1, 1, [0.0, 0.0]),
+            Some(CameraError::NotFinite)
+        );
+    }
+}

@@ -1,0 +1,53 @@
+//! # fuji-kernel
+//!
+//! The deterministic heart of the fuji ray tracer. Every computation whose result reaches a pixel
+//! lives here: sampling, camera rays, ray–triangle intersection, acceleration, shading, tile
+//! rendering and the sRGB encoding of the final value.
+//!
+//! ## Design
+//! - `#![no_std]`, no allocator, no `unsafe`. Storage is always a slice the caller owns, so the
+//!   kernel runs unchanged on a Cortex-M4F (`thumbv7em-none-eabihf`) and on a workstation.
+//! - **Bit-reproducible.** A render is a pure function of (scene, settings, seed). Transcendental
+//!   functions come from `libm` (also through glam's `libm` feature), never from the platform, and
+//!   nothing uses fused multiply-add. Randomness is counter based ([`rng`]): every random number is a
+//!   hash of (seed, pixel, sample, dimension), so the order in which tiles or threads run cannot
+//!   change a bit.
+//! - **No panics on any input.** Bad input yields a miss, a black sample or an error value
+//!   ([`render::RenderError`], [`scene::SceneError`], [`camera::CameraError`]).
+//! - **Exact oracles stay.** [`brute`] intersects every triangle; faster accelerators must return
+//!   the very same hit (same triangle, bit-identical `t` and barycentrics), with ties on `t` broken
+//!   by the lower triangle index ([`triangle::Hit::is_closer_than`]).
+//!
+//! ## Map
+//! - [`rng`], [`sampler`]: counter-based random numbers and stratified, jittered sample patterns.
+//! - [`ray`], [`aabb`], [`basis`], [`offset`]: geometric building blocks.
+//! - [`triangle`], [`brute`], [`accel`]: watertight intersection and the closest/any-hit queries.
+//! - [`camera`], [`material`], [`light`], [`scene`], [`shade`], [`render`]: the renderer.
+//! - [`shapes`], [`transform`]: built-in primitives and object transforms, so that geometry is
+//!   produced by the same bits everywhere.
+//! - [`srgb`], [`stats`]: output encoding and ray counters.
+#![no_std]
+#![forbid(unsafe_code)]
+#![deny(missing_docs, rustdoc::broken_intra_doc_links)]
+
+pub mod aabb;
+pub mod accel;
+pub mod basis;
+pub mod brute;
+pub mod camera;
+pub mod light;
+pub mod material;
+pub mod offset;
+pub mod ray;
+pub mod render;
+pub mod rng;
+pub mod sampler;
+pub mod scene;
+pub mod shade;
+pub mod shapes;
+pub mod srgb;
+pub mod stats;
+pub mod transform;
+pub mod triangle;
+
+pub use glam::Vec3;

@@ -1,0 +1,212 @@
+//! Stratified, jittered sample patterns built on the counter-based [`rng`](crate::rng).
+//!
+//! Pixel samples use Kensler's correlated multi-jittered pattern ("Correlated Multi-Jittered
+//! Sampling", Pixar Technical Memo 13-01, 2013): for any sample count `N`, the `N` points of one
+//! pixel are stratified in a `m x n` grid *and* in `N` strips along each axis, jittered inside their
+//! cell, and scrambled by a hash-driven permutation keyed per pixel and per dimension. Sample `s`
+//! of the pattern is computed directly from `s`, so no table is stored and any subset of samples
+//! can be evaluated in any order.
+//!
+//! Dimensions are assigned once, here, so that no two effects ever share random numbers.
+
+use crate::rng::{ONE_MINUS_EPSILON, Stream};
+
+/// Dimension of the subpixel position (a 2D pattern).
+pub const DIM_PIXEL: u32 = 0;
+/// Dimension of the time within the shutter interval (a 1D pattern).
+pub const DIM_TIME: u32 = 1;
+/// Dimension of the lens position (a 2D pattern, used by depth of field).
+pub const DIM_LENS: u32 = 2;
+/// First dimension free for per-bounce decisions; bounce `k` uses `DIM_BOUNCE + 16 k ..`.
+pub const DIM_BOUNCE: u32 = 16;
+
+/// Kensler's hashed permutation of `[0, len)`: `permute(i, len, key)` for `i` in `[0, len)` visits
+/// every element of `[0, len)` once. Returns 0 for `len == 0`.
+pub const fn permute(mut i: u32, len: u32, key: u32) -> u32 {
+    if len <= 1 {
+        return 0;
+    }
+    let mut w = len - 1;
+    w |= w >> 1;
+    w |= w >> 2;
+    w |= w >> 4;
+    w |= w >> 8;
+    w |= w >> 16;
+    // Cycle-walking over the power-of-two domain `[0, w]`, on which each round is a bijection;
+    // it ends because the walk started inside `[0, len)`.
+    loop {
+        i ^= key;
+        i = i.wrapping_mul(0xE170_893D);
+        i ^= key >> 16;
+        i ^= (i & w) >> 4;
+        i ^= key >> 8;
+        i = i.wrapping_mul(0x0929_EB3F);
+        i ^= key >> 23;
+        i ^= (i & w) >> 1;
+        i = i.wrapping_mul(1 | key >> 27);
+        i = i.wrapping_mul(0x6935_FA69);
+        i ^= (i & w) >> 11;
+        i = i.wrapping_mul(0x74DC_B303);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0x9E50_1CC3);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0xC860_A3DF);
+        i &= w;
+        i ^= i >> 5;
+        if i < len {
+            break;
+        }
+    }
+    ((i as u64 + key as u64) % len as u64) as u32
+}
+
+/// Kensler's hashed jitter in `[0, 1)` for index `i` under `key`.
+pub const fn jitter(mut i: u32, key: u32) -> f32 {
+    i ^= key;
+    i ^= i >> 17;
+    i ^= i >> 10;
+    i = i.wrapping_mul(0xB365_34E5);
+    i ^= i >> 12;
+    i ^= i >> 21;
+    i = i.wrapping_mul(0x93FC_4795);
+    i ^= 0xDF6E_307F;
+    i ^= i >> 17;
+    i = i.wrapping_mul(1 | key >> 18);
+    // Only 24 bits fit an f32 exactly; using them keeps the result below one.
+    (i >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
+/// Sample `s` of the `count`-point correlated multi-jittered pattern scrambled by `key`, in
+/// `[0, 1)^2`. Indices past `count` wrap around.
+pub fn cmj_2d(s: u32, count: u32, key: u32) -> [f32; 2] {
+    let count = count.max(1);
+    let s = s % count;
+    // m = floor(sqrt(count)) columns, n = ceil(count / m) rows.
+    let wide = u64::from(count);
+    let mut m = u64::from(libm::sqrtf(count as f32) as u32).max(1);
+    while m > 1 && m * m > wide {
+        m -= 1;
+    }
+    while (m + 1) * (m + 1) <= wide {
+        m += 1;
+    }
+    let m = m as u32;
+    let n = count.div_ceil(m);
+    let s = permute(s, count, key.wrapping_mul(0x5163_3E2D));
+    let sx = permute(s % m, m, key.wrapping_mul(0x68BC_21EB));
+    let sy = permute(s / m, n, key.wrapping_mul(0x02E5_BE93));
+    let jx = jitter(s, key.wrapping_mul(0x967A_889B));
+    let jy = jitter(s, key.wrapping_mul(0x368C_C8B7));
+    let x = (sx as f32 + (sy as f32 + jx) / n as f32) / m as f32;
+    let y = (s as f32 + jy) / count as f32;
+    [x.min(ONE_MINUS_EPSILON), y.min(ONE_MINUS_EPSILON)]
+}
+
+/// Sample `s` of a `count`-point stratified, jittered, scrambled 1D pattern in `[0, 1)`.
+pub fn stratified_1d(s: u32, count: u32, key: u32) -> f32 {
+    let count = count.max(1);
+    let stratum = permute(s % count, count, key.wrapping_mul(0x8F2A_C3B1));
+    let j = jitter(s % count, key.wrapping_mul(0x2D1F_0E97));
+    ((stratum as f32 + j) / count as f32).min(ONE_MINUS_EPSILON)
+}
+
+/// The sample patterns of one pixel sample: its stream plus the sample's place in the pixel's
+/// stratified patterns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PixelSampler {
+    stream: Stream,
+    index: u32,
+    count: u32,
+}
+
+impl PixelSampler {
+    /// Sample `index` of the `count` samples of pixel `pixel` under `seed`.
+    pub const fn new(seed: u64, pixel: u32, index: u32, count: u32) -> Self {
+        Self {
+            stream: Stream::new(seed, pixel, index),
+            index,
+            count,
+        }
+    }
+
+    /// A stratified 2D point for dimension `dim`: the pixel's `count` samples are stratified among
+    /// themselves in that dimension.
+    pub fn stratified_2d(&self, dim: u32) -> [f32; 2] {
+        cmj_2d(self.index, self.count, self.stream.pixel_pattern(dim))
+    }
+
+    /// A stratified 1D value for dimension `dim`.
+    pub fn stratified_1d(&self, dim: u32) -> f32 {
+        stratified_1d(self.index, self.count, self.stream.pixel_pattern(dim))
+    }
+
+    /// An independent uniform value for dimension `dim` (no stratification across samples).
+    pub fn uniform(&self, dim: u32) -> f32 {
+        self.stream.uniform(dim)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn permute_is_a_permutation(len in 1u32..600, key in any::<u32>()) {
+            let mut seen = [false; 600];
+            for i in 0..len {
+                let p = permute(i, len, key) as usize;
+                prop_assert!(p < len as usize);
+                prop_assert!(!seen[p], "{p} twice");
+                seen[p] = true;
+            }
+        }
+
+        /// Each of the `count` points falls in its own strip along x and along y.
+        #[test]
+        fn cmj_stratified(count in 1u32..300, key in any::<u32>()) {
+            let mut xs = [false; 300];
+            let mut ys = [false; 300];
+            for s in 0..count {
+                let [x, y] = cmj_2d(s, count, key);
+                prop_assert!((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y));
+                let yi = (y * count as f32) as usize;
+                prop_assert!(!ys[yi], "row strip {yi} twice");
+                ys[yi] = true;
+                // x is stratified into count strips only when the grid is full (m * n == count).
+                let m = (count as f32).sqrt() as u32;
+                if m * m == count {
+                    let xi = (x * count as f32) as usize;
+                    prop_assert!(!xs[xi], "column strip {xi} twice");
+                    xs[xi] = true;
+                }
+            }
+        }
+
+        #[test]
+        fn stratified_1d_one_per_stratum(count in 1u32..300, key in any::<u32>()) {
+            let mut seen = [false; 300];
+            for s in 0..count {
+                let v = stratified_1d(s, count, key);
+                prop_assert!((0.0..1.0).contains(&v));
+                let i = (v * count as f32) as usize;
+                prop_assert!(!seen[i]);
+                seen[i] = true;
+            }
+        }
+    }
+
+    #[test]
+    fn permute_degenerate_lengths() {
+        assert_eq!(permute(5, 0, 3), 0);
+        assert_eq!(permute(0, 1, 3), 0);
+        assert!(permute(u32::MAX - 1, u32::MAX, 99) < u32::MAX);
+    }
+
+    #[test]
+    fn cmj_zero_count_does_not_panic() {
+        let [x, y] = cmj_2d(3, 0, 1);
+        assert!((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y));
+    }
+}

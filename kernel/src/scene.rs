@@ -1,0 +1,221 @@
+//! A validated scene: geometry, shading data, materials, lights, camera and render settings, all
+//! borrowed from caller-owned storage.
+//!
+//! [`Scene::new`] checks everything once (lengths, indices, finiteness, limits), so the hot paths
+//! never meet an index out of range or a NaN that came from the input.
+
+use crate::accel::Accel;
+use crate::camera::Camera;
+use crate::light::Light;
+use crate::material::Material;
+use crate::ray::Ray;
+use crate::triangle::{Hit, Triangle};
+use glam::Vec3;
+
+/// The deepest mirror recursion a scene may ask for.
+pub const MAX_DEPTH: u32 = 64;
+/// The most samples per pixel a scene may ask for.
+pub const MAX_SPP: u32 = 1 << 20;
+
+/// Per-triangle shading data.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shading {
+    /// Vertex normals, interpolated when `smooth` is set.
+    pub normals: [Vec3; 3],
+    /// Whether to interpolate `normals`; otherwise the geometric normal shades.
+    pub smooth: bool,
+    /// Index into the scene's material slice.
+    pub material: u32,
+}
+
+impl Shading {
+    /// Flat shading with material `material`.
+    pub const fn flat(material: u32) -> Self {
+        Self {
+            normals: [Vec3::ZERO; 3],
+            smooth: false,
+            material,
+        }
+    }
+}
+
+/// Render settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// The seed every random number is keyed by.
+    pub seed: u64,
+    /// Mirror bounces after the primary hit.
+    pub max_depth: u32,
+    /// Radiance of rays that leave the scene.
+    pub background: Vec3,
+}
+
+/// Why a scene was refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SceneError {
+    /// Width or height is zero, or `width * height` exceeds `u32::MAX`.
+    ImageSize,
+    /// `spp` is zero or above [`MAX_SPP`].
+    SampleCount,
+    /// `max_depth` is above [`MAX_DEPTH`].
+    Depth,
+    /// More triangles than `u32` can index.
+    TooManyTriangles,
+    /// `shading` does not have one entry per triangle.
+    ShadingLength,
+    /// Triangle `0` has a non-finite vertex or normal.
+    NonFiniteTriangle(u32),
+    /// Triangle `0` names a material that does not exist.
+    MaterialIndex(u32),
+    /// Material `0` has a non-finite or negative component.
+    BadMaterial(u32),
+    /// Light `0` has a non-finite position or a non-finite or negative intensity.
+    BadLight(u32),
+    /// The background is non-finite or negative.
+    BadBackground,
+}
+
+/// Everything a render needs, validated.
+#[derive(Clone, Copy, Debug)]
+pub struct Scene<'a> {
+    triangles: &'a [Triangle],
+    shading: &'a [Shading],
+    materials: &'a [Material],
+    lights: &'a [Light],
+    camera: Camera,
+    settings: Settings,
+    accel: Accel,
+}
+
+fn non_negative(v: Vec3) -> bool {
+    v.is_finite() && v.cmpge(Vec3::ZERO).all()
+}
+
+impl<'a> Scene<'a> {
+    /// Validates and assembles a scene.
+    pub fn new(
+        triangles: &'a [Triangle],
+        shading: &'a [Shading],
+        materials: &'a [Material],
+        lights: &'a [Light],
+        camera: Camera,
+        settings: Settings,
+        accel: Accel,
+    ) -> Result<Self, SceneError> {
+        let pixels = u64::from(settings.width) * u64::from(settings.height);
+        if pixels == 0 || pixels > u64::from(u32::MAX) {
+            return Err(SceneError::ImageSize);
+        }
+        if settings.spp == 0 || settings.spp > MAX_SPP {
+            return Err(SceneError::SampleCount);
+        }
+        if settings.max_depth > MAX_DEPTH {
+            return Err(SceneError::Depth);
+        }
+        if !non_negative(settings.background) {
+            return Err(SceneError::BadBackground);
+        }
+        if u32::try_from(triangles.len()).is_err() {
+            return Err(SceneError::TooManyTriangles);
+        }
+        if shading.len() != triangles.len() {
+            return Err(SceneError::ShadingLength);
+        }
+        for ((tri, sh), i) in triangles.iter().zip(shading).zip(0u32..) {
+            if !tri.is_finite() || !sh.normals.iter().all(|n| n.is_finite()) {
+                return Err(SceneError::NonFiniteTriangle(i));
+            }
+            if sh.material as usize >= materials.len() {
+                return Err(SceneError::MaterialIndex(i));
+            }
+        }
+        for (m, i) in materials.iter().zip(0u32..) {
+            if !non_negative(m.diffuse) || !non_negative(m.mirror) {
+                return Err(SceneError::BadMaterial(i));
+            }
+        }
+        for (l, i) in lights.iter().zip(0u32..) {
+            if !l.position.is_finite() || !non_negative(l.intensity) {
+                return Err(SceneError::BadLight(i));
+            }
+        }
+        Ok(Self {
+            triangles,
+            shading,
+            materials,
+            lights,
+            camera,
+            settings,
+            accel,
+        })
+    }
+
+    /// The same scene traced with another accelerator.
+    pub fn with_accel(self, accel: Accel) -> Self {
+        Self { accel, ..self }
+    }
+
+    /// The same scene with other settings, if they are valid.
+    pub fn with_settings(self, settings: Settings) -> Result<Self, SceneError> {
+        Self::new(
+            self.triangles,
+            self.shading,
+            self.materials,
+            self.lights,
+            self.camera,
+            settings,
+            self.accel,
+        )
+    }
+
+    /// The triangles.
+    pub fn triangles(&self) -> &'a [Triangle] {
+        self.triangles
+    }
+
+    /// The lights.
+    pub fn lights(&self) -> &'a [Light] {
+        self.lights
+    }
+
+    /// The camera.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// The render settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// The accelerator.
+    pub fn accel(&self) -> Accel {
+        self.accel
+    }
+
+    /// The triangle, shading data and material of triangle `index`, if it exists.
+    pub fn surface(&self, index: u32) -> Option<(&'a Triangle, &'a Shading, &'a Material)> {
+        let i = index as usize;
+        let tri = self.triangles.get(i)?;
+        let sh = self.shading.get(i)?;
+        let mat = self.materials.get(sh.material as usize)?;
+        Some((tri, sh, mat))
+    }
+
+    /// The closest hit of `ray`.
+    pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        self.accel.closest_hit(self.triangles, ray)
+    }
+
+    /// Whether `ray` hits anything.
+    pub fn any_hit(&self, ray: &Ray) -> bool {
+        self.accel.any_hit(self.triangles, ray)
+    }
+}

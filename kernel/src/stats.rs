@@ -1,0 +1,31 @@
+//! Counters of the work a render did.
+
+/// Rays cast by kind, and samples discarded for being non-finite.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RayStats {
+    /// Primary rays from the camera.
+    pub camera: u64,
+    /// Shadow rays towards lights.
+    pub shadow: u64,
+    /// Mirror reflection rays.
+    pub reflection: u64,
+    /// Samples whose radiance was NaN or infinite and was replaced by black.
+    pub non_finite_samples: u64,
+}
+
+impl RayStats {
+    /// The sum of two counters (integer addition: the order of summation does not matter).
+    pub fn add(self, other: Self) -> Self {
+        Self {
+            camera: self.camera + other.camera,
+            shadow: self.shadow + other.shadow,
+            reflection: self.reflection + other.reflection,
+            non_finite_samples: self.non_finite_samples + other.non_finite_samples,
+        }
+    }
+
+    /// All rays cast.
+    pub fn total_rays(&self) -> u64 {
+        self.camera + self.shadow + self.reflection
+    }
+}

@@ -1,0 +1,210 @@
+//! Watertight ray–triangle intersection.
+//!
+//! The algorithm of Woop, Benthin and Wald, "Watertight Ray/Triangle Intersection" (JCGT 2013).
+//! The ray is sheared so that it runs along +z from the origin; the triangle's vertices are
+//! transformed alike, and the 2D edge functions `U, V, W` at the origin decide the hit. Because an
+//! edge function depends only on the edge's two vertices (evaluated in the same order from either
+//! side), a ray through a shared edge or vertex hits at least one of the adjacent triangles: a
+//! closed mesh has no cracks. Edge functions that come out exactly zero are recomputed in `f64`,
+//! which is exact for products of `f32`.
+//!
+//! Degenerate triangles (zero area seen along the ray) and rays in a triangle's plane report no
+//! hit; non-finite input reports no hit. A reported hit always has a finite `t` inside the ray's
+//! open interval and barycentrics in `[0, 1]`.
+
+use crate::ray::Ray;
+use glam::Vec3;
+
+/// A triangle given by its three vertices; its front side is the one from which they appear
+/// counter-clockwise, the side `(v1 - v0) × (v2 - v0)` points to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    /// The vertices.
+    pub v: [Vec3; 3],
+}
+
+impl Triangle {
+    /// The triangle of the given vertices.
+    pub const fn new(v0: Vec3, v1: Vec3, v2: Vec3) -> Self {
+        Self { v: [v0, v1, v2] }
+    }
+
+    /// The unnormalized geometric normal `(v1 - v0) × (v2 - v0)` (twice the area in length).
+    pub fn normal(&self) -> Vec3 {
+        (self.v[1] - self.v[0]).cross(self.v[2] - self.v[0])
+    }
+
+    /// The point of barycentric coordinates `b` (weights of `v0`, `v1`, `v2`).
+    pub fn point(&self, b: [f32; 3]) -> Vec3 {
+        self.v[0] * b[0] + self.v[1] * b[1] + self.v[2] * b[2]
+    }
+
+    /// Whether every coordinate is finite.
+    pub fn is_finite(&self) -> bool {
+        self.v.iter().all(|v| v.is_finite())
+    }
+}
+
+/// Which side of a triangle a ray hit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Facing {
+    /// The ray arrived against the geometric normal.
+    Front,
+    /// The ray arrived along the geometric normal.
+    Back,
+}
+
+/// Where a ray meets a triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// The ray parameter, in units of the ray's direction.
+    pub t: f32,
+    /// Barycentric weights of `v0`, `v1`, `v2`; each in `[0, 1]`.
+    pub b: [f32; 3],
+    /// The side that was hit.
+    pub facing: Facing,
+    /// The index of the triangle in its slice.
+    pub index: u32,
+}
+
+impl Hit {
+    /// The total order of hits along a ray: smaller `t` first, equal `t` broken by the lower
+    /// triangle index, so the closest hit never depends on the order triangles were visited in.
+    pub fn is_closer_than(&self, other: &Hit) -> bool {
+        self.t < other.t || (self.t == other.t && self.index < other.index)
+    }
+}
+
+/// The per-ray part of the watertight test, computed once and reused for every triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShearedRay {
+    origin: Vec3,
+    kx: usize,
+    ky: usize,
+    kz: usize,
+    sx: f32,
+    sy: f32,
+    sz: f32,
+    tmin: f32,
+    tmax: f32,
+}
+
+impl ShearedRay {
+    /// Prepares `ray` for intersection.
+    pub fn new(ray: &Ray) -> Self {
+        let d = ray.dir;
+        let a = d.abs();
+        // The dominant axis; ties (and NaN) resolve to the lowest axis index.
+        let kz = if a.x >= a.y && a.x >= a.z {
+            0
+        } else if a.y >= a.z {
+            1
+        } else {
+            2
+        };
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        // Swapping keeps the winding, so the sign of the determinant tells the side.
+        if d[kz] < 0.0 {
+            core::mem::swap(&mut kx, &mut ky);
+        }
+        Self {
+            origin: ray.origin,
+            kx,
+            ky,
+            kz,
+            sx: d[kx] / d[kz],
+            sy: d[ky] / d[kz],
+            sz: 1.0 / d[kz],
+            tmin: ray.tmin,
+            tmax: ray.tmax,
+        }
+    }
+
+    /// The intersection of the prepared ray with `tri`, tagged with `index`.
+    #[inline]
+    pub fn intersect(&self, tri: &Triangle, index: u32) -> Option<Hit> {
+        let a = tri.v[0] - self.origin;
+        let b = tri.v[1] - self.origin;
+        let c = tri.v[2] - self.origin;
+        let (kx, ky, kz) = (self.kx, self.ky, self.kz);
+        let ax = a[kx] - self.sx * a[kz];
+        let ay = a[ky] - self.sy * a[kz];
+        let bx = b[kx] - self.sx * b[kz];
+        let by = b[ky] - self.sy * b[kz];
+        let cx = c[kx] - self.sx * c[kz];
+        let cy = c[ky] - self.sy * c[kz];
+        let mut u = cx * by - cy * bx;
+        let mut v = ax * cy - ay * cx;
+        let mut w = bx * ay - by * ax;
+        if u == 0.0 || v == 0.0 || w == 0.0 {
+            let (ax, ay, bx, by, cx, cy) = (
+                f64::from(ax),
+                f64::from(ay),
+                f64::from(bx),
+                f64::from(by),
+                f64::from(cx),
+                f64::from(cy),
+            );
+            u = (cx * by - cy * bx) as f32;
+            v = (ax * cy - ay * cx) as f32;
+            w = (bx * ay - by * ax) as f32;
+        }
+        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+            return None;
+        }
+        let det = u + v + w;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let az = self.sz * a[kz];
+        let bz = self.sz * b[kz];
+        let cz = self.sz * c[kz];
+        let t_scaled = u * az + v * bz + w * cz;
+        let inv = 1.0 / det;
+        let t = t_scaled * inv;
+        // Written so that a NaN `t` fails.
+        if !(t > self.tmin && t < self.tmax && t.is_finite()) {
+            return None;
+        }
+        let bary = [
+            (u * inv).clamp(0.0, 1.0),
+            (v * inv).clamp(0.0, 1.0),
+            (w * inv).clamp(0.0, 1.0),
+        ];
+        if !(bary[0].is_finite() && bary[1].is_finite() && bary[2].is_finite()) {
+            return None;
+        }
+        Some(Hit {
+            t,
+            b: bary,
+            facing: if det < 0.0 {
+                Facing::Front
+            } else {
+                Facing::Back
+            },
+            index,
+        })
+    }
+
+    /// The ray's interval end, for shrinking by a closer hit.
+    pub fn tmax(&self) -> f32 {
+        self.tmax
+    }
+
+    /// The same prepared ray with a new interval end.
+    pub fn with_tmax(self, tmax: f32) -> Self {
+        Self { tmax, ..self }
+    }
+}
+
+/// The intersection of `ray` with `tri`, tagged with `index`. Prefer [`ShearedRay`] when one ray
+/// meets many triangles.
+pub fn intersect(ray: &Ray, tri: &Triangle, index: u32) -> Option<Hit> {
+    ShearedRay::new(ray).intersect(tri, index)
+}
+
+/// The geometric unit normal, or `None` for a degenerate triangle.
+pub fn unit_normal(tri: &Triangle) -> Option<Vec3> {
+    tri.normal().try_normalize()
+}
