@@ -8,8 +8,8 @@
 //! closed mesh has no cracks. Edge functions that come out exactly zero are recomputed in `f64`,
 //! which is exact for products of `f32`.
 //!
-//! Degenerate triangles (zero area seen along the ray) and rays in a triangle's plane report no
-//! hit; non-finite input reports no hit. A reported hit always has a finite `t` inside the ray's
+//! Degenerate triangles (zero area seen along the ray, or an exactly zero geometric normal) and
+//! rays in a triangle's plane report no hit; non-finite input reports no hit. A reported hit always has a finite `t` inside the ray's
 //! open interval and barycentrics in `[0, 1]`.
 
 use crate::ray::Ray;
@@ -175,10 +175,15 @@ impl ShearedRay {
         if !(bary[0].is_finite() && bary[1].is_finite() && bary[2].is_finite()) {
             return None;
         }
+        // Rounding in the shear can leave a tiny non-zero determinant for a triangle whose
+        // vertices are collinear or repeated; such a triangle has no normal and is never hit.
+        if tri.normal() == Vec3::ZERO {
+            return None;
+        }
         Some(Hit {
             t,
             b: bary,
-            facing: if det < 0.0 {
+            facing: if det > 0.0 {
                 Facing::Front
             } else {
                 Facing::Back
