@@ -1,0 +1,31 @@
+//! # fuji-harness
+//!
+//! The `std` side of fuji. It reads scene files and meshes, builds the kernel's flat scene, renders
+//! tiles in parallel, writes images and statistics, and compares images. It computes nothing that
+//! reaches a pixel: every such number comes from `fuji-kernel`, so a render here is bit-identical
+//! to one on any other target.
+//!
+//! - [`format`]: the TOML scene format (serde), with positions for every error.
+//! - [`build`]: from a parsed scene to the kernel's triangles, shading, materials and lights.
+//! - [`mesh`]: Wavefront OBJ loading through `tobj`, checked.
+//! - [`render`]: parallel tile rendering with `rayon` and an `indicatif` progress bar.
+//! - [`image`]: PNG and OpenEXR files, written atomically.
+//! - [`compare`]: image differences and heat-map diff images.
+//! - [`stats`]: the `--stats` JSON report.
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod build;
+pub mod compare;
+pub mod error;
+pub mod format;
+pub mod image;
+pub mod mesh;
+pub mod render;
+pub mod stats;
+
+pub use error::{Error, Result};
+
+/// The built-in default scene, the one `fuji render` uses without a scene file and that
+/// `fuji example` prints.
+pub const DEFAULT_SCENE: &str = include_str!("default_scene.toml");

@@ -1,1 +1,206 @@
-fn main() {}
+//! `fuji`: render scenes, print the default scene, compare images.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use fuji_harness::build::{self, Overrides};
+use fuji_harness::error::{Error, Result};
+use fuji_harness::render::{self, Options};
+use fuji_harness::stats::{Rays, Report, Times};
+use fuji_harness::{DEFAULT_SCENE, compare, image};
+use fuji_kernel::accel::Accel;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// fuji: a deterministic ray tracer. Without a command, renders the built-in scene to fuji.png.
+#[derive(Parser, Debug)]
+#[command(name = "fuji", version, about, args_conflicts_with_subcommands = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    render: RenderArgs,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Render a scene file (or the built-in scene) to an image.
+    Render(RenderArgs),
+    /// Print the built-in default scene as TOML, a starting point for your own.
+    Example,
+    /// Compare two images; print rmse, psnr, max_abs and differing pixels as one JSON line.
+    Compare(CompareArgs),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum AccelArg {
+    /// Test every triangle (the reference).
+    Brute,
+    /// The Fuji grid.
+    Grid,
+}
+
+#[derive(Args, Debug, Clone)]
+struct RenderArgs {
+    /// The scene file (TOML); the built-in scene if omitted.
+    scene: Option<PathBuf>,
+    /// The output image, .png (8-bit sRGB) or .exr (linear float).
+    #[arg(short, long, default_value = "fuji.png")]
+    output: PathBuf,
+    /// Samples per pixel, replacing the scene's.
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Seed, replacing the scene's.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (default: one per core). The image does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    /// Image width, replacing the scene's.
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height, replacing the scene's.
+    #[arg(long)]
+    height: Option<u32>,
+    /// Acceleration structure.
+    #[arg(long, value_enum, default_value_t = AccelArg::Brute)]
+    accel: AccelArg,
+    /// Write statistics (rays by kind, triangles, time per phase) as JSON to this file.
+    #[arg(long, value_name = "FILE.json")]
+    stats: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct CompareArgs {
+    /// The first image.
+    a: PathBuf,
+    /// The second image.
+    b: PathBuf,
+    /// Write a heat-map PNG of where they differ.
+    #[arg(long, value_name = "OUT.png")]
+    diff: Option<PathBuf>,
+}
+
+fn ms(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+fn run_render(args: &RenderArgs) -> Result<()> {
+    let accel = match args.accel {
+        AccelArg::Brute => Accel::Brute,
+        AccelArg::Grid => return Err(Error::NotAvailable("--accel grid (issue 3)")),
+    };
+    // Refuse an unknown extension before spending time on the render.
+    image::Format::of(&args.output)?;
+    let overrides = Overrides {
+        width: args.width,
+        height: args.height,
+        spp: args.spp,
+        seed: args.seed,
+    };
+    let start = Instant::now();
+    let built = build::load(args.scene.as_deref(), &overrides)?;
+    let load_ms = ms(start);
+
+    let start = Instant::now();
+    let scene = built.scene(accel)?;
+    let accel_ms = ms(start);
+
+    let threads = args
+        .threads
+        .map(usize::from)
+        .unwrap_or_else(rayon::current_num_threads);
+    let start = Instant::now();
+    let (frame, ray_stats) = render::render(
+        &scene,
+        &Options {
+            threads: Some(threads),
+            progress: true,
+        },
+    )?;
+    let render_ms = ms(start);
+
+    let start = Instant::now();
+    image::write(&args.output, &frame)?;
+    let write_ms = ms(start);
+
+    let scene_name = args
+        .scene
+        .as_deref()
+        .map_or_else(|| "<built-in>".to_string(), |p| p.display().to_string());
+    let s = scene.settings();
+    println!(
+        "rendered {scene_name} ({}x{}, {} spp, {} triangles) to {} in {:.2} s",
+        s.width,
+        s.height,
+        s.spp,
+        built.triangles.len(),
+        args.output.display(),
+        render_ms / 1e3
+    );
+    if let Some(path) = &args.stats {
+        let report = Report {
+            scene: scene_name,
+            output: args.output.display().to_string(),
+            width: s.width,
+            height: s.height,
+            spp: s.spp,
+            seed: s.seed,
+            threads,
+            accel: format!("{:?}", args.accel).to_lowercase(),
+            triangles: built.triangles.len(),
+            lights: built.lights.len(),
+            rays: Rays::from(ray_stats),
+            non_finite_samples: ray_stats.non_finite_samples,
+            mrays_per_second: ray_stats.total_rays() as f64 / (render_ms * 1e3).max(1e-9),
+            time: Times {
+                load_ms,
+                accel_ms,
+                render_ms,
+                write_ms,
+            },
+        };
+        let json = serde_json::to_string_pretty(&report)
+            .map_err(|e| Error::Render(format!("cannot encode statistics: {e}")))?;
+        image::write_bytes(path, format!("{json}\n").as_bytes())?;
+    }
+    Ok(())
+}
+
+fn run_compare(args: &CompareArgs) -> Result<()> {
+    let a = image::read(&args.a)?;
+    let b = image::read(&args.b)?;
+    let result = compare::compare(&a, &b).map_err(|message| Error::Image {
+        path: args.b.clone(),
+        message,
+    })?;
+    if let Some(path) = &args.diff {
+        compare::write_heat_map(path, &a, &b)?;
+    }
+    let json = serde_json::to_string(&result)
+        .map_err(|e| Error::Render(format!("cannot encode the comparison: {e}")))?;
+    println!("{json}");
+    Ok(())
+}
+
+fn run(cli: &Cli) -> Result<()> {
+    match &cli.command {
+        None => run_render(&cli.render),
+        Some(Command::Render(args)) => run_render(args),
+        Some(Command::Example) => {
+            print!("{DEFAULT_SCENE}");
+            Ok(())
+        }
+        Some(Command::Compare(args)) => run_compare(args),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("fuji: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

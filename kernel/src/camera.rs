@@ -118,8 +118,16 @@ mod tests {
     use super::*;
 
     fn camera() -> Camera {
-        Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 90.0, 200, 100, [0.0, 1.0])
-            .unwrap()
+        Camera::look_at(
+            Vec3::new(0.0, 0.0, 5.0),
+            Vec3::ZERO,
+            Vec3::Y,
+            90.0,
+            200,
+            100,
+            [0.0, 1.0],
+        )
+        .unwrap()
     }
 
     #[test]
@@ -142,12 +150,30 @@ mod tests {
         let ok = |p, t, u, f, w, h, s| Camera::look_at(p, t, u, f, w, h, s).err();
         let z = Vec3::ZERO;
         let p = Vec3::Z;
-        assert_eq!(ok(p, z, Vec3::Y, 0.0, 1, 1, [0.0, 0.0]), Some(CameraError::FieldOfView));
-        assert_eq!(ok(p, z, Vec3::Y, 180.0, 1, 1, [0.0, 0.0]), Some(CameraError::FieldOfView));
-        assert_eq!(ok(p, p, Vec3::Y, 40.0, 1, 1, [0.0, 0.0]), Some(CameraError::NoDirection));
-        assert_eq!(ok(p, z, Vec3::Z, 40.0, 1, 1, [0.0, 0.0]), Some(CameraError::DegenerateUp));
-        assert_eq!(ok(p, z, Vec3::Y, 40.0, 0, 1, [0.0, 0.0]), Some(CameraError::EmptyImage));
-        assert_eq!(ok(p, z, Vec3::Y, 40.0, 1, 1, [1.0, 0.0]), Some(CameraError::Shutter));
+        assert_eq!(
+            ok(p, z, Vec3::Y, 0.0, 1, 1, [0.0, 0.0]),
+            Some(CameraError::FieldOfView)
+        );
+        assert_eq!(
+            ok(p, z, Vec3::Y, 180.0, 1, 1, [0.0, 0.0]),
+            Some(CameraError::FieldOfView)
+        );
+        assert_eq!(
+            ok(p, p, Vec3::Y, 40.0, 1, 1, [0.0, 0.0]),
+            Some(CameraError::NoDirection)
+        );
+        assert_eq!(
+            ok(p, z, Vec3::Z, 40.0, 1, 1, [0.0, 0.0]),
+            Some(CameraError::DegenerateUp)
+        );
+        assert_eq!(
+            ok(p, z, Vec3::Y, 40.0, 0, 1, [0.0, 0.0]),
+            Some(CameraError::EmptyImage)
+        );
+        assert_eq!(
+            ok(p, z, Vec3::Y, 40.0, 1, 1, [1.0, 0.0]),
+            Some(CameraError::Shutter)
+        );
         assert_eq!(
             ok(Vec3::NAN, z, Vec3::Y, 40.0, 1, 1, [0.0, 0.0]),
             Some(CameraError::NotFinite)

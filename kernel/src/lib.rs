@@ -23,8 +23,8 @@
 //! - [`ray`], [`aabb`], [`basis`], [`offset`]: geometric building blocks.
 //! - [`triangle`], [`brute`], [`accel`]: watertight intersection and the closest/any-hit queries.
 //! - [`camera`], [`material`], [`light`], [`scene`], [`shade`], [`render`]: the renderer.
-//! - [`shapes`], [`transform`]: built-in primitives and object transforms, so that geometry is
-//!   produced by the same bits everywhere.
+//! - [`shapes`], [`transform`], [`normals`]: built-in primitives, object transforms and vertex
+//!   normals, so that geometry is produced by the same bits everywhere.
 //! - [`srgb`], [`stats`]: output encoding and ray counters.
 #![no_std]
 #![forbid(unsafe_code)]
@@ -37,6 +37,7 @@ pub mod brute;
 pub mod camera;
 pub mod light;
 pub mod material;
+pub mod normals;
 pub mod offset;
 pub mod ray;
 pub mod render;

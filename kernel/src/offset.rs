@@ -33,11 +33,19 @@ mod tests {
 
     #[test]
     fn moves_to_the_normal_side() {
-        for p in [Vec3::ZERO, Vec3::splat(1.0), Vec3::splat(-1e6), Vec3::new(3.0, -1e-3, 1e6)] {
+        for p in [
+            Vec3::ZERO,
+            Vec3::splat(1.0),
+            Vec3::splat(-1e6),
+            Vec3::new(3.0, -1e-3, 1e6),
+        ] {
             for n in [Vec3::X, -Vec3::Y, Vec3::new(0.6, 0.0, -0.8)] {
                 let q = offset_origin(p, n);
                 assert!((q - p).dot(n) > 0.0, "p {p} n {n} q {q}");
-                assert!((q - p).length() <= 1e-3 * p.length().max(1.0), "p {p} q {q}");
+                assert!(
+                    (q - p).length() <= 1e-3 * p.length().max(1.0),
+                    "p {p} q {q}"
+                );
             }
         }
     }

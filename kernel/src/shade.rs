@@ -69,7 +69,8 @@ pub fn radiance(scene: &Scene, ray: Ray, stats: &mut RayStats) -> Vec3 {
                 if scene.any_hit(&shadow) {
                     continue;
                 }
-                result += throughput * material.diffuse * light.intensity * (FRAC_1_PI * cos / dist2);
+                result +=
+                    throughput * material.diffuse * light.intensity * (FRAC_1_PI * cos / dist2);
             }
         }
 

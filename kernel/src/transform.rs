@@ -94,8 +94,10 @@ mod tests {
             Transform::from_srt(Vec3::ONE, Vec3::NAN, Vec3::ZERO),
             Err(TransformError::NotFinite)
         );
-        assert!(Transform::from_srt(-Vec3::X + Vec3::new(0.0, 1.0, 1.0), Vec3::ZERO, Vec3::ZERO)
-            .unwrap()
-            .flips_winding());
+        assert!(
+            Transform::from_srt(-Vec3::X + Vec3::new(0.0, 1.0, 1.0), Vec3::ZERO, Vec3::ZERO)
+                .unwrap()
+                .flips_winding()
+        );
     }
 }

@@ -124,10 +124,13 @@ impl ShearedRay {
     /// The intersection of the prepared ray with `tri`, tagged with `index`.
     #[inline]
     pub fn intersect(&self, tri: &Triangle, index: u32) -> Option<Hit> {
-        let a = tri.v[0] - self.origin;
-        let b = tri.v[1] - self.origin;
-        let c = tri.v[2] - self.origin;
-        let (kx, ky, kz) = (self.kx, self.ky, self.kz);
+        // Four lanes with the axis masked by 3 let the compiler drop the bounds checks.
+        let lanes = |v: Vec3| {
+            let d = v - self.origin;
+            [d.x, d.y, d.z, 0.0]
+        };
+        let (a, b, c) = (lanes(tri.v[0]), lanes(tri.v[1]), lanes(tri.v[2]));
+        let (kx, ky, kz) = (self.kx & 3, self.ky & 3, self.kz & 3);
         let ax = a[kx] - self.sx * a[kz];
         let ay = a[ky] - self.sy * a[kz];
         let bx = b[kx] - self.sx * b[kz];

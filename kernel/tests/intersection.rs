@@ -29,7 +29,12 @@ fn ray() -> impl Strategy<Value = Ray> {
 
 fn assert_finite(hit: &Hit) {
     assert!(hit.t.is_finite(), "{hit:?}");
-    assert!(hit.b.iter().all(|b| b.is_finite() && (0.0..=1.0).contains(b)), "{hit:?}");
+    assert!(
+        hit.b
+            .iter()
+            .all(|b| b.is_finite() && (0.0..=1.0).contains(b)),
+        "{hit:?}"
+    );
     assert!((hit.b.iter().sum::<f32>() - 1.0).abs() < 1e-4, "{hit:?}");
 }
 
@@ -94,7 +99,11 @@ proptest! {
 }
 
 fn unit_triangle() -> Triangle {
-    Triangle::new(Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0))
+    Triangle::new(
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+    )
 }
 
 #[test]
@@ -159,8 +168,15 @@ impl Basis3 {
 fn rays_in_the_plane_miss() {
     let tri = unit_triangle();
     for dir in [Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.0), -Vec3::X] {
-        for origin in [Vec3::new(-1.0, 0.2, 0.0), Vec3::new(0.2, -1.0, 0.0), Vec3::new(0.1, 0.1, 0.0)] {
-            assert!(intersect(&Ray::new(origin, dir), &tri, 0).is_none(), "{origin} {dir}");
+        for origin in [
+            Vec3::new(-1.0, 0.2, 0.0),
+            Vec3::new(0.2, -1.0, 0.0),
+            Vec3::new(0.1, 0.1, 0.0),
+        ] {
+            assert!(
+                intersect(&Ray::new(origin, dir), &tri, 0).is_none(),
+                "{origin} {dir}"
+            );
         }
     }
 }
@@ -211,7 +227,11 @@ fn sphere(level: u32, transform: &Transform) -> Vec<Triangle> {
     (0..icosphere_len(level).unwrap())
         .map(|k| {
             let t = icosphere_triangle(level, k).unwrap();
-            Triangle::new(transform.point(t.v[0]), transform.point(t.v[1]), transform.point(t.v[2]))
+            Triangle::new(
+                transform.point(t.v[0]),
+                transform.point(t.v[1]),
+                transform.point(t.v[2]),
+            )
         })
         .collect()
 }

@@ -1,0 +1,445 @@
+//! From a parsed scene file to the kernel's flat arrays: triangles, shading, materials, lights,
+//! camera and settings.
+//!
+//! Limits are checked here, before anything large is allocated: the image size
+//! ([`MAX_PIXELS`]) and the triangle count ([`MAX_TRIANGLES`], counted before a primitive is
+//! generated). Geometry is computed by the kernel (shapes, transforms, vertex normals) so that it
+//! is bit-identical on every target.
+
+use crate::error::{Error, Location, Result};
+use crate::format::{self, MAX_SIDE, ObjectDef, SceneFile, Shape};
+use crate::mesh::{self, Mesh};
+use fuji_kernel::Vec3;
+use fuji_kernel::accel::Accel;
+use fuji_kernel::camera::{Camera, CameraError};
+use fuji_kernel::light::Light;
+use fuji_kernel::material::Material;
+use fuji_kernel::normals::vertex_normals;
+use fuji_kernel::scene::{MAX_SPP, Scene, Settings, Shading};
+use fuji_kernel::shapes;
+use fuji_kernel::transform::Transform;
+use fuji_kernel::triangle::Triangle;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+/// The most pixels an image may have (64 Mi, a 768 MiB linear RGB buffer).
+pub const MAX_PIXELS: u64 = 1 << 26;
+/// The most triangles a scene may have.
+pub const MAX_TRIANGLES: usize = 1 << 26;
+/// The icosphere subdivision level used when a scene does not give one.
+pub const DEFAULT_SUBDIVISIONS: u32 = 2;
+
+/// The text of a scene and where it came from.
+#[derive(Clone, Debug)]
+pub struct Source {
+    /// The file, or `<built-in>`, for messages.
+    pub path: PathBuf,
+    /// The folder mesh paths are relative to.
+    pub dir: PathBuf,
+    /// The TOML text.
+    pub text: String,
+}
+
+impl Source {
+    /// Reads the scene file at `path`.
+    pub fn read(path: &Path) -> Result<Self> {
+        let bytes = std::fs::read(path).map_err(|source| Error::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let text = String::from_utf8(bytes).map_err(|e| Error::Scene {
+            location: Location::of_offset(path, "", 0),
+            message: format!(
+                "not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ),
+        })?;
+        let dir = path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
+        Ok(Self {
+            path: path.to_path_buf(),
+            dir,
+            text,
+        })
+    }
+
+    /// The built-in default scene.
+    pub fn builtin() -> Self {
+        Self {
+            path: PathBuf::from("<built-in>"),
+            dir: PathBuf::from("."),
+            text: crate::DEFAULT_SCENE.to_string(),
+        }
+    }
+
+    /// Parses the text.
+    pub fn parse(&self) -> Result<SceneFile> {
+        format::parse(&self.text, &self.path)
+    }
+
+    fn at(&self, span: Range<usize>, message: impl Into<String>) -> Error {
+        Error::Scene {
+            location: Location::of_offset(&self.path, &self.text, span.start),
+            message: message.into(),
+        }
+    }
+
+    fn whole(&self, message: impl Into<String>) -> Error {
+        Error::SceneWhole {
+            path: self.path.clone(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Command-line values that replace the scene's own.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Overrides {
+    /// `--width`.
+    pub width: Option<u32>,
+    /// `--height`.
+    pub height: Option<u32>,
+    /// `--spp`.
+    pub spp: Option<u32>,
+    /// `--seed`.
+    pub seed: Option<u64>,
+}
+
+/// A scene ready for the kernel: it owns the arrays the kernel's [`Scene`] borrows.
+#[derive(Clone, Debug)]
+pub struct Built {
+    /// Triangles, world space.
+    pub triangles: Vec<Triangle>,
+    /// One entry per triangle.
+    pub shading: Vec<Shading>,
+    /// Materials: the scene's, sorted by name, then the default grey.
+    pub materials: Vec<Material>,
+    /// Lights.
+    pub lights: Vec<Light>,
+    /// The camera.
+    pub camera: Camera,
+    /// Render settings.
+    pub settings: Settings,
+}
+
+impl Built {
+    /// The kernel's view of this scene.
+    pub fn scene(&self, accel: Accel) -> Result<Scene<'_>> {
+        Scene::new(
+            &self.triangles,
+            &self.shading,
+            &self.materials,
+            &self.lights,
+            self.camera,
+            self.settings,
+            accel,
+        )
+        .map_err(|e| Error::Render(format!("{e:?}")))
+    }
+}
+
+fn vec3(p: [f32; 3]) -> Vec3 {
+    Vec3::from_array(p)
+}
+
+fn check_override(flag: &'static str, v: Option<u32>, max: u32) -> Result<()> {
+    match v {
+        Some(v) if v == 0 || v > max => Err(Error::Argument {
+            flag,
+            message: format!("expected an integer from 1 to {max}, found {v}"),
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// Builds `file` (parsed from `src`) with `overrides` applied.
+pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Built> {
+    check_override("--width", overrides.width, MAX_SIDE)?;
+    check_override("--height", overrides.height, MAX_SIDE)?;
+    check_override("--spp", overrides.spp, MAX_SPP)?;
+    let r = &file.render;
+    let width = overrides.width.unwrap_or(r.width.get_ref().0);
+    let height = overrides.height.unwrap_or(r.height.get_ref().0);
+    let pixels = u64::from(width) * u64::from(height);
+    if pixels > MAX_PIXELS {
+        let message = format!(
+            "an image of {width} x {height} = {pixels} pixels exceeds the limit of {MAX_PIXELS}"
+        );
+        return Err(match (overrides.width, overrides.height) {
+            (None, None) if !r.width.span().is_empty() => src.at(r.width.span(), message),
+            (None, None) => src.whole(message),
+            _ => Error::Argument {
+                flag: "--width/--height",
+                message,
+            },
+        });
+    }
+    let settings = Settings {
+        width,
+        height,
+        spp: overrides.spp.unwrap_or(r.spp.0),
+        seed: overrides.seed.unwrap_or(r.seed.0),
+        max_depth: r.max_depth.0,
+        background: vec3(r.background.0),
+    };
+
+    let c = &file.camera;
+    let shutter = [c.shutter.get_ref()[0].0, c.shutter.get_ref()[1].0];
+    let camera = Camera::look_at(
+        vec3(c.position.0),
+        vec3(c.look_at.0),
+        vec3(c.up.0),
+        c.fov.get_ref().0,
+        width,
+        height,
+        shutter,
+    )
+    .map_err(|e| match e {
+        CameraError::FieldOfView => src.at(
+            c.fov.span(),
+            format!(
+                "field of view must be between 0 and 180 degrees, found {}",
+                c.fov.get_ref().0
+            ),
+        ),
+        CameraError::Shutter => src.at(
+            c.shutter.span(),
+            "the shutter closes before it opens".to_string(),
+        ),
+        CameraError::NoDirection => src.whole("camera: position and look_at are the same point"),
+        CameraError::DegenerateUp => {
+            src.whole("camera: up is zero or parallel to the viewing direction")
+        }
+        other => src.whole(format!("camera: {other:?}")),
+    })?;
+
+    let names: Vec<&String> = file.materials.keys().collect();
+    let mut materials: Vec<Material> = file
+        .materials
+        .values()
+        .map(|m| Material {
+            diffuse: vec3(m.diffuse.0),
+            mirror: vec3(m.mirror.0),
+        })
+        .collect();
+    let default_material = materials.len() as u32;
+    materials.push(Material::DEFAULT);
+
+    let mut geometry = Geometry::default();
+    for object in &file.objects {
+        let material = match &object.material {
+            None => default_material,
+            Some(name) => match names.iter().position(|n| *n == name.get_ref()) {
+                Some(i) => i as u32,
+                None => {
+                    let known = if names.is_empty() {
+                        "none are defined".to_string()
+                    } else {
+                        names
+                            .iter()
+                            .map(|n| n.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    };
+                    return Err(src.at(
+                        name.span(),
+                        format!("unknown material '{}' (known: {known})", name.get_ref()),
+                    ));
+                }
+            },
+        };
+        geometry.add(object, material, src)?;
+    }
+
+    let lights = file
+        .lights
+        .iter()
+        .map(|l| Light {
+            position: vec3(l.position.0),
+            intensity: vec3(l.intensity.0),
+        })
+        .collect();
+
+    Ok(Built {
+        triangles: geometry.triangles,
+        shading: geometry.shading,
+        materials,
+        lights,
+        camera,
+        settings,
+    })
+}
+
+#[derive(Default)]
+struct Geometry {
+    triangles: Vec<Triangle>,
+    shading: Vec<Shading>,
+}
+
+impl Geometry {
+    fn reserve(&mut self, count: usize, src: &Source, span: Range<usize>) -> Result<()> {
+        let total = self.triangles.len().saturating_add(count);
+        if total > MAX_TRIANGLES {
+            return Err(src.at(
+                span,
+                format!(
+                    "the scene would have {total} triangles, above the limit of {MAX_TRIANGLES}"
+                ),
+            ));
+        }
+        self.triangles.reserve(count);
+        self.shading.reserve(count);
+        Ok(())
+    }
+
+    fn push(&mut self, t: &Transform, v: [Vec3; 3], n: Option<[Vec3; 3]>, material: u32) {
+        let v = v.map(|p| t.point(p));
+        let n = n.map(|n| n.map(|x| t.normal(x)));
+        self.push_world(v, n, t.flips_winding(), material);
+    }
+
+    /// Pushes a world-space triangle; `flip` restores counter-clockwise winding after a mirroring
+    /// transform.
+    fn push_world(
+        &mut self,
+        mut v: [Vec3; 3],
+        mut n: Option<[Vec3; 3]>,
+        flip: bool,
+        material: u32,
+    ) {
+        if flip {
+            v.swap(1, 2);
+            if let Some(n) = n.as_mut() {
+                n.swap(1, 2);
+            }
+        }
+        self.triangles.push(Triangle { v });
+        self.shading.push(match n {
+            Some(normals) => Shading {
+                normals,
+                smooth: true,
+                material,
+            },
+            None => Shading::flat(material),
+        });
+    }
+
+    fn add(&mut self, object: &ObjectDef, material: u32, src: &Source) -> Result<()> {
+        let shape = *object.shape.get_ref();
+        let shape_span = object.shape.span();
+        if let (Some(path), false) = (&object.path, shape == Shape::Mesh) {
+            return Err(src.at(path.span(), "`path` belongs to meshes only"));
+        }
+        if let (Some(sub), false) = (&object.subdivisions, shape == Shape::Icosphere) {
+            return Err(src.at(sub.span(), "`subdivisions` belongs to icospheres only"));
+        }
+        let flat_shape = matches!(shape, Shape::Quad | Shape::Cube);
+        if object.smooth == Some(true) && flat_shape {
+            return Err(src.at(
+                shape_span,
+                "quads and cubes are flat: `smooth` cannot be true",
+            ));
+        }
+        let smooth = object.smooth.unwrap_or(!flat_shape);
+        let tf = &object.transform;
+        let t = Transform::from_srt(vec3(tf.scale.0), vec3(tf.rotate.0), vec3(tf.translate.0))
+            .map_err(|e| src.at(shape_span.clone(), format!("bad transform: {e:?}")))?;
+        match shape {
+            Shape::Quad => {
+                self.reserve(2, src, shape_span)?;
+                for tri in shapes::quad() {
+                    self.push(&t, tri.v, None, material);
+                }
+            }
+            Shape::Cube => {
+                self.reserve(12, src, shape_span)?;
+                for tri in shapes::cube() {
+                    self.push(&t, tri.v, None, material);
+                }
+            }
+            Shape::Icosphere => {
+                let (level, span) = match &object.subdivisions {
+                    Some(s) => (s.get_ref().0, s.span()),
+                    None => (DEFAULT_SUBDIVISIONS, shape_span),
+                };
+                let count = shapes::icosphere_len(level)
+                    .ok_or_else(|| src.at(span.clone(), "subdivision level too high"))?;
+                self.reserve(count, src, span)?;
+                for k in 0..count {
+                    if let Some(tri) = shapes::icosphere_triangle(level, k) {
+                        // On the unit sphere the position is the normal.
+                        self.push(&t, tri.v, smooth.then_some(tri.v), material);
+                    }
+                }
+            }
+            Shape::Mesh => {
+                let Some(rel) = &object.path else {
+                    return Err(src.at(shape_span, "a mesh needs `path`, the OBJ file"));
+                };
+                let path = src.dir.join(rel.get_ref());
+                let mesh = mesh::load_obj(&path).map_err(|message| Error::Mesh {
+                    scene: src.path.clone(),
+                    mesh: path.clone(),
+                    message,
+                })?;
+                self.reserve(mesh.faces.len(), src, rel.span())?;
+                self.add_mesh(&mesh, &t, smooth, material, src, &path)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn add_mesh(
+        &mut self,
+        mesh: &Mesh,
+        t: &Transform,
+        smooth: bool,
+        material: u32,
+        src: &Source,
+        path: &Path,
+    ) -> Result<()> {
+        let mesh_error = |message: String| Error::Mesh {
+            scene: src.path.clone(),
+            mesh: path.to_path_buf(),
+            message,
+        };
+        let world: Vec<Vec3> = mesh.positions.iter().map(|&p| t.point(p)).collect();
+        let normals: Option<Vec<Vec3>> = match (smooth, mesh.normals.is_empty()) {
+            (false, _) => None,
+            (true, false) => Some(mesh.normals.iter().map(|&n| t.normal(n)).collect()),
+            (true, true) => {
+                let mut faces = mesh.faces.clone();
+                if t.flips_winding() {
+                    faces.iter_mut().for_each(|f| f.swap(1, 2));
+                }
+                let mut out = vec![Vec3::ZERO; world.len()];
+                vertex_normals(&world, &faces, &mut out)
+                    .map_err(|e| mesh_error(format!("{e:?}")))?;
+                Some(out)
+            }
+        };
+        for (f, face) in mesh.faces.iter().enumerate() {
+            let get = |i: u32| world.get(i as usize).copied();
+            let (Some(a), Some(b), Some(c)) = (get(face[0]), get(face[1]), get(face[2])) else {
+                return Err(mesh_error(format!("face {} is out of range", f + 1)));
+            };
+            let n = normals
+                .as_ref()
+                .map(|ns| face.map(|i| ns.get(i as usize).copied().unwrap_or(Vec3::ZERO)));
+            self.push_world([a, b, c], n, t.flips_winding(), material);
+        }
+        Ok(())
+    }
+}
+
+/// Reads, parses and builds the scene at `path`, or the built-in scene for `None`.
+pub fn load(path: Option<&Path>, overrides: &Overrides) -> Result<Built> {
+    let src = match path {
+        Some(p) => Source::read(p)?,
+        None => Source::builtin(),
+    };
+    let file = src.parse()?;
+    build(&file, &src, overrides)
+}

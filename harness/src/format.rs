@@ -1,0 +1,364 @@
+//! The TOML scene format.
+//!
+//! Every table rejects unknown keys, every number must be finite, and every value is checked
+//! against its range while it is parsed, so an error carries the line and column of the value at
+//! fault. The format is documented, with a complete example, in `docs/scene-format.md`. Later
+//! features add optional keys whose defaults keep existing scenes rendering as before.
+
+use crate::error::{Error, Location, Result};
+use fuji_kernel::scene::{MAX_DEPTH, MAX_SPP};
+use fuji_kernel::shapes::MAX_ICOSPHERE_LEVEL;
+use serde::Deserialize;
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::Path;
+use toml::Spanned;
+
+/// The largest width or height accepted.
+pub const MAX_SIDE: u32 = 65_536;
+
+/// A whole scene file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Render settings.
+    #[serde(default)]
+    pub render: RenderDef,
+    /// The camera.
+    pub camera: CameraDef,
+    /// Named materials; objects refer to them by name.
+    #[serde(default)]
+    pub materials: BTreeMap<String, MaterialDef>,
+    /// Lights.
+    #[serde(default)]
+    pub lights: Vec<LightDef>,
+    /// Objects.
+    #[serde(default)]
+    pub objects: Vec<ObjectDef>,
+}
+
+/// `[render]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderDef {
+    /// Image width in pixels.
+    pub width: Spanned<Int<1, MAX_SIDE>>,
+    /// Image height in pixels.
+    pub height: Spanned<Int<1, MAX_SIDE>>,
+    /// Samples per pixel.
+    pub spp: Int<1, MAX_SPP>,
+    /// The seed of every random number.
+    pub seed: Seed,
+    /// Mirror bounces after the primary hit.
+    pub max_depth: Int<0, MAX_DEPTH>,
+    /// Radiance of rays that leave the scene.
+    pub background: Color,
+}
+
+impl Default for RenderDef {
+    fn default() -> Self {
+        Self {
+            width: Spanned::new(0..0, Int(320)),
+            height: Spanned::new(0..0, Int(180)),
+            spp: Int(8),
+            seed: Seed(0),
+            max_depth: Int(4),
+            background: Color([0.0; 3]),
+        }
+    }
+}
+
+/// `[camera]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraDef {
+    /// Where the camera is.
+    pub position: Point,
+    /// The point it looks at.
+    pub look_at: Point,
+    /// Which way is up.
+    #[serde(default = "default_up")]
+    pub up: Point,
+    /// Vertical field of view, degrees, strictly between 0 and 180.
+    #[serde(default = "default_fov")]
+    pub fov: Spanned<Num>,
+    /// Shutter `[open, close]`.
+    #[serde(default = "default_shutter")]
+    pub shutter: Spanned<[Num; 2]>,
+}
+
+fn default_up() -> Point {
+    Point([0.0, 1.0, 0.0])
+}
+
+fn default_shutter() -> Spanned<[Num; 2]> {
+    Spanned::new(0..0, [Num(0.0); 2])
+}
+
+fn default_fov() -> Spanned<Num> {
+    Spanned::new(0..0, Num(40.0))
+}
+
+/// `[materials.NAME]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialDef {
+    /// Lambertian albedo.
+    #[serde(default = "default_diffuse")]
+    pub diffuse: Albedo,
+    /// Mirror reflectance.
+    #[serde(default)]
+    pub mirror: Albedo,
+}
+
+fn default_diffuse() -> Albedo {
+    Albedo([0.5; 3])
+}
+
+/// `[[lights]]`: a point light.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightDef {
+    /// Where the light is.
+    pub position: Point,
+    /// Radiant intensity, W/sr, one number or per channel.
+    pub intensity: Color,
+}
+
+/// The kinds of object.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Shape {
+    /// A Wavefront OBJ file.
+    Mesh,
+    /// The unit square in the plane y = 0, facing +y.
+    Quad,
+    /// The unit cube centred on the origin.
+    Cube,
+    /// The unit sphere as a subdivided icosahedron.
+    Icosphere,
+}
+
+/// `[[objects]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectDef {
+    /// What it is.
+    pub shape: Spanned<Shape>,
+    /// The OBJ file of a mesh, relative to the scene file.
+    #[serde(default)]
+    pub path: Option<Spanned<String>>,
+    /// The subdivision level of an icosphere.
+    #[serde(default)]
+    pub subdivisions: Option<Spanned<Int<0, MAX_ICOSPHERE_LEVEL>>>,
+    /// Interpolated normals (default: on for meshes and icospheres).
+    #[serde(default)]
+    pub smooth: Option<bool>,
+    /// The name of a material in `[materials]`; without it, grey diffuse.
+    #[serde(default)]
+    pub material: Option<Spanned<String>>,
+    /// Placement.
+    #[serde(default)]
+    pub transform: TransformDef,
+}
+
+/// `transform = { ... }`: scale, then rotate about x, y, z (degrees), then translate.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TransformDef {
+    /// Translation.
+    pub translate: Point,
+    /// Rotation about x, then y, then z, degrees.
+    pub rotate: Point,
+    /// Scale, one number or per axis; no component may be zero.
+    pub scale: Scale,
+}
+
+impl Default for TransformDef {
+    fn default() -> Self {
+        Self {
+            translate: Point([0.0; 3]),
+            rotate: Point([0.0; 3]),
+            scale: Scale([1.0; 3]),
+        }
+    }
+}
+
+/// A finite number.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Num(pub f32);
+
+/// An integer in `[MIN, MAX]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Int<const MIN: u32, const MAX: u32>(pub u32);
+
+/// A non-negative integer seed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Seed(pub u64);
+
+/// Three finite numbers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Point(pub [f32; 3]);
+
+/// Three finite non-negative numbers, or one for all three.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Color(pub [f32; 3]);
+
+/// Three numbers in `[0, 1]`, or one for all three.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Albedo(pub [f32; 3]);
+
+/// Three finite non-zero numbers, or one for all three.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scale(pub [f32; 3]);
+
+fn finite_f32<E: de::Error>(v: f64) -> Result<f32, E> {
+    if !v.is_finite() {
+        return Err(E::custom(format!("expected a finite number, found {v}")));
+    }
+    if v.abs() > f64::from(f32::MAX) {
+        return Err(E::custom(format!("{v} is too large for a 32-bit float")));
+    }
+    Ok(v as f32)
+}
+
+struct NumVisitor;
+
+impl Visitor<'_> for NumVisitor {
+    type Value = f32;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a finite number")
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<f32, E> {
+        finite_f32(v)
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<f32, E> {
+        finite_f32(v as f64)
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<f32, E> {
+        finite_f32(v as f64)
+    }
+}
+
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(NumVisitor).map(Num)
+    }
+}
+
+impl<'de, const MIN: u32, const MAX: u32> Deserialize<'de> for Int<MIN, MAX> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = i64::deserialize(d)?;
+        if v < i64::from(MIN) || v > i64::from(MAX) {
+            return Err(de::Error::custom(format!(
+                "expected an integer from {MIN} to {MAX}, found {v}"
+            )));
+        }
+        Ok(Int(v as u32))
+    }
+}
+
+impl<'de> Deserialize<'de> for Seed {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = i64::deserialize(d)?;
+        u64::try_from(v)
+            .map(Seed)
+            .map_err(|_| de::Error::custom(format!("expected a non-negative seed, found {v}")))
+    }
+}
+
+/// Three numbers, or (when `scalar` is allowed) one number standing for three.
+struct Triple {
+    scalar: bool,
+}
+
+impl<'de> Visitor<'de> for Triple {
+    type Value = [f32; 3];
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        if self.scalar {
+            f.write_str("a number or an array of three numbers")
+        } else {
+            f.write_str("an array of three numbers")
+        }
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<[f32; 3], E> {
+        if !self.scalar {
+            return Err(E::invalid_type(de::Unexpected::Float(v), &self));
+        }
+        finite_f32(v).map(|v| [v; 3])
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<[f32; 3], E> {
+        if !self.scalar {
+            return Err(E::invalid_type(de::Unexpected::Signed(v), &self));
+        }
+        finite_f32(v as f64).map(|v| [v; 3])
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<[f32; 3], A::Error> {
+        let mut out = [0.0; 3];
+        for (i, slot) in out.iter_mut().enumerate() {
+            *slot = seq
+                .next_element::<Num>()?
+                .ok_or_else(|| de::Error::invalid_length(i, &self))?
+                .0;
+        }
+        if seq.next_element::<de::IgnoredAny>()?.is_some() {
+            return Err(de::Error::invalid_length(4, &self));
+        }
+        Ok(out)
+    }
+}
+
+fn triple<'de, D: Deserializer<'de>>(
+    d: D,
+    scalar: bool,
+    ok: impl Fn(f32) -> bool,
+    what: &str,
+) -> Result<[f32; 3], D::Error> {
+    let v = d.deserialize_any(Triple { scalar })?;
+    if let Some(bad) = v.iter().find(|x| !ok(**x)) {
+        return Err(de::Error::custom(format!("expected {what}, found {bad}")));
+    }
+    Ok(v)
+}
+
+impl<'de> Deserialize<'de> for Point {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        triple(d, false, |_| true, "a finite number").map(Point)
+    }
+}
+
+impl<'de> Deserialize<'de> for Color {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        triple(d, true, |x| x >= 0.0, "a non-negative number").map(Color)
+    }
+}
+
+impl<'de> Deserialize<'de> for Albedo {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        triple(
+            d,
+            true,
+            |x| (0.0..=1.0).contains(&x),
+            "a number from 0 to 1",
+        )
+        .map(Albedo)
+    }
+}
+
+impl<'de> Deserialize<'de> for Scale {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        triple(d, true, |x| x != 0.0, "a non-zero scale").map(Scale)
+    }
+}
+
+/// Parses scene `source`, read from `path`; errors carry line and column.
+pub fn parse(source: &str, path: &Path) -> Result<SceneFile> {
+    toml::from_str(source).map_err(|e| {
+        let offset = e.span().map_or(0, |s| s.start);
+        Error::Scene {
+            location: Location::of_offset(path, source, offset),
+            message: e.message().trim().to_string(),
+        }
+    })
+}

@@ -1,0 +1,188 @@
+//! Image files: 8-bit sRGB PNG and linear `f32` OpenEXR, chosen by extension.
+//!
+//! Writes are atomic: the image goes to a temporary file in the destination folder, which is
+//! renamed over the destination only when complete, so an interrupted render never leaves a
+//! truncated image behind.
+
+use crate::error::{Error, Result};
+use crate::render::Frame;
+use fuji_kernel::srgb;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// The image formats fuji reads and writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// 8-bit sRGB PNG.
+    Png,
+    /// 32-bit float linear OpenEXR.
+    Exr,
+}
+
+impl Format {
+    /// The format named by `path`'s extension.
+    pub fn of(path: &Path) -> Result<Self> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("png") => Ok(Format::Png),
+            Some("exr") => Ok(Format::Exr),
+            _ => Err(Error::Image {
+                path: path.to_path_buf(),
+                message: "unknown image type: use .png or .exr".to_string(),
+            }),
+        }
+    }
+}
+
+/// The 8-bit sRGB bytes of `frame`, three per pixel.
+pub fn to_srgb8(frame: &Frame) -> Vec<u8> {
+    frame.rgb.iter().map(|&v| srgb::encode(v)).collect()
+}
+
+fn image_error(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Image {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// Encodes 8-bit RGB `data` of `width x height` as PNG into `out`.
+pub fn encode_png(out: impl Write, width: u32, height: u32, data: &[u8]) -> Result<(), String> {
+    let mut encoder = png::Encoder::new(out, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+    writer.write_image_data(data).map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())
+}
+
+/// Writes `frame` to `path` atomically, as PNG or EXR by extension.
+pub fn write(path: &Path, frame: &Frame) -> Result<()> {
+    let format = Format::of(path)?;
+    write_atomic(path, |tmp| match format {
+        Format::Png => {
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(tmp)
+                .map_err(|e| e.to_string())?;
+            let mut out = BufWriter::new(file);
+            encode_png(&mut out, frame.width, frame.height, &to_srgb8(frame))?;
+            out.flush().map_err(|e| e.to_string())
+        }
+        Format::Exr => {
+            let w = frame.width as usize;
+            exr::prelude::write_rgb_file(tmp, w, frame.height as usize, |x, y| {
+                let i = (y * w + x) * 3;
+                (frame.rgb[i], frame.rgb[i + 1], frame.rgb[i + 2])
+            })
+            .map_err(|e| e.to_string())
+        }
+    })
+}
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic(path, |tmp| {
+        std::fs::write(tmp, bytes).map_err(|e| e.to_string())
+    })
+}
+
+fn write_atomic(path: &Path, fill: impl FnOnce(&Path) -> Result<(), String>) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let write_error = |source| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let tmp = tempfile::Builder::new()
+        .prefix(".fuji-")
+        .suffix(".partial")
+        .tempfile_in(&dir)
+        .map_err(write_error)?;
+    fill(tmp.path()).map_err(|e| image_error(path, e))?;
+    tmp.as_file().sync_all().map_err(write_error)?;
+    tmp.persist(path).map_err(|e| write_error(e.error))?;
+    Ok(())
+}
+
+/// Reads a PNG (8-bit RGB or RGBA, decoded from sRGB to linear) or an EXR (its first RGB(A)
+/// layer) into a linear frame.
+pub fn read(path: &Path) -> Result<Frame> {
+    match Format::of(path)? {
+        Format::Png => read_png(path),
+        Format::Exr => read_exr(path),
+    }
+}
+
+fn read_png(path: &Path) -> Result<Frame> {
+    let file = std::fs::File::open(path).map_err(|source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder.read_info().map_err(|e| image_error(path, e))?;
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| image_error(path, "image too large"))?;
+    let mut buf = vec![0; size];
+    let info = reader
+        .next_frame(&mut buf)
+        .map_err(|e| image_error(path, e))?;
+    let channels = match (info.color_type, info.bit_depth) {
+        (png::ColorType::Rgb, png::BitDepth::Eight) => 3,
+        (png::ColorType::Rgba, png::BitDepth::Eight) => 4,
+        (c, d) => {
+            return Err(image_error(
+                path,
+                format!("unsupported PNG layout {c:?} {d:?}: expected 8-bit RGB or RGBA"),
+            ));
+        }
+    };
+    let mut frame = Frame::new(info.width, info.height);
+    let bytes = buf.get(..info.buffer_size()).unwrap_or(&buf);
+    for (dst, src) in frame
+        .rgb
+        .chunks_exact_mut(3)
+        .zip(bytes.chunks_exact(channels))
+    {
+        for (d, &s) in dst.iter_mut().zip(src) {
+            *d = srgb::decode(s);
+        }
+    }
+    Ok(frame)
+}
+
+fn read_exr(path: &Path) -> Result<Frame> {
+    use exr::prelude::*;
+    let image = read_first_rgba_layer_from_file(
+        path,
+        |resolution, _channels| {
+            (
+                resolution.width(),
+                vec![0.0f32; resolution.width() * resolution.height() * 3],
+            )
+        },
+        |(width, data), position, (r, g, b, _a): (f32, f32, f32, f32)| {
+            let i = (position.y() * *width + position.x()) * 3;
+            data[i] = r;
+            data[i + 1] = g;
+            data[i + 2] = b;
+        },
+    )
+    .map_err(|e| image_error(path, e))?;
+    let size = image.layer_data.size;
+    let (_, rgb) = image.layer_data.channel_data.pixels;
+    let dims = |v: usize| u32::try_from(v).map_err(|_| image_error(path, "image too large"));
+    Ok(Frame {
+        width: dims(size.width())?,
+        height: dims(size.height())?,
+        rgb,
+    })
+}

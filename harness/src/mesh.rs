@@ -1,0 +1,92 @@
+//! Wavefront OBJ meshes, loaded with `tobj` and checked before they reach the kernel.
+//!
+//! All models of a file are merged; faces are triangulated; positions and normals share one index
+//! (`single_index`). Every position and normal must be finite and every index in range, and the
+//! file must hold at least one face.
+
+use fuji_kernel::Vec3;
+use std::path::Path;
+
+/// An indexed triangle mesh in object space.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Vertex normals, one per position, or empty.
+    pub normals: Vec<Vec3>,
+    /// Triangles as indices into `positions`.
+    pub faces: Vec<[u32; 3]>,
+}
+
+/// Loads and checks the OBJ file at `path`; the error says what is wrong with it.
+pub fn load_obj(path: &Path) -> Result<Mesh, String> {
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    // Materials are not used: a missing .mtl must not fail the load.
+    let (models, _materials) = tobj::load_obj(path, &options).map_err(|e| e.to_string())?;
+    let mut mesh = Mesh::default();
+    for model in &models {
+        let m = &model.mesh;
+        if m.positions.len() % 3 != 0 || m.indices.len() % 3 != 0 {
+            return Err(format!("model '{}' has truncated data", model.name));
+        }
+        let base = u32::try_from(mesh.positions.len())
+            .map_err(|_| "more vertices than 32-bit indices can address".to_string())?;
+        let count = m.positions.len() / 3;
+        let has_normals = !m.normals.is_empty();
+        if has_normals && m.normals.len() != m.positions.len() {
+            return Err(format!(
+                "model '{}' has a normal count unlike its vertex count",
+                model.name
+            ));
+        }
+        if !mesh.faces.is_empty() && has_normals != !mesh.normals.is_empty() {
+            return Err("some models have normals and others do not".to_string());
+        }
+        for (i, p) in m.positions.chunks_exact(3).enumerate() {
+            let v = Vec3::new(p[0], p[1], p[2]);
+            if !v.is_finite() {
+                return Err(format!(
+                    "vertex {} of model '{}' is not finite: {v}",
+                    i + 1,
+                    model.name
+                ));
+            }
+            mesh.positions.push(v);
+        }
+        for (i, n) in m.normals.chunks_exact(3).enumerate() {
+            let v = Vec3::new(n[0], n[1], n[2]);
+            if !v.is_finite() {
+                return Err(format!(
+                    "normal {} of model '{}' is not finite: {v}",
+                    i + 1,
+                    model.name
+                ));
+            }
+            mesh.normals.push(v);
+        }
+        for (f, idx) in m.indices.chunks_exact(3).enumerate() {
+            let mut face = [0u32; 3];
+            for (slot, &i) in face.iter_mut().zip(idx) {
+                if i as usize >= count {
+                    return Err(format!(
+                        "face {} of model '{}' refers to vertex {} but there are {count}",
+                        f + 1,
+                        model.name,
+                        u64::from(i) + 1
+                    ));
+                }
+                *slot = base + i;
+            }
+            mesh.faces.push(face);
+        }
+    }
+    if mesh.faces.is_empty() {
+        return Err("no faces (empty file, or not an OBJ file)".to_string());
+    }
+    Ok(mesh)
+}
