@@ -44,9 +44,6 @@ pub fn load_obj(path: &Path) -> Result<Mesh, String> {
                 model.name
             ));
         }
-        if !mesh.faces.is_empty() && has_normals != !mesh.normals.is_empty() {
-            return Err("some models have normals and others do not".to_string());
-        }
         for (i, p) in m.positions.chunks_exact(3).enumerate() {
             let v = Vec3::new(p[0], p[1], p[2]);
             if !v.is_finite() {
@@ -84,6 +81,10 @@ pub fn load_obj(path: &Path) -> Result<Mesh, String> {
             }
             mesh.faces.push(face);
         }
+    }
+    // A file whose models do not all carry normals gets computed normals throughout.
+    if mesh.normals.len() != mesh.positions.len() {
+        mesh.normals.clear();
     }
     if mesh.faces.is_empty() {
         return Err("no faces (empty file, or not an OBJ file)".to_string());

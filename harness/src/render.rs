@@ -110,7 +110,7 @@ pub fn render(scene: &Scene, options: &Options) -> Result<(Frame, RayStats)> {
     let mut stats = RayStats::default();
     for (tile, buf, s) in &rendered {
         frame.paste(*tile, buf);
-        stats = stats.add(*s);
+        stats = stats + *s;
     }
     Ok((frame, stats))
 }

@@ -29,6 +29,9 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
+// `!(x > 0.0)` is how the kernel says "unless x is a number above zero": the negation is what makes
+// NaN take the safe branch, which `x <= 0.0` would not.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod aabb;
 pub mod accel;

@@ -13,9 +13,11 @@ pub struct RayStats {
     pub non_finite_samples: u64,
 }
 
-impl RayStats {
+impl core::ops::Add for RayStats {
+    type Output = Self;
+
     /// The sum of two counters (integer addition: the order of summation does not matter).
-    pub fn add(self, other: Self) -> Self {
+    fn add(self, other: Self) -> Self {
         Self {
             camera: self.camera + other.camera,
             shadow: self.shadow + other.shadow,
@@ -23,7 +25,9 @@ impl RayStats {
             non_finite_samples: self.non_finite_samples + other.non_finite_samples,
         }
     }
+}
 
+impl RayStats {
     /// All rays cast.
     pub fn total_rays(&self) -> u64 {
         self.camera + self.shadow + self.reflection
