@@ -74,12 +74,23 @@ pub fn write(path: &Path, frame: &Frame) -> Result<()> {
             out.flush().map_err(|e| e.to_string())
         }
         Format::Exr => {
+            use exr::prelude::*;
             let w = frame.width as usize;
-            exr::prelude::write_rgb_file(tmp, w, frame.height as usize, |x, y| {
+            let channels = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
                 let i = (y * w + x) * 3;
                 (frame.rgb[i], frame.rgb[i + 1], frame.rgb[i + 2])
-            })
-            .map_err(|e| e.to_string())
+            });
+            // Blocks in increasing order: with an unspecified order, parallel compression
+            // would write them in completion order and the file's bytes would vary run to run.
+            let encoding = Encoding {
+                compression: Compression::ZIP16,
+                blocks: Blocks::ScanLines,
+                line_order: LineOrder::Increasing,
+            };
+            Image::from_encoded_channels((w, frame.height as usize), encoding, channels)
+                .write()
+                .to_file(tmp)
+                .map_err(|e| e.to_string())
         }
     })
 }

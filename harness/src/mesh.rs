@@ -26,8 +26,18 @@ pub fn load_obj(path: &Path) -> Result<Mesh, String> {
         ignore_points: true,
         ignore_lines: true,
     };
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
+    if let Err(e) = std::str::from_utf8(&bytes) {
+        return Err(format!(
+            "not an OBJ text file (invalid UTF-8 at byte {})",
+            e.valid_up_to()
+        ));
+    }
     // Materials are not used: a missing .mtl must not fail the load.
-    let (models, _materials) = tobj::load_obj(path, &options).map_err(|e| e.to_string())?;
+    let (models, _materials) = tobj::load_obj_buf(&mut bytes.as_slice(), &options, |_| {
+        Ok((Vec::new(), Default::default()))
+    })
+    .map_err(|e| format!("invalid OBJ: {e}"))?;
     let mut mesh = Mesh::default();
     for model in &models {
         let m = &model.mesh;

@@ -1,0 +1,453 @@
+//! End-to-end checks of the `fuji` binary: bad input gets a clear error and a non-zero exit,
+//! never a panic; thread count never changes a byte; the subcommands do what they say.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn fuji(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fuji"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("the fuji binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const CAMERA: &str = "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\n";
+
+/// A scene of `body` (after a valid camera unless `body` has its own) in a fresh folder.
+fn scene(body: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("scene.toml");
+    std::fs::write(&path, body).unwrap();
+    (dir, path)
+}
+
+/// Renders `body` and asserts a failure whose message contains every one of `needles`.
+#[track_caller]
+fn assert_refused(body: &str, needles: &[&str]) {
+    let (dir, _) = scene(body);
+    let out = fuji(
+        dir.path(),
+        &["render", "scene.toml", "--width", "8", "--height", "8"],
+    );
+    let err = stderr(&out);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "expected exit 1 for:\n{body}\nstderr: {err}"
+    );
+    assert!(!err.contains("panicked"), "panic for:\n{body}\n{err}");
+    for n in needles {
+        assert!(err.contains(n), "stderr lacks {n:?}:\n{err}");
+    }
+    assert!(
+        !dir.path().join("fuji.png").exists(),
+        "an image was written"
+    );
+}
+
+#[test]
+fn unknown_field_names_line_and_column() {
+    assert_refused(
+        &format!("{CAMERA}fov = 40\ncolour = 3\n"),
+        &["scene.toml:5:1", "unknown field `colour`"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[[objects]]\nshape = \"cube\"\nsize = 2\n"),
+        &["scene.toml:6:1", "unknown field `size`"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[[objects]]\nshape = \"cone\"\n"),
+        &["scene.toml:5:9", "unknown variant `cone`"],
+    );
+}
+
+#[test]
+fn wrong_types() {
+    assert_refused(
+        &format!("{CAMERA}[render]\nwidth = \"wide\"\n"),
+        &["scene.toml:5:9", "invalid type"],
+    );
+    assert_refused(
+        "[camera]\nposition = [0, 0]\nlook_at = [0, 0, 0]\n",
+        &["scene.toml:2:12", "three numbers"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[render]\nspp = 2.5\n"),
+        &["scene.toml:5:7", "invalid type"],
+    );
+}
+
+#[test]
+fn non_finite_numbers() {
+    assert_refused(
+        &format!("{CAMERA}fov = nan\n"),
+        &["scene.toml:4:7", "finite"],
+    );
+    assert_refused(
+        "[camera]\nposition = [inf, 0, 5]\nlook_at = [0, 0, 0]\n",
+        &["scene.toml:2:13", "finite"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[[lights]]\nposition = [0, 1, 0]\nintensity = -inf\n"),
+        &["scene.toml:6:13"],
+    );
+    assert_refused(
+        &format!("{CAMERA}fov = 1e39\n"),
+        &["scene.toml:4:7", "too large"],
+    );
+}
+
+#[test]
+fn zero_and_negative_sizes() {
+    assert_refused(
+        &format!("{CAMERA}[render]\nwidth = 0\n"),
+        &["scene.toml:5:9", "from 1"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[render]\nheight = -3\n"),
+        &["scene.toml:5:10"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[render]\nspp = 0\n"),
+        &["scene.toml:5:7", "from 1"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[[objects]]\nshape = \"cube\"\ntransform = {{ scale = [1, 0, 1] }}\n"),
+        &["scene.toml:6:23", "non-zero"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[[objects]]\nshape = \"icosphere\"\nsubdivisions = 11\n"),
+        &["scene.toml:6:16", "from 0 to 10"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[materials.m]\ndiffuse = 1.5\n"),
+        &["scene.toml:5:11", "from 0 to 1"],
+    );
+    assert_refused(
+        &format!("{CAMERA}fov = 180\n"),
+        &["scene.toml:4:7", "between 0 and 180"],
+    );
+    assert_refused(
+        &format!("{CAMERA}shutter = [1, 0]\n"),
+        &["scene.toml:4:11", "shutter closes before it opens"],
+    );
+    assert_refused(
+        "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 5]\n",
+        &["scene.toml", "same point"],
+    );
+}
+
+#[test]
+fn too_large_to_allocate_is_refused_first() {
+    // 65536 x 65536 pixels would need 48 GiB; the refusal must come before any allocation,
+    // so it is immediate and the process stays small.
+    let (dir, _) = scene(&format!(
+        "{CAMERA}[render]\nwidth = 65536\nheight = 65536\n"
+    ));
+    let out = fuji(dir.path(), &["render", "scene.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("scene.toml:5:9"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("exceeds the limit"),
+        "{}",
+        stderr(&out)
+    );
+    assert_refused(
+        &format!("{CAMERA}[render]\nwidth = 100000\n"),
+        &["scene.toml:5:9"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[render]\nspp = 100000000\n"),
+        &["scene.toml:5:7"],
+    );
+    // The same limits hold for the command line.
+    let (dir, _) = scene(CAMERA);
+    for args in [
+        ["--width", "65536", "--height", "65536"],
+        ["--spp", "0", "--height", "8"],
+        ["--width", "0", "--height", "8"],
+    ] {
+        let mut all = vec!["render", "scene.toml"];
+        all.extend(args);
+        let out = fuji(dir.path(), &all);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains("--"), "{}", stderr(&out));
+    }
+}
+
+#[test]
+fn empty_and_garbage_scene_files() {
+    assert_refused("", &["scene.toml", "missing field `camera`"]);
+    let (dir, path) = scene("");
+    std::fs::write(&path, [0x89u8, 0x50, 0xff, 0x00, 0x13, 0x37, 0xfe]).unwrap();
+    let out = fuji(dir.path(), &["render", "scene.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("not UTF-8"), "{}", stderr(&out));
+    let out = fuji(dir.path(), &["render", "missing.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("missing.toml: cannot read"),
+        "{}",
+        stderr(&out)
+    );
+    assert_refused("[camera\nposition = 1", &["scene.toml:1:"]);
+}
+
+/// A mesh object pointing at `mesh.obj`, whose content is `obj`.
+fn assert_mesh_refused(obj: &[u8], needles: &[&str]) {
+    let body = format!("{CAMERA}[[objects]]\nshape = \"mesh\"\npath = \"mesh.obj\"\n");
+    let (dir, _) = scene(&body);
+    std::fs::write(dir.path().join("mesh.obj"), obj).unwrap();
+    let out = fuji(
+        dir.path(),
+        &["render", "scene.toml", "--width", "8", "--height", "8"],
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("mesh.obj"), "the error names the mesh: {err}");
+    for n in needles {
+        assert!(err.contains(n), "stderr lacks {n:?}: {err}");
+    }
+}
+
+#[test]
+fn bad_meshes() {
+    let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    assert_mesh_refused(format!("{tri}f 1 2 4\n").as_bytes(), &["out of bounds"]);
+    assert_mesh_refused(format!("{tri}f 1 2 0\n").as_bytes(), &["out of bounds"]);
+    assert_mesh_refused(format!("{tri}f -1 -2 -4\n").as_bytes(), &["out of bounds"]);
+    assert_mesh_refused(b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", &["not finite"]);
+    assert_mesh_refused(b"v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n", &["not finite"]);
+    assert_mesh_refused(
+        format!("{tri}vn 0 0 1\nvn 0 0 inf\nvn 0 0 1\nf 1//1 2//2 3//3\n").as_bytes(),
+        &["normal 2", "not finite"],
+    );
+    assert_mesh_refused(b"", &["no faces"]);
+    assert_mesh_refused(b"# only a comment\nv 0 0 0\n", &["no faces"]);
+    let garbage: Vec<u8> = (0..4096u32)
+        .map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8)
+        .collect();
+    assert_mesh_refused(&garbage, &["not an OBJ text file"]);
+    assert_mesh_refused(b"v 0 zero 0\nf 1 1 1\n", &["invalid OBJ"]);
+}
+
+#[test]
+fn missing_and_unreadable_mesh_files() {
+    let body = format!("{CAMERA}[[objects]]\nshape = \"mesh\"\npath = \"models/nope.obj\"\n");
+    let (dir, _) = scene(&body);
+    let out = fuji(dir.path(), &["render", "scene.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(
+        err.contains("models/nope.obj") && err.contains("cannot read"),
+        "{err}"
+    );
+    // A folder where a file should be cannot be read either.
+    std::fs::create_dir_all(dir.path().join("models/nope.obj")).unwrap();
+    let out = fuji(dir.path(), &["render", "scene.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("cannot read"), "{}", stderr(&out));
+}
+
+#[test]
+fn inconsistent_objects() {
+    assert_refused(
+        &format!("{CAMERA}[[objects]]\nshape = \"mesh\"\n"),
+        &["scene.toml:5:9", "needs `path`"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[[objects]]\nshape = \"cube\"\nmaterial = \"gold\"\n"),
+        &["scene.toml:6:12", "unknown material 'gold'"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[[objects]]\nshape = \"quad\"\nsubdivisions = 2\n"),
+        &["scene.toml:6:16", "icospheres only"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[[objects]]\nshape = \"cube\"\nsmooth = true\n"),
+        &["scene.toml:5:9", "flat"],
+    );
+}
+
+#[test]
+fn bad_arguments() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = fuji(dir.path(), &["render", "-o", "out.jpg"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("use .png or .exr"),
+        "{}",
+        stderr(&out)
+    );
+    let out = fuji(dir.path(), &["render", "--threads", "0"]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "clap rejects it: {}",
+        stderr(&out)
+    );
+    let out = fuji(
+        dir.path(),
+        &["render", "--accel", "grid", "--width", "8", "--height", "8"],
+    );
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("not available yet"),
+        "{}",
+        stderr(&out)
+    );
+    let out = fuji(dir.path(), &["render", "--spp", "many"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn thread_count_does_not_change_a_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let common = ["render", "--width", "67", "--height", "41", "--spp", "3"];
+    let mut outputs = Vec::new();
+    for threads in ["1", "2", "5"] {
+        for ext in ["png", "exr"] {
+            let name = format!("t{threads}.{ext}");
+            let mut args = common.to_vec();
+            args.extend(["--threads", threads, "-o", &name]);
+            let out = fuji(dir.path(), &args);
+            assert!(out.status.success(), "{}", stderr(&out));
+            outputs.push((ext, std::fs::read(dir.path().join(&name)).unwrap()));
+        }
+    }
+    for ext in ["png", "exr"] {
+        let files: Vec<_> = outputs.iter().filter(|(e, _)| *e == ext).collect();
+        assert!(
+            files.windows(2).all(|w| w[0].1 == w[1].1),
+            "{ext} files differ"
+        );
+    }
+    // No temporary file is left behind by the atomic writes.
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert!(names.iter().all(|n| !n.starts_with(".fuji-")), "{names:?}");
+}
+
+#[test]
+fn no_arguments_renders_the_default_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    // The bare command with flags but no subcommand renders too; keep it small here.
+    let out = fuji(
+        dir.path(),
+        &["--width", "32", "--height", "18", "--spp", "1"],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("fuji.png"),
+        "says where the image went: {stdout}"
+    );
+    assert!(dir.path().join("fuji.png").is_file());
+}
+
+#[test]
+fn example_prints_a_scene_that_renders() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = fuji(dir.path(), &["example"]);
+    assert!(out.status.success());
+    assert_eq!(
+        String::from_utf8(out.stdout.clone()).unwrap(),
+        fuji_harness::DEFAULT_SCENE
+    );
+    std::fs::write(dir.path().join("example.toml"), &out.stdout).unwrap();
+    let args = [
+        "render",
+        "example.toml",
+        "--width",
+        "24",
+        "--height",
+        "16",
+        "--spp",
+        "1",
+    ];
+    let a = fuji(dir.path(), &[&args[..], &["-o", "a.exr"]].concat());
+    assert!(a.status.success(), "{}", stderr(&a));
+    let b = fuji(
+        dir.path(),
+        &[
+            "--width", "24", "--height", "16", "--spp", "1", "-o", "b.exr",
+        ],
+    );
+    assert!(b.status.success(), "{}", stderr(&b));
+    // The printed scene is the built-in scene.
+    let cmp = fuji(dir.path(), &["compare", "a.exr", "b.exr"]);
+    assert!(cmp.status.success(), "{}", stderr(&cmp));
+    assert!(String::from_utf8_lossy(&cmp.stdout).contains("\"differing_pixels\":0"));
+}
+
+#[test]
+fn compare_reports_json_and_writes_a_diff() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = ["render", "--width", "20", "--height", "10", "--spp", "1"];
+    assert!(
+        fuji(dir.path(), &[&base[..], &["-o", "a.png"]].concat())
+            .status
+            .success()
+    );
+    assert!(
+        fuji(
+            dir.path(),
+            &[&base[..], &["-o", "b.png", "--seed", "9"]].concat()
+        )
+        .status
+        .success()
+    );
+    let out = fuji(
+        dir.path(),
+        &["compare", "a.png", "b.png", "--diff", "d.png"],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let line = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(line.lines().count(), 1);
+    for key in [
+        "\"rmse\":",
+        "\"psnr\":",
+        "\"max_abs\":",
+        "\"differing_pixels\":",
+        "\"pixels\":200",
+    ] {
+        assert!(line.contains(key), "{line}");
+    }
+    assert!(
+        !line.contains("\"differing_pixels\":0,"),
+        "another seed changes pixels: {line}"
+    );
+    assert!(dir.path().join("d.png").is_file());
+    let out = fuji(dir.path(), &["compare", "a.png", "nope.png"]);
+    assert_eq!(out.status.code(), Some(1));
+}
+
+#[test]
+fn stats_report_counts_rays() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = fuji(
+        dir.path(),
+        &[
+            "render", "--width", "16", "--height", "9", "--spp", "2", "--stats", "s.json",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json = std::fs::read_to_string(dir.path().join("s.json")).unwrap();
+    assert!(json.contains("\"camera\": 288"), "{json}");
+    for key in [
+        "\"shadow\"",
+        "\"reflection\"",
+        "\"triangles\"",
+        "\"render_ms\"",
+        "\"load_ms\"",
+    ] {
+        assert!(json.contains(key), "{json}");
+    }
+}
