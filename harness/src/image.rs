@@ -111,11 +111,16 @@ fn write_atomic(path: &Path, fill: impl FnOnce(&Path) -> Result<(), String>) -> 
         path: path.to_path_buf(),
         source,
     };
-    let tmp = tempfile::Builder::new()
-        .prefix(".fuji-")
-        .suffix(".partial")
-        .tempfile_in(&dir)
-        .map_err(write_error)?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".fuji-").suffix(".partial");
+    // Temporary files are private by default; the image is not, so it gets the usual mode
+    // (0666 less the umask).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let tmp = builder.tempfile_in(&dir).map_err(write_error)?;
     fill(tmp.path()).map_err(|e| image_error(path, e))?;
     tmp.as_file().sync_all().map_err(write_error)?;
     tmp.persist(path).map_err(|e| write_error(e.error))?;

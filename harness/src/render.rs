@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use std::io::IsTerminal;
 
 /// The side of a render tile, in pixels.
-pub const TILE_SIZE: u32 = 32;
+pub const TILE_SIZE: u32 = 16;
 
 /// A linear RGB image, row-major, three `f32` per pixel.
 #[derive(Clone, Debug, PartialEq)]

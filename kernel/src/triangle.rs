@@ -75,13 +75,48 @@ impl Hit {
     }
 }
 
+/// The axis permutation `(kx, ky, kz)` of a sheared ray, as a type, so that the per-triangle
+/// permutation is a perfectly predicted branch on register values instead of indexed memory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Axes {
+    Xyz,
+    Xzy,
+    Yxz,
+    Yzx,
+    Zxy,
+    Zyx,
+}
+
+impl Axes {
+    fn of(kx: usize, ky: usize, kz: usize) -> Self {
+        match (kx, ky, kz) {
+            (0, 1, _) => Axes::Xyz,
+            (0, 2, _) => Axes::Xzy,
+            (1, 0, _) => Axes::Yxz,
+            (1, 2, _) => Axes::Yzx,
+            (2, 0, _) => Axes::Zxy,
+            _ => Axes::Zyx,
+        }
+    }
+
+    #[inline(always)]
+    fn permute(self, v: Vec3) -> Vec3 {
+        match self {
+            Axes::Xyz => v,
+            Axes::Xzy => Vec3::new(v.x, v.z, v.y),
+            Axes::Yxz => Vec3::new(v.y, v.x, v.z),
+            Axes::Yzx => Vec3::new(v.y, v.z, v.x),
+            Axes::Zxy => Vec3::new(v.z, v.x, v.y),
+            Axes::Zyx => Vec3::new(v.z, v.y, v.x),
+        }
+    }
+}
+
 /// The per-ray part of the watertight test, computed once and reused for every triangle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShearedRay {
     origin: Vec3,
-    kx: usize,
-    ky: usize,
-    kz: usize,
+    axes: Axes,
     sx: f32,
     sy: f32,
     sz: f32,
@@ -110,9 +145,7 @@ impl ShearedRay {
         }
         Self {
             origin: ray.origin,
-            kx,
-            ky,
-            kz,
+            axes: Axes::of(kx, ky, kz),
             sx: d[kx] / d[kz],
             sy: d[ky] / d[kz],
             sz: 1.0 / d[kz],
@@ -122,21 +155,18 @@ impl ShearedRay {
     }
 
     /// The intersection of the prepared ray with `tri`, tagged with `index`.
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, tri: &Triangle, index: u32) -> Option<Hit> {
-        // Four lanes with the axis masked by 3 let the compiler drop the bounds checks.
-        let lanes = |v: Vec3| {
-            let d = v - self.origin;
-            [d.x, d.y, d.z, 0.0]
-        };
-        let (a, b, c) = (lanes(tri.v[0]), lanes(tri.v[1]), lanes(tri.v[2]));
-        let (kx, ky, kz) = (self.kx & 3, self.ky & 3, self.kz & 3);
-        let ax = a[kx] - self.sx * a[kz];
-        let ay = a[ky] - self.sy * a[kz];
-        let bx = b[kx] - self.sx * b[kz];
-        let by = b[ky] - self.sy * b[kz];
-        let cx = c[kx] - self.sx * c[kz];
-        let cy = c[ky] - self.sy * c[kz];
+        // Vertices relative to the origin, their axes permuted to (kx, ky, kz).
+        let a = self.axes.permute(tri.v[0] - self.origin);
+        let b = self.axes.permute(tri.v[1] - self.origin);
+        let c = self.axes.permute(tri.v[2] - self.origin);
+        let ax = a.x - self.sx * a.z;
+        let ay = a.y - self.sy * a.z;
+        let bx = b.x - self.sx * b.z;
+        let by = b.y - self.sy * b.z;
+        let cx = c.x - self.sx * c.z;
+        let cy = c.y - self.sy * c.z;
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
@@ -160,9 +190,9 @@ impl ShearedRay {
         if det == 0.0 || !det.is_finite() {
             return None;
         }
-        let az = self.sz * a[kz];
-        let bz = self.sz * b[kz];
-        let cz = self.sz * c[kz];
+        let az = self.sz * a.z;
+        let bz = self.sz * b.z;
+        let cz = self.sz * c.z;
         let t_scaled = u * az + v * bz + w * cz;
         let inv = 1.0 / det;
         let t = t_scaled * inv;
