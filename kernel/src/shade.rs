@@ -50,21 +50,23 @@ pub fn radiance(scene: &Scene, ray: Ray, stats: &mut RayStats) -> Vec3 {
 
         if material.diffuse.max_element() > 0.0 {
             for light in scene.lights() {
-                let to_light = light.position - origin;
+                // Irradiance is measured at the surface point; only the shadow ray starts from
+                // the offset origin.
+                let to_light = light.position - p;
                 let dist2 = to_light.length_squared();
                 if !(dist2 > 0.0 && dist2.is_finite()) {
                     continue;
                 }
-                let dist = libm::sqrtf(dist2);
-                let l = to_light / dist;
+                let l = to_light / libm::sqrtf(dist2);
                 let cos = ns.dot(l);
                 // Light below the geometric surface is blocked by the surface itself.
                 if !(ng.dot(l) > 0.0 && cos > 0.0) {
                     continue;
                 }
                 stats.shadow += 1;
-                let shadow = Ray::new(origin, l)
-                    .with_interval(0.0, dist)
+                // Unnormalized direction: the light sits at t = 1.
+                let shadow = Ray::new(origin, light.position - origin)
+                    .with_interval(0.0, 1.0)
                     .at_time(ray.time);
                 if scene.any_hit(&shadow) {
                     continue;
