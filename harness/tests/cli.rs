@@ -451,3 +451,39 @@ fn stats_report_counts_rays() {
         assert!(json.contains(key), "{json}");
     }
 }
+
+/// The complete example of `docs/scene-format.md` is a valid scene.
+#[test]
+fn documented_example_parses() {
+    let doc = include_str!("../../docs/scene-format.md");
+    let start = doc.find("```toml\n").expect("a toml block") + "```toml\n".len();
+    let end = start + doc[start..].find("```").expect("closed");
+    let example = &doc[start..end];
+    let file = fuji_harness::format::parse(example, Path::new("scene-format.md"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(file.objects.len(), 4);
+    assert_eq!(file.materials.len(), 2);
+    // Everything but the mesh builds (the mesh file is not shipped with the docs).
+    let dir = tempfile::tempdir().unwrap();
+    let body = example.replace("models/bunny.obj", "bunny.obj");
+    std::fs::write(
+        dir.path().join("bunny.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("scene.toml"), body).unwrap();
+    let out = fuji(
+        dir.path(),
+        &[
+            "render",
+            "scene.toml",
+            "--width",
+            "16",
+            "--height",
+            "9",
+            "--spp",
+            "1",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+}

@@ -26,6 +26,30 @@
 //! - [`shapes`], [`transform`], [`normals`]: built-in primitives, object transforms and vertex
 //!   normals, so that geometry is produced by the same bits everywhere.
 //! - [`srgb`], [`stats`]: output encoding and ray counters.
+//!
+//! ## Example
+//! A grey floor under one light, rendered into a buffer the caller owns:
+//! ```
+//! use fuji_kernel::{Vec3, accel::Accel, camera::Camera, light::Light, material::Material};
+//! use fuji_kernel::render::{Tile, render_tile};
+//! use fuji_kernel::scene::{Scene, Settings, Shading};
+//! use fuji_kernel::shapes::quad;
+//!
+//! let floor = quad();
+//! let shading = [Shading::flat(0); 2];
+//! let materials = [Material::DEFAULT];
+//! let lights = [Light { position: Vec3::new(0.0, 2.0, 0.0), intensity: Vec3::splat(4.0) }];
+//! let settings = Settings { width: 4, height: 4, spp: 2, seed: 1, max_depth: 0, background: Vec3::ZERO };
+//! let camera = Camera::look_at(Vec3::new(0.0, 1.0, 0.01), Vec3::ZERO, Vec3::Y, 40.0, 4, 4, [0.0, 0.0])
+//!     .unwrap();
+//! let scene = Scene::new(&floor, &shading, &materials, &lights, camera, settings, Accel::Brute).unwrap();
+//!
+//! let tile = Tile { x: 0, y: 0, width: 4, height: 4 };
+//! let mut rgb = [0.0f32; 4 * 4 * 3];
+//! let stats = render_tile(&scene, tile, &mut rgb).unwrap();
+//! assert_eq!(stats.camera, 4 * 4 * 2);
+//! assert!(rgb.iter().all(|&v| v > 0.0)); // every pixel sees the lit floor
+//! ```
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
