@@ -58,21 +58,84 @@ impl Aabb {
     /// The parametric interval of `ray` inside the closed box, clipped to the ray's own interval,
     /// or `None` if they do not meet.
     ///
-    /// Zero direction components are handled: `1/0 = inf`, and the `0 * inf = NaN` that arises
-    /// when the origin lies on a slab plane is discarded by the NaN-ignoring `min`/`max`.
+    /// An axis on which the direction is zero constrains nothing when the origin lies within the
+    /// slab (boundary included) and excludes everything otherwise; this avoids the `0 * inf = NaN`
+    /// that the division would give for an origin on a slab plane.
     pub fn clip(&self, ray: &Ray) -> Option<(f32, f32)> {
-        let inv = Vec3::ONE / ray.dir;
-        let t0 = (self.min - ray.origin) * inv;
-        let t1 = (self.max - ray.origin) * inv;
         let mut lo = ray.tmin;
         let mut hi = ray.tmax;
         for axis in 0..3 {
-            let (a, b) = (t0[axis], t1[axis]);
+            let (o, d) = (ray.origin[axis], ray.dir[axis]);
+            let (min, max) = (self.min[axis], self.max[axis]);
+            if d == 0.0 {
+                if !(o >= min && o <= max) {
+                    return None;
+                }
+                continue;
+            }
+            let inv = 1.0 / d;
+            let (a, b) = ((min - o) * inv, (max - o) * inv);
             let (near, far) = if a <= b { (a, b) } else { (b, a) };
-            // `f32::max` returns the other operand when one is NaN.
+            // `f32::max`/`min` return the other operand when one is NaN.
             lo = lo.max(near);
             hi = hi.min(far);
         }
         (lo <= hi).then_some((lo, hi))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit() -> Aabb {
+        Aabb::new(Vec3::ZERO, Vec3::ONE)
+    }
+
+    #[test]
+    fn grow_and_union() {
+        assert!(Aabb::EMPTY.is_empty());
+        let b = Aabb::EMPTY.grow(Vec3::new(1.0, 2.0, 3.0));
+        assert_eq!(
+            b,
+            Aabb::new(Vec3::new(1.0, 2.0, 3.0), Vec3::new(1.0, 2.0, 3.0))
+        );
+        assert!(!b.is_empty());
+        assert_eq!(Aabb::EMPTY.union(unit()), unit());
+        assert!(unit().contains(Vec3::splat(0.5)) && !unit().contains(Vec3::splat(1.5)));
+    }
+
+    #[test]
+    fn clip_through_and_past() {
+        let r = Ray::new(Vec3::new(-1.0, 0.5, 0.5), Vec3::X);
+        assert_eq!(unit().clip(&r), Some((1.0, 2.0)));
+        let away = Ray::new(Vec3::new(-1.0, 0.5, 0.5), -Vec3::X);
+        assert_eq!(unit().clip(&away), None);
+        let short = r.with_interval(0.0, 0.5);
+        assert_eq!(unit().clip(&short), None);
+        let inside = Ray::new(Vec3::splat(0.5), Vec3::Y);
+        assert_eq!(unit().clip(&inside), Some((0.0, 0.5)));
+    }
+
+    #[test]
+    fn clip_with_zero_direction_components() {
+        // Parallel to two slabs, inside them.
+        let r = Ray::new(Vec3::new(0.5, 0.5, -2.0), Vec3::Z);
+        assert_eq!(unit().clip(&r), Some((2.0, 3.0)));
+        // Parallel, outside a slab: never enters.
+        let r = Ray::new(Vec3::new(1.5, 0.5, -2.0), Vec3::Z);
+        assert_eq!(unit().clip(&r), None);
+        // Parallel and exactly on a face plane: 0 * inf = NaN must not poison the interval.
+        let r = Ray::new(Vec3::new(1.0, 0.5, -2.0), Vec3::Z);
+        assert_eq!(unit().clip(&r), Some((2.0, 3.0)));
+        let r = Ray::new(Vec3::new(0.0, 0.0, -2.0), Vec3::Z);
+        assert_eq!(unit().clip(&r), Some((2.0, 3.0)));
+    }
+
+    #[test]
+    fn flat_box() {
+        let flat = Aabb::new(Vec3::ZERO, Vec3::new(1.0, 0.0, 1.0));
+        let r = Ray::new(Vec3::new(0.5, 1.0, 0.5), -Vec3::Y);
+        assert_eq!(flat.clip(&r), Some((1.0, 1.0)));
     }
 }

@@ -69,13 +69,15 @@ mod tests {
         );
         let ray = Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);
         let tris = [tri, tri, tri];
-        assert_eq!(closest_hit(&tris, &ray).map(|h| h.index), Some(0));
-        // The same from a slice where the duplicate comes first in memory but has a higher index
-        // is impossible; instead check the order rule directly.
-        let mut a = closest_hit(&tris, &ray).unwrap();
-        let b = Hit { index: 1, ..a };
-        assert!(a.is_closer_than(&b) && !b.is_closer_than(&a));
-        a.t = next_up(a.t);
-        assert!(b.is_closer_than(&a));
+        let first = closest_hit(&tris, &ray).unwrap();
+        assert_eq!(first.index, 0);
+        let second = Hit { index: 1, ..first };
+        assert!(first.is_closer_than(&second) && !second.is_closer_than(&first));
+        // A strictly smaller t wins whatever the index.
+        let later = Hit {
+            t: next_up(first.t),
+            ..first
+        };
+        assert!(second.is_closer_than(&later));
     }
 }

@@ -75,7 +75,10 @@ mod tests {
         let expected = f64::from(total) / counts.len() as f64;
         counts
             .iter()
-            .map(|&c| (f64::from(c) - expected).powi(2) / expected)
+            .map(|&c| {
+                let d = f64::from(c) - expected;
+                d * d / expected
+            })
             .sum()
     }
 

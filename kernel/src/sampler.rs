@@ -175,7 +175,7 @@ mod tests {
                 prop_assert!(!ys[yi], "row strip {yi} twice");
                 ys[yi] = true;
                 // x is stratified into count strips only when the grid is full (m * n == count).
-                let m = (count as f32).sqrt() as u32;
+                let m = libm::sqrtf(count as f32) as u32;
                 if m * m == count {
                     let xi = (x * count as f32) as usize;
                     prop_assert!(!xs[xi], "column strip {xi} twice");

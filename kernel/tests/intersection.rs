@@ -138,7 +138,7 @@ fn axis_parallel_rays() {
     let tris = cube();
     for axis in [Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z] {
         // Through the centre, through a face's diagonal (a shared edge), and along a face plane.
-        let side = Basis3::perpendicular(axis);
+        let side = if axis.x != 0.0 { Vec3::Y } else { Vec3::X };
         for offset in [Vec3::ZERO, side * 0.25, side * 0.5] {
             let ray = Ray::new(-axis * 3.0 + offset, axis);
             let hit = closest_hit(&tris, &ray);
@@ -154,13 +154,6 @@ fn axis_parallel_rays() {
                 assert_eq!(h.facing, Facing::Front);
             }
         }
-    }
-}
-
-struct Basis3;
-impl Basis3 {
-    fn perpendicular(a: Vec3) -> Vec3 {
-        if a.x != 0.0 { Vec3::Y } else { Vec3::X }
     }
 }
 
