@@ -5,7 +5,7 @@
 //! reaches a pixel: every such number comes from `fuji-kernel`, so a render here is bit-identical
 //! to one on any other target.
 //!
-//! - [`format`]: the TOML scene format (serde), with positions for every error.
+//! - [`format`](mod@format): the TOML scene format (serde), with positions for every error.
 //! - [`build`]: from a parsed scene to the kernel's triangles, shading, materials and lights.
 //! - [`mesh`]: Wavefront OBJ loading through `tobj`, checked.
 //! - [`render`]: parallel tile rendering with `rayon` and an `indicatif` progress bar.

@@ -1,7 +1,7 @@
 //! The choice of acceleration structure behind the closest-hit and any-hit queries.
 //!
 //! A tagged union rather than a trait object: the kernel has no allocator, and every variant must
-//! return exactly what [`brute`](crate::brute) returns.
+//! return exactly what [`brute`] returns.
 
 use crate::brute;
 use crate::ray::Ray;
