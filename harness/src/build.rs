@@ -12,6 +12,7 @@ use crate::mesh::{self, Mesh};
 use fuji_kernel::Vec3;
 use fuji_kernel::accel::Accel;
 use fuji_kernel::camera::{Camera, CameraError};
+use fuji_kernel::grid::GridParams;
 use fuji_kernel::light::Light;
 use fuji_kernel::material::Material;
 use fuji_kernel::normals::vertex_normals;
@@ -95,7 +96,7 @@ impl Source {
 }
 
 /// Command-line values that replace the scene's own.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Overrides {
     /// `--width`.
     pub width: Option<u32>,
@@ -105,6 +106,8 @@ pub struct Overrides {
     pub spp: Option<u32>,
     /// `--seed`.
     pub seed: Option<u64>,
+    /// `--grid-density`.
+    pub grid_density: Option<f32>,
 }
 
 /// A scene ready for the kernel: it owns the arrays the kernel's [`Scene`] borrows.
@@ -122,11 +125,13 @@ pub struct Built {
     pub camera: Camera,
     /// Render settings.
     pub settings: Settings,
+    /// How finely the grid divides space.
+    pub grid: GridParams,
 }
 
 impl Built {
     /// The kernel's view of this scene.
-    pub fn scene(&self, accel: Accel) -> Result<Scene<'_>> {
+    pub fn scene<'a>(&'a self, accel: Accel<'a>) -> Result<Scene<'a>> {
         Scene::new(
             &self.triangles,
             &self.shading,
@@ -159,6 +164,14 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
     check_override("--width", overrides.width, MAX_SIDE)?;
     check_override("--height", overrides.height, MAX_SIDE)?;
     check_override("--spp", overrides.spp, MAX_SPP)?;
+    if let Some(d) = overrides.grid_density {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(Error::Argument {
+                flag: "--grid-density",
+                message: format!("expected a positive number, found {d}"),
+            });
+        }
+    }
     let r = &file.render;
     let width = overrides.width.unwrap_or(r.width.get_ref().0);
     let height = overrides.height.unwrap_or(r.height.get_ref().0);
@@ -269,6 +282,7 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
         lights,
         camera,
         settings,
+        grid: GridParams::scaled(overrides.grid_density.unwrap_or(file.grid.density.0)),
     })
 }
 

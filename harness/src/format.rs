@@ -36,6 +36,42 @@ pub struct SceneFile {
     /// Objects.
     #[serde(default)]
     pub objects: Vec<ObjectDef>,
+    /// The acceleration grid.
+    #[serde(default)]
+    pub grid: GridDef,
+}
+
+/// `[grid]`: how finely the Fuji grid divides space.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GridDef {
+    /// A factor on the measured default cell densities (cells per triangle).
+    pub density: Positive,
+}
+
+impl Default for GridDef {
+    fn default() -> Self {
+        Self {
+            density: Positive(1.0),
+        }
+    }
+}
+
+/// A finite number above zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Positive(pub f32);
+
+impl<'de> Deserialize<'de> for Positive {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = d.deserialize_any(NumVisitor)?;
+        if v > 0.0 {
+            Ok(Positive(v))
+        } else {
+            Err(de::Error::custom(format!(
+                "expected a number above 0, found {v}"
+            )))
+        }
+    }
 }
 
 /// `[render]`.

@@ -6,6 +6,7 @@
 //! to one on any other target.
 //!
 //! - [`format`](mod@format): the TOML scene format (serde), with positions for every error.
+//! - [`accel`]: the Fuji grid built in harness-owned storage, and its statistics.
 //! - [`build`]: from a parsed scene to the kernel's triangles, shading, materials and lights.
 //! - [`mesh`]: Wavefront OBJ loading through `tobj`, checked.
 //! - [`render`]: parallel tile rendering with `rayon` and an `indicatif` progress bar.
@@ -15,6 +16,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod accel;
 pub mod build;
 pub mod compare;
 pub mod error;

@@ -1,6 +1,7 @@
 //! `fuji`: render scenes, print the default scene, compare images.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use fuji_harness::accel::BuiltGrid;
 use fuji_harness::build::{self, Overrides};
 use fuji_harness::error::{Error, Result};
 use fuji_harness::render::{self, Options};
@@ -61,9 +62,12 @@ struct RenderArgs {
     /// Image height, replacing the scene's.
     #[arg(long)]
     height: Option<u32>,
-    /// Acceleration structure.
-    #[arg(long, value_enum, default_value_t = AccelArg::Brute)]
+    /// Acceleration structure; both give the same image, bit for bit.
+    #[arg(long, value_enum, default_value_t = AccelArg::Grid)]
     accel: AccelArg,
+    /// A factor on the grid's cell densities, replacing the scene's `[grid] density`.
+    #[arg(long, value_name = "FACTOR")]
+    grid_density: Option<f32>,
     /// Write statistics (rays by kind, triangles, time per phase) as JSON to this file.
     #[arg(long, value_name = "FILE.json")]
     stats: Option<PathBuf>,
@@ -85,10 +89,6 @@ fn ms(since: Instant) -> f64 {
 }
 
 fn run_render(args: &RenderArgs) -> Result<()> {
-    let accel = match args.accel {
-        AccelArg::Brute => Accel::Brute,
-        AccelArg::Grid => return Err(Error::NotAvailable("--accel grid (issue 3)")),
-    };
     // Refuse an unknown extension before spending time on the render.
     image::Format::of(&args.output)?;
     let overrides = Overrides {
@@ -96,12 +96,20 @@ fn run_render(args: &RenderArgs) -> Result<()> {
         height: args.height,
         spp: args.spp,
         seed: args.seed,
+        grid_density: args.grid_density,
     };
     let start = Instant::now();
     let built = build::load(args.scene.as_deref(), &overrides)?;
     let load_ms = ms(start);
 
     let start = Instant::now();
+    let grid = match args.accel {
+        AccelArg::Brute => None,
+        AccelArg::Grid => Some(BuiltGrid::build(&built.triangles, &built.grid)?),
+    };
+    let accel = grid
+        .as_ref()
+        .map_or(Accel::Brute, |g| Accel::Grid(g.grid()));
     let scene = built.scene(accel)?;
     let accel_ms = ms(start);
 
@@ -149,6 +157,7 @@ fn run_render(args: &RenderArgs) -> Result<()> {
             accel: format!("{:?}", args.accel).to_lowercase(),
             triangles: built.triangles.len(),
             lights: built.lights.len(),
+            grid: grid.as_ref().map(|g| g.stats(built.triangles.len())),
             rays: Rays::from(ray_stats),
             non_finite_samples: ray_stats.non_finite_samples,
             mrays_per_second: ray_stats.total_rays() as f64 / (render_ms * 1e3).max(1e-9),

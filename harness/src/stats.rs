@@ -63,6 +63,8 @@ pub struct Report {
     pub triangles: usize,
     /// Lights in the scene.
     pub lights: usize,
+    /// The grid, when one was built.
+    pub grid: Option<crate::accel::GridStats>,
     /// Rays cast.
     pub rays: Rays,
     /// Samples whose radiance was not finite and was replaced by black.

@@ -4,23 +4,27 @@
 //! return exactly what [`brute`] returns.
 
 use crate::brute;
+use crate::grid::Grid;
 use crate::ray::Ray;
 use crate::triangle::{Hit, Triangle};
 
 /// An acceleration structure over a scene's triangle slice.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
 #[non_exhaustive]
-pub enum Accel {
+pub enum Accel<'a> {
     /// Test every triangle.
     #[default]
     Brute,
+    /// Walk the Fuji grid built over the same triangles.
+    Grid(Grid<'a>),
 }
 
-impl Accel {
+impl Accel<'_> {
     /// The closest hit of `ray` among `triangles`.
     pub fn closest_hit(&self, triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
         match self {
             Accel::Brute => brute::closest_hit(triangles, ray),
+            Accel::Grid(grid) => grid.closest_hit(triangles, ray),
         }
     }
 
@@ -28,6 +32,7 @@ impl Accel {
     pub fn any_hit(&self, triangles: &[Triangle], ray: &Ray) -> bool {
         match self {
             Accel::Brute => brute::any_hit(triangles, ray),
+            Accel::Grid(grid) => grid.any_hit(triangles, ray),
         }
     }
 }

@@ -91,7 +91,7 @@ pub struct Scene<'a> {
     lights: &'a [Light],
     camera: Camera,
     settings: Settings,
-    accel: Accel,
+    accel: Accel<'a>,
 }
 
 fn non_negative(v: Vec3) -> bool {
@@ -107,7 +107,7 @@ impl<'a> Scene<'a> {
         lights: &'a [Light],
         camera: Camera,
         settings: Settings,
-        accel: Accel,
+        accel: Accel<'a>,
     ) -> Result<Self, SceneError> {
         let pixels = u64::from(settings.width) * u64::from(settings.height);
         if pixels == 0 || pixels > u64::from(u32::MAX) {
@@ -158,7 +158,7 @@ impl<'a> Scene<'a> {
     }
 
     /// The same scene traced with another accelerator.
-    pub fn with_accel(self, accel: Accel) -> Self {
+    pub fn with_accel(self, accel: Accel<'a>) -> Self {
         Self { accel, ..self }
     }
 
@@ -196,7 +196,7 @@ impl<'a> Scene<'a> {
     }
 
     /// The accelerator.
-    pub fn accel(&self) -> Accel {
+    pub fn accel(&self) -> Accel<'a> {
         self.accel
     }
 

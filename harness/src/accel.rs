@@ -1,0 +1,117 @@
+//! Building the Fuji grid in harness-owned storage: the kernel's counting pass sizes three
+//! vectors, its fill pass writes them.
+
+use crate::error::{Error, Result};
+use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan};
+use fuji_kernel::triangle::Triangle;
+use serde::Serialize;
+use std::time::Instant;
+
+/// A grid and the storage it lives in.
+#[derive(Clone, Debug)]
+pub struct BuiltGrid {
+    levels: Vec<GridLevel>,
+    cells: Vec<Cell>,
+    refs: Vec<u32>,
+    /// Milliseconds spent in the counting pass.
+    pub count_ms: f64,
+    /// Milliseconds spent in the fill pass.
+    pub fill_ms: f64,
+}
+
+/// What `--stats` reports about a grid.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GridStats {
+    /// Grid levels (the root and every nested grid).
+    pub levels: usize,
+    /// Cells at each depth, the root's first.
+    pub cells_per_depth: Vec<u64>,
+    /// Nested grids at each depth, the root's first.
+    pub grids_per_depth: Vec<u64>,
+    /// Root resolution per axis.
+    pub root_resolution: [u32; 3],
+    /// Triangle references in leaf cells.
+    pub refs: usize,
+    /// References per triangle.
+    pub refs_per_triangle: f64,
+    /// Bytes of storage.
+    pub bytes: usize,
+    /// Build time, milliseconds (counting and fill passes).
+    pub build_ms: f64,
+    /// Of which the counting pass.
+    pub count_ms: f64,
+}
+
+impl BuiltGrid {
+    /// Counts, allocates and fills a grid over `triangles`.
+    pub fn build(triangles: &[Triangle], params: &GridParams) -> Result<Self> {
+        let fail = |e| Error::Render(format!("grid build: {e:?}"));
+        let start = Instant::now();
+        let plan = GridPlan::new(triangles, params).map_err(fail)?;
+        let mut scratch = vec![0u32; plan.count_scratch_len(triangles)];
+        let sizes = plan.count(triangles, &mut scratch).map_err(fail)?;
+        drop(scratch);
+        let count_ms = start.elapsed().as_secs_f64() * 1e3;
+        let start = Instant::now();
+        let mut levels = vec![GridLevel::EMPTY; sizes.levels];
+        let mut cells = vec![Cell::default(); sizes.cells];
+        let mut refs = vec![0u32; sizes.refs];
+        let filled = plan
+            .fill(triangles, &mut levels, &mut cells, &mut refs)
+            .map_err(fail)?;
+        if filled != sizes {
+            return Err(Error::Render(format!(
+                "grid build: the fill pass wrote {filled:?}, the counting pass said {sizes:?}"
+            )));
+        }
+        Ok(Self {
+            levels,
+            cells,
+            refs,
+            count_ms,
+            fill_ms: start.elapsed().as_secs_f64() * 1e3,
+        })
+    }
+
+    /// The grid, for traversal.
+    pub fn grid(&self) -> Grid<'_> {
+        Grid::new(&self.levels, &self.cells, &self.refs)
+    }
+
+    /// Statistics for `--stats`.
+    pub fn stats(&self, triangles: usize) -> GridStats {
+        // Depth of every level: children are listed by their parents' cells.
+        let mut depth = vec![0usize; self.levels.len()];
+        for (index, level) in self.levels.iter().enumerate() {
+            let first = level.first_cell as usize;
+            let cells = self
+                .cells
+                .get(first..first + level.cell_count() as usize)
+                .unwrap_or(&[]);
+            let below = depth[index] + 1;
+            for child in cells.iter().filter_map(Cell::nested) {
+                if let Some(d) = depth.get_mut(child as usize) {
+                    *d = below;
+                }
+            }
+        }
+        let deepest = depth.iter().copied().max().unwrap_or(0);
+        let mut cells_per_depth = vec![0u64; deepest + 1];
+        let mut grids_per_depth = vec![0u64; deepest + 1];
+        for (level, &d) in self.levels.iter().zip(&depth) {
+            cells_per_depth[d] += u64::from(level.cell_count());
+            grids_per_depth[d] += 1;
+        }
+        GridStats {
+            levels: self.levels.len(),
+            cells_per_depth,
+            grids_per_depth,
+            root_resolution: self.levels.first().map_or([0; 3], |l| l.res),
+            refs: self.refs.len(),
+            refs_per_triangle: self.refs.len() as f64 / triangles.max(1) as f64,
+            bytes: self.grid().bytes(),
+            build_ms: self.count_ms + self.fill_ms,
+            count_ms: self.count_ms,
+        }
+    }
+}

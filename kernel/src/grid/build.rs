@@ -1,0 +1,439 @@
+//! Building the grid: a counting pass that sizes the storage, then a fill pass that writes it.
+//!
+//! Both passes run the same recursion and take the same decisions in the same order, so the fill
+//! pass uses exactly the sizes the counting pass reported:
+//!
+//! 1. The root covers the bounds of all triangles that can be hit (non-degenerate ones).
+//! 2. For a level, every candidate triangle is counted into each cell it is listed in (padded
+//!    cell range, then the exact overlap test), a prefix sum places the runs, and a second sweep
+//!    writes the references; runs are therefore sorted by triangle index.
+//! 3. A root cell holding more than `max_leaf` triangles becomes a nested level over the part of
+//!    the cell its triangles occupy (the cell's box intersected with their bounds), built the same
+//!    way from the cell's run, in cell order.
+//!
+//! Both passes take a nested level's candidates from its cell's run in the root: the fill pass
+//! from the reference slice it has written, the counting pass from the same runs laid out in a
+//! caller scratch slice of [`GridPlan::count_scratch_len`] values.
+
+use super::level::GridLevel;
+use super::{Cell, Grid, GridParams};
+use crate::aabb::Aabb;
+use crate::triangle::Triangle;
+
+/// Why a grid could not be built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum GridError {
+    /// More triangles, cells or references than `u32` can index.
+    TooLarge,
+    /// A storage or scratch slice is shorter than the counting pass said.
+    StorageTooSmall,
+    /// A parameter is not a positive finite number.
+    BadParams,
+}
+
+/// The lengths of the three storage slices.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct GridSizes {
+    /// Levels, the root included.
+    pub levels: usize,
+    /// Cells of all levels.
+    pub cells: usize,
+    /// Triangle references of all leaf cells.
+    pub refs: usize,
+}
+
+/// Whether a triangle can ever be hit: finite, with a non-zero normal (see
+/// [`ShearedRay::intersect`](crate::triangle::ShearedRay::intersect)).
+fn hittable(tri: &Triangle) -> bool {
+    tri.is_finite() && tri.normal() != glam::Vec3::ZERO
+}
+
+/// The root level and parameters of a grid over a triangle slice.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridPlan {
+    root: GridLevel,
+    params: GridParams,
+    triangles: u32,
+}
+
+/// The deepest nesting below the root: nested grids are leaves (a two-level grid).
+///
+/// The counting pass finds a nested level's candidates in the root's runs, which it lays out in
+/// its scratch; a level below that would need the nested runs too, whose size the counting pass
+/// cannot know before it has counted them.
+pub const MAX_NESTING: u32 = 1;
+
+impl GridPlan {
+    /// Plans a grid over `triangles`: one sweep for the bounds, no storage.
+    pub fn new(triangles: &[Triangle], params: &GridParams) -> Result<Self, GridError> {
+        let positive = |x: f32| x.is_finite() && x > 0.0;
+        if !positive(params.density) || !positive(params.nested_density) {
+            return Err(GridError::BadParams);
+        }
+        let n = u32::try_from(triangles.len()).map_err(|_| GridError::TooLarge)?;
+        let mut bounds = Aabb::EMPTY;
+        let mut live = 0u32;
+        for tri in triangles.iter().filter(|t| hittable(t)) {
+            bounds = bounds.grow(tri.v[0]).grow(tri.v[1]).grow(tri.v[2]);
+            live += 1;
+        }
+        if bounds.is_empty() {
+            bounds = Aabb::new(glam::Vec3::ZERO, glam::Vec3::ZERO);
+        }
+        let root = GridLevel::new(bounds, live, params.density, params.max_root_resolution, 0);
+        Ok(Self {
+            root,
+            params: GridParams {
+                max_depth: params.max_depth.min(MAX_NESTING),
+                ..*params
+            },
+            triangles: n,
+        })
+    }
+
+    /// The root level.
+    pub fn root(&self) -> &GridLevel {
+        &self.root
+    }
+
+    /// The length of the scratch slice [`GridPlan::count`] needs: the root's counters and the
+    /// root's references. One sweep over the triangles, no storage.
+    pub fn count_scratch_len(&self, triangles: &[Triangle]) -> usize {
+        let mut root_refs = 0usize;
+        for tri in triangles.iter().filter(|t| hittable(t)) {
+            for_each_cell(&self.root, tri, |_| root_refs += 1);
+        }
+        self.root.cell_count() as usize + root_refs
+    }
+
+    fn nested_level(
+        &self,
+        parent: &GridLevel,
+        cell: [u32; 3],
+        bounds: Aabb,
+        n: u32,
+        first: u32,
+    ) -> GridLevel {
+        // The part of the cell that the triangles occupy.
+        let cell_box = parent.cell_box(cell);
+        let lo = bounds.min.max(cell_box.min);
+        let hi = bounds.max.min(cell_box.max).max(lo);
+        GridLevel::new(
+            Aabb::new(lo, hi),
+            n,
+            self.params.nested_density,
+            self.params.max_nested_resolution,
+            first,
+        )
+    }
+
+    /// The counting pass: the storage lengths [`GridPlan::fill`] needs. `scratch` must hold
+    /// [`GridPlan::count_scratch_len`] values.
+    ///
+    /// It lays out the root's runs in `scratch` as the fill pass lays them out in the reference
+    /// slice, so a nested level finds its candidates in its root cell's run.
+    pub fn count(
+        &self,
+        triangles: &[Triangle],
+        scratch: &mut [u32],
+    ) -> Result<GridSizes, GridError> {
+        if triangles.len() != self.triangles as usize {
+            return Err(GridError::StorageTooSmall);
+        }
+        let root = &self.root;
+        let n_cells = root.cell_count() as usize;
+        let (ends, rest) = scratch
+            .split_at_mut_checked(n_cells)
+            .ok_or(GridError::StorageTooSmall)?;
+        // Counts, then exclusive prefix sums, then the scatter turns each entry into its run's end.
+        ends.fill(0);
+        for tri in triangles.iter().filter(|t| hittable(t)) {
+            for_each_cell(root, tri, |i| {
+                if let Some(e) = ends.get_mut(local_index(root, i)) {
+                    *e += 1;
+                }
+            });
+        }
+        let mut total = 0u64;
+        for e in ends.iter_mut() {
+            let count = u64::from(*e);
+            *e = u32::try_from(total).map_err(|_| GridError::TooLarge)?;
+            total += count;
+        }
+        let root_refs = usize::try_from(total).map_err(|_| GridError::TooLarge)?;
+        let runs = rest
+            .get_mut(..root_refs)
+            .ok_or(GridError::StorageTooSmall)?;
+        for (t, tri) in triangles.iter().enumerate().filter(|(_, t)| hittable(t)) {
+            for_each_cell(root, tri, |i| {
+                if let Some(e) = ends.get_mut(local_index(root, i)) {
+                    if let Some(slot) = runs.get_mut(*e as usize) {
+                        *slot = t as u32;
+                    }
+                    *e += 1;
+                }
+            });
+        }
+        let mut sizes = GridSizes {
+            levels: 1,
+            cells: n_cells,
+            refs: root_refs,
+        };
+        if self.params.max_depth == 0 {
+            return Ok(sizes);
+        }
+        if self.params.max_depth == 0 {
+            return Ok(sizes);
+        }
+        for c in 0..n_cells {
+            let start = if c == 0 { 0 } else { ends[c - 1] as usize };
+            let run = runs.get(start..ends[c] as usize).unwrap_or(&[]);
+            if run.len() <= self.params.max_leaf as usize {
+                continue;
+            }
+            let mut bounds = Aabb::EMPTY;
+            for tri in run.iter().filter_map(|&t| triangles.get(t as usize)) {
+                bounds = bounds.grow(tri.v[0]).grow(tri.v[1]).grow(tri.v[2]);
+            }
+            let first = u32::try_from(sizes.cells).map_err(|_| GridError::TooLarge)?;
+            let child =
+                self.nested_level(root, cell_coords(root, c), bounds, run.len() as u32, first);
+            sizes.levels += 1;
+            sizes.cells = sizes
+                .cells
+                .checked_add(child.cell_count() as usize)
+                .filter(|&c| c <= u32::MAX as usize)
+                .ok_or(GridError::TooLarge)?;
+            let mut refs = 0usize;
+            for tri in run.iter().filter_map(|&t| triangles.get(t as usize)) {
+                for_each_cell(&child, tri, |_| refs += 1);
+            }
+            sizes.refs = sizes
+                .refs
+                .checked_add(refs)
+                .filter(|&r| r <= u32::MAX as usize)
+                .ok_or(GridError::TooLarge)?;
+        }
+        Ok(sizes)
+    }
+
+    /// The fill pass: writes the grid into slices of exactly (or at least) the counted lengths.
+    pub fn fill<'a>(
+        &self,
+        triangles: &[Triangle],
+        levels: &'a mut [GridLevel],
+        cells: &'a mut [Cell],
+        refs: &'a mut [u32],
+    ) -> Result<GridSizes, GridError> {
+        if triangles.len() != self.triangles as usize || levels.is_empty() {
+            return Err(GridError::StorageTooSmall);
+        }
+        let mut f = Filler {
+            plan: self,
+            triangles,
+            levels,
+            cells,
+            refs,
+            sizes: GridSizes {
+                levels: 1,
+                cells: self.root.cell_count() as usize,
+                refs: 0,
+            },
+        };
+        if f.cells.len() < f.sizes.cells {
+            return Err(GridError::StorageTooSmall);
+        }
+        f.levels[0] = self.root;
+        f.fill_level(0, Candidates::All, 0)?;
+        Ok(f.sizes)
+    }
+}
+
+/// Where a level's candidate triangles come from.
+#[derive(Clone, Copy)]
+enum Candidates {
+    /// Every hittable triangle (the root).
+    All,
+    /// The run `refs[first .. first + count]` of the parent cell.
+    Run { first: usize, count: usize },
+}
+
+struct Filler<'p, 't, 'a> {
+    plan: &'p GridPlan,
+    triangles: &'t [Triangle],
+    levels: &'a mut [GridLevel],
+    cells: &'a mut [Cell],
+    refs: &'a mut [u32],
+    sizes: GridSizes,
+}
+
+impl Filler<'_, '_, '_> {
+    fn candidate(&self, from: Candidates, k: usize) -> Option<u32> {
+        match from {
+            Candidates::All => {
+                let t = self.triangles.get(k)?;
+                hittable(t).then_some(k as u32)
+            }
+            Candidates::Run { first, .. } => self.refs.get(first + k).copied(),
+        }
+    }
+
+    fn candidate_count(&self, from: Candidates) -> usize {
+        match from {
+            Candidates::All => self.triangles.len(),
+            Candidates::Run { count, .. } => count,
+        }
+    }
+
+    fn fill_level(&mut self, index: usize, from: Candidates, depth: u32) -> Result<(), GridError> {
+        let level = *self.levels.get(index).ok_or(GridError::StorageTooSmall)?;
+        let first = level.first_cell as usize;
+        let n_cells = level.cell_count() as usize;
+        let region = first..first + n_cells;
+        self.cells
+            .get_mut(region.clone())
+            .ok_or(GridError::StorageTooSmall)?
+            .fill(Cell::default());
+        let n = self.candidate_count(from);
+        // Count.
+        for k in 0..n {
+            let Some(t) = self.candidate(from, k) else {
+                continue;
+            };
+            let Some(tri) = self.triangles.get(t as usize) else {
+                continue;
+            };
+            let cells = &mut *self.cells;
+            for_each_cell(&level, tri, |i| {
+                if let Some(c) = cells.get_mut(level.cell_index(i)) {
+                    c.count += 1;
+                }
+            });
+        }
+        // Place the runs.
+        let mut next = self.sizes.refs;
+        for c in &mut self.cells[region.clone()] {
+            c.first = u32::try_from(next).map_err(|_| GridError::TooLarge)?;
+            next += c.count as usize;
+            c.count = 0;
+        }
+        if next > self.refs.len() || next > u32::MAX as usize {
+            return Err(GridError::StorageTooSmall);
+        }
+        self.sizes.refs = next;
+        // Write the references, in triangle order.
+        for k in 0..n {
+            let Some(t) = self.candidate(from, k) else {
+                continue;
+            };
+            let Some(tri) = self.triangles.get(t as usize) else {
+                continue;
+            };
+            let (cells, refs) = (&mut *self.cells, &mut *self.refs);
+            for_each_cell(&level, tri, |i| {
+                if let Some(c) = cells.get_mut(level.cell_index(i)) {
+                    if let Some(slot) = refs.get_mut(c.first as usize + c.count as usize) {
+                        *slot = t;
+                    }
+                    c.count += 1;
+                }
+            });
+        }
+        if depth >= self.plan.params.max_depth {
+            return Ok(());
+        }
+        // Nest the crowded cells, depth first.
+        for c in 0..n_cells {
+            let cell = self.cells[first + c];
+            if cell.count <= self.plan.params.max_leaf {
+                continue;
+            }
+            let i = cell_coords(&level, c);
+            let run = Candidates::Run {
+                first: cell.first as usize,
+                count: cell.count as usize,
+            };
+            let mut bounds = Aabb::EMPTY;
+            for k in 0..cell.count as usize {
+                if let Some(tri) = self
+                    .candidate(run, k)
+                    .and_then(|t| self.triangles.get(t as usize))
+                {
+                    bounds = bounds.grow(tri.v[0]).grow(tri.v[1]).grow(tri.v[2]);
+                }
+            }
+            let child_first = u32::try_from(self.sizes.cells).map_err(|_| GridError::TooLarge)?;
+            let child = self
+                .plan
+                .nested_level(&level, i, bounds, cell.count, child_first);
+            let child_index = self.sizes.levels;
+            let slot = self
+                .levels
+                .get_mut(child_index)
+                .ok_or(GridError::StorageTooSmall)?;
+            *slot = child;
+            self.sizes.levels += 1;
+            self.sizes.cells += child.cell_count() as usize;
+            if self.sizes.cells > self.cells.len() {
+                return Err(GridError::StorageTooSmall);
+            }
+            self.fill_level(child_index, run, depth + 1)?;
+            self.cells[first + c] = Cell {
+                first: u32::try_from(child_index).map_err(|_| GridError::TooLarge)?,
+                count: Cell::NESTED,
+            };
+        }
+        Ok(())
+    }
+}
+
+/// Calls `f` with every cell of `level` that lists `tri`, in row-major order.
+#[inline]
+fn for_each_cell(level: &GridLevel, tri: &Triangle, mut f: impl FnMut([u32; 3])) {
+    let (lo, hi) = level.cell_range(tri);
+    let single = lo == hi;
+    for z in lo[2]..=hi[2] {
+        for y in lo[1]..=hi[1] {
+            for x in lo[0]..=hi[0] {
+                let i = [x, y, z];
+                // A padded box within one cell is listed there without the overlap test
+                // ([`GridLevel::holds`] applies the same rule).
+                if single || level.meets(tri, i) {
+                    f(i);
+                }
+            }
+        }
+    }
+}
+
+fn local_index(level: &GridLevel, i: [u32; 3]) -> usize {
+    i[0] as usize + level.res[0] as usize * (i[1] as usize + level.res[1] as usize * i[2] as usize)
+}
+
+fn cell_coords(level: &GridLevel, c: usize) -> [u32; 3] {
+    let rx = level.res[0] as usize;
+    let ry = level.res[1] as usize;
+    [
+        (c % rx) as u32,
+        ((c / rx) % ry) as u32,
+        (c / (rx * ry)) as u32,
+    ]
+}
+
+/// Plans, counts and fills in one call for callers that already hold storage of the right size;
+/// returns the grid over it.
+pub fn build_into<'a>(
+    plan: &GridPlan,
+    triangles: &[Triangle],
+    levels: &'a mut [GridLevel],
+    cells: &'a mut [Cell],
+    refs: &'a mut [u32],
+) -> Result<Grid<'a>, GridError> {
+    let sizes = plan.fill(triangles, levels, cells, refs)?;
+    Ok(Grid::new(
+        &levels[..sizes.levels],
+        &cells[..sizes.cells],
+        &refs[..sizes.refs],
+    ))
+}

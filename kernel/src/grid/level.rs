@@ -1,0 +1,231 @@
+//! One level of the grid: its box, its resolution and the geometry of its cells.
+//!
+//! ## The resolution rule
+//! Cleary and Wyvill ("Analysis of an algorithm for fast ray tracing using uniform space
+//! subdivision", The Visual Computer 1988) show that the cost of a uniform grid is lowest when the
+//! number of cells grows linearly with the number of objects. Ize, Shirley and Parker ("Grid
+//! Creation Strategies for Efficient Ray Tracing", IEEE RT 2007) measure the constant for root and
+//! nested grids. With `n` triangles in a box of extents `E` and a density `lambda` (cells per
+//! triangle), cubic cells of side `s = cbrt(E.x E.y E.z / (lambda n))` give `round(E_i / s)` cells
+//! along axis `i`. Axes of zero extent (a flat scene) get one cell, and the rule runs over the
+//! remaining axes with the matching root (square root for a plane, the length itself for a line).
+//!
+//! ## Padding
+//! Cells are filled as if they were larger by [`GridLevel::pad`] on every side: `1e-3` of the
+//! cell's largest side plus `2^-18` of the largest coordinate of the level's box. Both terms are far
+//! above the rounding of a hit point or of a cell boundary (a few units in the last place, about
+//! `2^-22` relative), so a triangle hit anywhere in a cell, as the walk computes cells, is listed
+//! in it.
+
+use crate::aabb::Aabb;
+use crate::triangle::Triangle;
+use glam::Vec3;
+
+/// The most cells any one level may have.
+pub const MAX_LEVEL_CELLS: u64 = 1 << 24;
+
+/// One grid level.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridLevel {
+    /// The box the cells divide.
+    pub bounds: Aabb,
+    /// Cells per axis, each at least 1.
+    pub res: [u32; 3],
+    /// The index of this level's first cell in the cell slice.
+    pub first_cell: u32,
+    /// The side of a cell per axis.
+    pub cell: Vec3,
+    /// `1 / cell`, or 0 on an axis of zero extent.
+    pub inv_cell: Vec3,
+    /// The margin by which cells are enlarged when filled.
+    pub pad: f32,
+}
+
+impl GridLevel {
+    /// An empty placeholder, for initializing storage.
+    pub const EMPTY: Self = Self {
+        bounds: Aabb::new(Vec3::ZERO, Vec3::ZERO),
+        res: [1; 3],
+        first_cell: 0,
+        cell: Vec3::ZERO,
+        inv_cell: Vec3::ZERO,
+        pad: 0.0,
+    };
+
+    /// The level over `bounds` for `n` triangles at `density` cells per triangle, at most
+    /// `max_res` cells per axis and [`MAX_LEVEL_CELLS`] in all.
+    pub fn new(bounds: Aabb, n: u32, density: f32, max_res: u32, first_cell: u32) -> Self {
+        let res = resolution(bounds.extent(), n, density, max_res);
+        let extent = bounds.extent().max(Vec3::ZERO);
+        let r = Vec3::new(res[0] as f32, res[1] as f32, res[2] as f32);
+        let cell = extent / r;
+        let inv_cell = Vec3::select(cell.cmpgt(Vec3::ZERO), Vec3::ONE / cell, Vec3::ZERO);
+        let magnitude = bounds.min.abs().max(bounds.max.abs()).max_element();
+        let pad = cell.max_element() * 1e-3 + magnitude * (1.0 / 262_144.0);
+        Self {
+            bounds,
+            res,
+            first_cell,
+            cell,
+            inv_cell,
+            pad,
+        }
+    }
+
+    /// The number of cells.
+    pub fn cell_count(&self) -> u32 {
+        self.res[0] * self.res[1] * self.res[2]
+    }
+
+    /// The cell index along `axis` of coordinate `x`, clamped into the grid.
+    #[inline]
+    pub fn index(&self, axis: usize, x: f32) -> u32 {
+        let f = (x - self.bounds.min[axis]) * self.inv_cell[axis];
+        if !(f > 0.0) {
+            return 0;
+        }
+        // `as` saturates; clamp to the last cell.
+        (f as u32).min(self.res[axis] - 1)
+    }
+
+    /// The coordinate of the boundary below cell `i` along `axis` (`i == res` gives the top).
+    #[inline]
+    pub fn boundary(&self, axis: usize, i: u32) -> f32 {
+        if i >= self.res[axis] {
+            self.bounds.max[axis]
+        } else {
+            self.bounds.min[axis] + self.cell[axis] * i as f32
+        }
+    }
+
+    /// The global index of cell `(x, y, z)`.
+    #[inline]
+    pub fn cell_index(&self, i: [u32; 3]) -> usize {
+        self.first_cell as usize
+            + i[0] as usize
+            + self.res[0] as usize * (i[1] as usize + self.res[1] as usize * i[2] as usize)
+    }
+
+    /// The unpadded box of cell `(x, y, z)`.
+    pub fn cell_box(&self, i: [u32; 3]) -> Aabb {
+        let lo = Vec3::new(
+            self.boundary(0, i[0]),
+            self.boundary(1, i[1]),
+            self.boundary(2, i[2]),
+        );
+        let hi = Vec3::new(
+            self.boundary(0, i[0] + 1),
+            self.boundary(1, i[1] + 1),
+            self.boundary(2, i[2] + 1),
+        );
+        Aabb::new(lo, hi)
+    }
+
+    /// The range of cells `[lo, hi]` (inclusive) that the padded bounding box of `tri` reaches.
+    pub fn cell_range(&self, tri: &Triangle) -> ([u32; 3], [u32; 3]) {
+        let lo = tri.v[0].min(tri.v[1]).min(tri.v[2]) - Vec3::splat(self.pad);
+        let hi = tri.v[0].max(tri.v[1]).max(tri.v[2]) + Vec3::splat(self.pad);
+        let mut a = [0; 3];
+        let mut b = [0; 3];
+        for axis in 0..3 {
+            a[axis] = self.index(axis, lo[axis]);
+            b[axis] = self.index(axis, hi[axis]);
+        }
+        (a, b)
+    }
+
+    /// Whether `tri` is listed in cell `i`: the cell lies in the triangle's padded cell range, and
+    /// either that range is this one cell or the triangle meets the padded cell. The fill pass
+    /// lists triangles by exactly this rule.
+    pub fn holds(&self, tri: &Triangle, i: [u32; 3]) -> bool {
+        let (lo, hi) = self.cell_range(tri);
+        (0..3).all(|a| lo[a] <= i[a] && i[a] <= hi[a]) && (lo == hi || self.meets(tri, i))
+    }
+
+    /// Whether `tri` meets the padded box of cell `i`.
+    #[inline]
+    pub fn meets(&self, tri: &Triangle, i: [u32; 3]) -> bool {
+        let b = self.cell_box(i);
+        let centre = (b.min + b.max) * 0.5;
+        let half = (b.max - b.min) * 0.5 + Vec3::splat(self.pad);
+        crate::overlap::triangle_box(&tri.v, centre, half)
+    }
+
+    /// The box in which rays are walked: the bounds grown by the padding.
+    pub fn padded_bounds(&self) -> Aabb {
+        Aabb::new(
+            self.bounds.min - Vec3::splat(self.pad),
+            self.bounds.max + Vec3::splat(self.pad),
+        )
+    }
+}
+
+/// Cells per axis by the cube-root rule (see the module documentation).
+pub fn resolution(extent: Vec3, n: u32, density: f32, max_res: u32) -> [u32; 3] {
+    let max_res = max_res.max(1);
+    let largest = extent.max_element();
+    if !(largest > 0.0) || !extent.is_finite() {
+        return [1; 3];
+    }
+    // Axes thinner than a millionth of the largest count as flat.
+    let live = extent.cmpgt(Vec3::splat(largest * 1e-6));
+    let dims = [live.x, live.y, live.z].iter().filter(|&&l| l).count() as f32;
+    let volume = (0..3)
+        .filter(|&a| live.test(a))
+        .fold(1.0f64, |v, a| v * f64::from(extent[a]));
+    let target = f64::from((density * n as f32).max(1.0));
+    let side = libm::pow(volume / target, 1.0 / f64::from(dims)) as f32;
+    let mut res = [1u32; 3];
+    for (a, r) in res.iter_mut().enumerate() {
+        if live.test(a) && side > 0.0 {
+            let cells = libm::roundf(extent[a] / side);
+            *r = if cells.is_finite() {
+                (cells as u32).clamp(1, max_res)
+            } else {
+                max_res
+            };
+        }
+    }
+    // Keep the level within MAX_LEVEL_CELLS by shrinking every axis alike.
+    while u64::from(res[0]) * u64::from(res[1]) * u64::from(res[2]) > MAX_LEVEL_CELLS {
+        for r in res.iter_mut() {
+            *r = (*r / 2).max(1);
+        }
+    }
+    res
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cube_root_rule() {
+        // 1000 triangles at density 1 in a unit cube: 10 cells per axis.
+        assert_eq!(resolution(Vec3::ONE, 1000, 1.0, 256), [10, 10, 10]);
+        // Twice as long on x: twice the cells there, the same cell side.
+        let r = resolution(Vec3::new(2.0, 1.0, 1.0), 2000, 1.0, 256);
+        assert_eq!(r, [20, 10, 10]);
+        // A flat scene: square-root rule over the plane.
+        assert_eq!(
+            resolution(Vec3::new(1.0, 0.0, 1.0), 100, 1.0, 256),
+            [10, 1, 10]
+        );
+        // Capped per axis.
+        assert_eq!(resolution(Vec3::ONE, 1 << 30, 1.0, 64), [64, 64, 64]);
+        // Degenerate boxes.
+        assert_eq!(resolution(Vec3::ZERO, 10, 1.0, 64), [1, 1, 1]);
+        assert_eq!(resolution(Vec3::NAN, 10, 1.0, 64), [1, 1, 1]);
+    }
+
+    #[test]
+    fn indices_clamp() {
+        let l = GridLevel::new(Aabb::new(Vec3::ZERO, Vec3::ONE), 1000, 1.0, 256, 0);
+        assert_eq!(l.index(0, -5.0), 0);
+        assert_eq!(l.index(0, 0.55), 5);
+        assert_eq!(l.index(0, 1.0), 9);
+        assert_eq!(l.index(0, f32::NAN), 0);
+        assert_eq!(l.index(0, f32::INFINITY), 9);
+        assert_eq!(l.boundary(0, 10), 1.0);
+    }
+}

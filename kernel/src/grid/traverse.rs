@@ -1,0 +1,179 @@
+//! Walking the grid: Amanatides and Woo, "A Fast Voxel Traversal Algorithm for Ray Tracing"
+//! (Eurographics 1987).
+//!
+//! The ray is clipped to a level's padded box; the walk starts in the cell of the entry point and
+//! steps, one axis at a time, across the boundary the ray crosses first. Each boundary's ray
+//! parameter is computed afresh from the cell index (`(boundary - origin) / dir`) rather than
+//! accumulated, so no error builds up over long walks. An axis along which the direction is zero
+//! never steps. When two boundaries are crossed at the same parameter (a ray through a cell edge or
+//! corner) the lower axis steps first and the cell in between is visited with zero length, which
+//! costs a little and loses nothing.
+//!
+//! The closest-hit walk tests every reference of each leaf cell against the full ray interval,
+//! keeps the best hit under [`Hit::is_closer_than`], and stops once that hit lies strictly before
+//! the current cell's exit. Nested levels are walked the same way inside their parent cell, to a
+//! bounded depth.
+
+use super::level::GridLevel;
+use super::{Cell, Grid};
+use crate::ray::Ray;
+use crate::triangle::{Hit, ShearedRay, Triangle};
+
+/// Nesting deeper than this is ignored by the walk (the build never makes it).
+const MAX_WALK_DEPTH: u32 = 8;
+
+/// What a visit tells the walk.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Flow {
+    Continue,
+    Stop,
+}
+
+impl Grid<'_> {
+    fn level(&self, index: u32) -> Option<&GridLevel> {
+        self.levels.get(index as usize)
+    }
+
+    fn run(&self, cell: &Cell) -> &[u32] {
+        let first = cell.first as usize;
+        self.refs
+            .get(first..first.saturating_add(cell.count as usize))
+            .unwrap_or(&[])
+    }
+
+    /// The closest hit of `ray` among `triangles` (the slice the grid was built over).
+    pub fn closest_hit(&self, triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
+        let mut search = Closest {
+            triangles,
+            sheared: ShearedRay::new(ray),
+            best: None,
+        };
+        self.walk(0, ray, 0, &mut |grid, cell, t_exit| {
+            for &r in grid.run(cell) {
+                search.test(r);
+            }
+            match search.best {
+                Some(b) if b.t < t_exit => Flow::Stop,
+                _ => Flow::Continue,
+            }
+        });
+        search.best
+    }
+
+    /// Whether `ray` hits any of `triangles` (the slice the grid was built over).
+    pub fn any_hit(&self, triangles: &[Triangle], ray: &Ray) -> bool {
+        let sheared = ShearedRay::new(ray);
+        let mut found = false;
+        self.walk(0, ray, 0, &mut |grid, cell, _| {
+            found = grid.run(cell).iter().any(|&r| {
+                triangles
+                    .get(r as usize)
+                    .is_some_and(|tri| sheared.intersect(tri, r).is_some())
+            });
+            if found { Flow::Stop } else { Flow::Continue }
+        });
+        found
+    }
+
+    /// Walks level `index` along `ray`, calling `visit(grid, leaf cell, exit parameter)` for the
+    /// leaf cells in ray order, descending into nested levels.
+    fn walk(
+        &self,
+        index: u32,
+        ray: &Ray,
+        depth: u32,
+        visit: &mut dyn FnMut(&Self, &Cell, f32) -> Flow,
+    ) -> Flow {
+        let Some(level) = self.level(index) else {
+            return Flow::Continue;
+        };
+        let Some((t0, t1)) = level.padded_bounds().clip(ray) else {
+            return Flow::Continue;
+        };
+        let entry = ray.at(t0);
+        let mut i = [0u32; 3];
+        let mut step = [0i8; 3];
+        let mut next = [f32::INFINITY; 3];
+        for a in 0..3 {
+            i[a] = level.index(a, entry[a]);
+            let d = ray.dir[a];
+            if d > 0.0 {
+                step[a] = 1;
+                next[a] = (level.boundary(a, i[a] + 1) - ray.origin[a]) / d;
+            } else if d < 0.0 {
+                step[a] = -1;
+                next[a] = (level.boundary(a, i[a]) - ray.origin[a]) / d;
+            }
+        }
+        // Every step moves one index monotonically, so the walk ends within this many cells.
+        let limit = level.res[0] + level.res[1] + level.res[2] + 3;
+        for _ in 0..limit {
+            let t_exit = next[0].min(next[1]).min(next[2]).min(t1);
+            let Some(cell) = self.cells.get(level.cell_index(i)) else {
+                return Flow::Continue;
+            };
+            let flow = match cell.nested() {
+                Some(child) if depth < MAX_WALK_DEPTH => {
+                    match self.walk(child, ray, depth + 1, visit) {
+                        Flow::Stop => Flow::Stop,
+                        // The parent's stop rule, at the parent cell's exit.
+                        Flow::Continue => visit(self, &Cell::default(), t_exit),
+                    }
+                }
+                Some(_) => Flow::Continue,
+                None => visit(self, cell, t_exit),
+            };
+            if flow == Flow::Stop {
+                return Flow::Stop;
+            }
+            if !(t_exit < t1) {
+                break;
+            }
+            // Step across the nearest boundary; ties go to the lowest axis.
+            let a = if next[0] <= next[1] && next[0] <= next[2] {
+                0
+            } else if next[1] <= next[2] {
+                1
+            } else {
+                2
+            };
+            if step[a] > 0 {
+                i[a] += 1;
+                if i[a] >= level.res[a] {
+                    break;
+                }
+                next[a] = (level.boundary(a, i[a] + 1) - ray.origin[a]) / ray.dir[a];
+            } else if step[a] < 0 {
+                if i[a] == 0 {
+                    break;
+                }
+                i[a] -= 1;
+                next[a] = (level.boundary(a, i[a]) - ray.origin[a]) / ray.dir[a];
+            } else {
+                break;
+            }
+        }
+        Flow::Continue
+    }
+}
+
+struct Closest<'t> {
+    triangles: &'t [Triangle],
+    sheared: ShearedRay,
+    best: Option<Hit>,
+}
+
+impl Closest<'_> {
+    #[inline]
+    fn test(&mut self, r: u32) {
+        let Some(tri) = self.triangles.get(r as usize) else {
+            return;
+        };
+        if let Some(hit) = self.sheared.intersect(tri, r) {
+            if self.best.is_none_or(|b| hit.is_closer_than(&b)) {
+                self.best = Some(hit);
+                self.sheared = self.sheared.with_tmax(crate::brute::next_up(hit.t));
+            }
+        }
+    }
+}
