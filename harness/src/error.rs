@@ -101,9 +101,6 @@ pub enum Error {
     /// Something the kernel refused (a bug in the harness if it ever shows).
     #[error("render failed: {0}")]
     Render(String),
-    /// A feature that a later issue brings.
-    #[error("{0} is not available yet")]
-    NotAvailable(&'static str),
 }
 
 /// The harness's result type.

@@ -272,6 +272,49 @@ fn inconsistent_objects() {
         &format!("{CAMERA}[[objects]]\nshape = \"cube\"\nsmooth = true\n"),
         &["scene.toml:5:9", "flat"],
     );
+    assert_refused(
+        &format!("{CAMERA}[grid]\ndensity = 0\n"),
+        &["scene.toml:5:11", "above 0"],
+    );
+}
+
+#[test]
+fn grid_and_brute_force_write_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    for (accel, density) in [
+        ("brute", "1"),
+        ("grid", "1"),
+        ("grid", "0.1"),
+        ("grid", "10"),
+    ] {
+        let name = format!("{accel}-{density}.exr");
+        let out = fuji(
+            dir.path(),
+            &[
+                "render",
+                "--width",
+                "48",
+                "--height",
+                "27",
+                "--spp",
+                "2",
+                "--accel",
+                accel,
+                "--grid-density",
+                density,
+                "-o",
+                &name,
+            ],
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let brute = std::fs::read(dir.path().join("brute-1.exr")).unwrap();
+    for density in ["1", "0.1", "10"] {
+        assert!(
+            std::fs::read(dir.path().join(format!("grid-{density}.exr"))).unwrap() == brute,
+            "density {density}"
+        );
+    }
 }
 
 #[test]
@@ -291,16 +334,22 @@ fn bad_arguments() {
         "clap rejects it: {}",
         stderr(&out)
     );
-    let out = fuji(
-        dir.path(),
-        &["render", "--accel", "grid", "--width", "8", "--height", "8"],
-    );
-    assert_eq!(out.status.code(), Some(1));
-    assert!(
-        stderr(&out).contains("not available yet"),
-        "{}",
+    let out = fuji(dir.path(), &["render", "--accel", "octree"]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "clap rejects it: {}",
         stderr(&out)
     );
+    for bad in ["0", "-1", "nan", "inf"] {
+        let flag = format!("--grid-density={bad}");
+        let out = fuji(
+            dir.path(),
+            &["render", &flag, "--width", "8", "--height", "8"],
+        );
+        assert_ne!(out.status.code(), Some(0), "{flag}: {}", stderr(&out));
+        assert!(stderr(&out).contains("--grid-density"), "{}", stderr(&out));
+    }
     let out = fuji(dir.path(), &["render", "--spp", "many"]);
     assert_eq!(out.status.code(), Some(2));
 }

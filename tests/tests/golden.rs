@@ -9,6 +9,7 @@
 //! To re-bless after an intended change: `INSTA_UPDATE=always cargo test -p fuji-tests --test
 //! golden`, then look at the new PNGs and say in the commit why they changed.
 
+use fuji_harness::accel::BuiltGrid;
 use fuji_harness::build::{self, Overrides, Source};
 use fuji_harness::render::{self, Frame, Options};
 use fuji_harness::{compare, image};
@@ -28,24 +29,36 @@ fn failure_dir() -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join("golden")
 }
 
-/// Renders golden scene `name`: `golden/NAME.toml`, or the built-in scene for `default`
-/// (at a reduced size, so the test stays fast).
+/// The built-in scene's size in the golden test: small, so the test stays fast.
+const DEFAULT_GOLDEN: Overrides = Overrides {
+    width: Some(160),
+    height: Some(90),
+    spp: Some(4),
+    seed: None,
+    grid_density: None,
+};
+
+/// Renders golden scene `name` with the grid (the default accelerator).
 fn render_golden(name: &str) -> Frame {
+    render_with(name, true, &DEFAULT_GOLDEN)
+}
+
+/// Renders golden scene `name`: `golden/NAME.toml`, or the built-in scene for `default` (with
+/// `default_size`), with the grid or by brute force.
+fn render_with(name: &str, grid: bool, default_size: &Overrides) -> Frame {
     let (src, overrides) = if name == "default" {
-        let o = Overrides {
-            width: Some(160),
-            height: Some(90),
-            spp: Some(4),
-            seed: None,
-        };
-        (Source::builtin(), o)
+        (Source::builtin(), *default_size)
     } else {
         let path = golden_dir().join(format!("{name}.toml"));
         (Source::read(&path).unwrap(), Overrides::default())
     };
     let file = src.parse().unwrap();
     let built = build::build(&file, &src, &overrides).unwrap();
-    let scene = built.scene(Accel::Brute).unwrap();
+    let storage = grid.then(|| BuiltGrid::build(&built.triangles, &built.grid).unwrap());
+    let accel = storage
+        .as_ref()
+        .map_or(Accel::Brute, |g| Accel::Grid(g.grid()));
+    let scene = built.scene(accel).unwrap();
     render::render(&scene, &Options::default()).unwrap().0
 }
 
@@ -189,6 +202,23 @@ fn shadows() {
 #[test]
 fn primitives() {
     golden("primitives");
+}
+
+/// The grid and the brute-force oracle render every golden scene to the same bits.
+#[test]
+fn grid_equals_brute_force_on_every_golden_scene() {
+    // The built-in scene is compared smaller: brute force tests its 6,416 triangles per ray.
+    let small = Overrides {
+        width: Some(64),
+        height: Some(36),
+        spp: Some(2),
+        ..DEFAULT_GOLDEN
+    };
+    for name in ["default", "bunny", "mirrors", "shadows", "primitives"] {
+        let grid = render_with(name, true, &small);
+        let brute = render_with(name, false, &small);
+        assert_eq!(digest(&grid), digest(&brute), "{name}");
+    }
 }
 
 #[test]
