@@ -55,9 +55,9 @@ pub struct GridParams {
 impl GridParams {
     /// The measured defaults (see `docs/performance.md`).
     pub const DEFAULT: Self = Self {
-        density: 2.0,
-        nested_density: 2.0,
-        max_leaf: 16,
+        density: 0.5,
+        nested_density: 0.5,
+        max_leaf: 4,
         max_depth: 1,
         max_root_resolution: 256,
         max_nested_resolution: 64,

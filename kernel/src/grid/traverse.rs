@@ -47,6 +47,7 @@ impl Grid<'_> {
             triangles,
             sheared: ShearedRay::new(ray),
             best: None,
+            mailbox: Mailbox::new(),
         };
         self.walk(0, ray, 0, &mut |grid, cell, t_exit| {
             for &r in grid.run(cell) {
@@ -64,11 +65,13 @@ impl Grid<'_> {
     pub fn any_hit(&self, triangles: &[Triangle], ray: &Ray) -> bool {
         let sheared = ShearedRay::new(ray);
         let mut found = false;
+        let mut mailbox = Mailbox::new();
         self.walk(0, ray, 0, &mut |grid, cell, _| {
             found = grid.run(cell).iter().any(|&r| {
-                triangles
-                    .get(r as usize)
-                    .is_some_and(|tri| sheared.intersect(tri, r).is_some())
+                mailbox.first_visit(r)
+                    && triangles
+                        .get(r as usize)
+                        .is_some_and(|tri| sheared.intersect(tri, r).is_some())
             });
             if found { Flow::Stop } else { Flow::Continue }
         });
@@ -77,12 +80,12 @@ impl Grid<'_> {
 
     /// Walks level `index` along `ray`, calling `visit(grid, leaf cell, exit parameter)` for the
     /// leaf cells in ray order, descending into nested levels.
-    fn walk(
+    fn walk<F: FnMut(&Self, &Cell, f32) -> Flow>(
         &self,
         index: u32,
         ray: &Ray,
         depth: u32,
-        visit: &mut dyn FnMut(&Self, &Cell, f32) -> Flow,
+        visit: &mut F,
     ) -> Flow {
         let Some(level) = self.level(index) else {
             return Flow::Continue;
@@ -157,15 +160,49 @@ impl Grid<'_> {
     }
 }
 
+/// The last few triangles a ray was tested against. A triangle listed in several cells is
+/// tested once: a second test of the same ray could only repeat the first one's answer (or,
+/// with the interval since shrunk, reject a hit that cannot win), so skipping it changes no bit.
+struct Mailbox {
+    recent: [u32; Self::SIZE],
+    next: usize,
+}
+
+impl Mailbox {
+    const SIZE: usize = 16;
+
+    fn new() -> Self {
+        Self {
+            recent: [u32::MAX; Self::SIZE],
+            next: 0,
+        }
+    }
+
+    /// Whether `r` is not among the recent triangles; remembers it.
+    #[inline]
+    fn first_visit(&mut self, r: u32) -> bool {
+        if self.recent.contains(&r) {
+            return false;
+        }
+        self.recent[self.next % Self::SIZE] = r;
+        self.next = self.next.wrapping_add(1);
+        true
+    }
+}
+
 struct Closest<'t> {
     triangles: &'t [Triangle],
     sheared: ShearedRay,
     best: Option<Hit>,
+    mailbox: Mailbox,
 }
 
 impl Closest<'_> {
     #[inline]
     fn test(&mut self, r: u32) {
+        if !self.mailbox.first_visit(r) {
+            return;
+        }
         let Some(tri) = self.triangles.get(r as usize) else {
             return;
         };

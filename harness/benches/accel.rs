@@ -1,0 +1,146 @@
+//! Ray throughput on the Stanford bunny, one thread: the Fuji grid, brute force, and the
+//! compressed wide BVH of `obvhs` (a well-kept Rust BVH, used here only as a yardstick).
+//!
+//! Every structure uses fuji's own watertight triangle test, so the comparison is between
+//! acceleration structures. Two ray sets: coherent camera rays (a 64 x 64 pinhole view of the
+//! bunny) and incoherent random chords through its bounding box.
+//!
+//! `cargo bench -p fuji-harness --bench accel`; results and ratios in `docs/performance.md`.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use fuji_harness::accel::BuiltGrid;
+use fuji_harness::mesh::load_obj;
+use fuji_kernel::aabb::Aabb;
+use fuji_kernel::brute;
+use fuji_kernel::camera::Camera;
+use fuji_kernel::grid::GridParams;
+use fuji_kernel::ray::Ray;
+use fuji_kernel::rng::Stream;
+use fuji_kernel::triangle::{ShearedRay, Triangle};
+use fuji_kernel::Vec3;
+use obvhs::cwbvh::CwBvh;
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Duration;
+
+fn bunny() -> Vec<Triangle> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/models/stanford-bunny.obj");
+    let mesh = load_obj(&path).expect("the bunny loads");
+    mesh.faces.iter().map(|f| Triangle { v: f.map(|i| mesh.positions[i as usize]) }).collect()
+}
+
+fn bounds(tris: &[Triangle]) -> Aabb {
+    tris.iter().fold(Aabb::EMPTY, |b, t| b.grow(t.v[0]).grow(t.v[1]).grow(t.v[2]))
+}
+
+/// A 64 x 64 view of the whole bunny from the front.
+pub fn camera_rays(b: &Aabb) -> Vec<Ray> {
+    let centre = (b.min + b.max) * 0.5;
+    let size = b.extent().max_element();
+    let eye = centre + Vec3::new(0.0, 0.0, 2.5 * size);
+    let cam = Camera::look_at(eye, centre, Vec3::Y, 30.0, 64, 64, [0.0; 2]).expect("camera");
+    (0..64 * 64).map(|i| cam.ray((i % 64) as f32 + 0.5, (i / 64) as f32 + 0.5, 0.0)).collect()
+}
+
+/// Chords between random points of the bounding box grown by a fifth.
+pub fn chords(b: &Aabb, n: u32) -> Vec<Ray> {
+    let e = b.extent();
+    let lo = b.min - e * 0.2;
+    (0..n)
+        .map(|k| {
+            let s = Stream::new(77, k, 0);
+            let p = |d| lo + e * 1.4 * Vec3::new(s.uniform(d), s.uniform(d + 1), s.uniform(d + 2));
+            let (a, c) = (p(0), p(3));
+            Ray::new(a, c - a)
+        })
+        .collect()
+}
+
+fn to_obvhs(tris: &[Triangle]) -> Vec<obvhs::triangle::Triangle> {
+    let v = |p: Vec3| glam::Vec3A::new(p.x, p.y, p.z);
+    tris.iter()
+        .map(|t| obvhs::triangle::Triangle { v0: v(t.v[0]), v1: v(t.v[1]), v2: v(t.v[2]) })
+        .collect()
+}
+
+fn obvhs_ray(r: &Ray) -> obvhs::ray::Ray {
+    let v = |p: Vec3| glam::Vec3A::new(p.x, p.y, p.z);
+    obvhs::ray::Ray::new(v(r.origin), v(r.dir), r.tmin, r.tmax)
+}
+
+fn bvh_closest(bvh: &CwBvh, tris: &[Triangle], r: &Ray) -> bool {
+    let sheared = ShearedRay::new(r);
+    let mut hit = obvhs::ray::RayHit::none();
+    bvh.ray_traverse(obvhs_ray(r), &mut hit, |_, id| {
+        let i = bvh.primitive_indices[id];
+        sheared.intersect(&tris[i as usize], i).map_or(f32::INFINITY, |h| h.t)
+    })
+}
+
+fn bvh_any(bvh: &CwBvh, tris: &[Triangle], r: &Ray) -> bool {
+    let sheared = ShearedRay::new(r);
+    !bvh.ray_traverse_miss(obvhs_ray(r), |_, id| {
+        let i = bvh.primitive_indices[id];
+        sheared.intersect(&tris[i as usize], i).map_or(f32::INFINITY, |h| h.t)
+    })
+}
+
+fn throughput(c: &mut Criterion) {
+    let tris = bunny();
+    let b = bounds(&tris);
+    let grid = BuiltGrid::build(&tris, &GridParams::DEFAULT).expect("grid");
+    let g = grid.grid();
+    let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
+        &to_obvhs(&tris),
+        obvhs::BvhBuildParams::medium_build(),
+        &mut Duration::default(),
+    );
+    let sets = [("camera", camera_rays(&b)), ("chords", chords(&b, 4096))];
+    for (kind, rays) in &sets {
+        // Brute force is ~10^4 times slower: a slice of the rays keeps its run short.
+        let few = &rays[..64];
+        let mut group = c.benchmark_group(format!("bunny/{kind}"));
+        group.sample_size(20).measurement_time(Duration::from_secs(3));
+        group.throughput(Throughput::Elements(rays.len() as u64));
+        group.bench_function(BenchmarkId::new("closest", "grid"), |bench| {
+            bench.iter(|| rays.iter().filter(|r| g.closest_hit(&tris, r).is_some()).count())
+        });
+        group.bench_function(BenchmarkId::new("closest", "obvhs-cwbvh"), |bench| {
+            bench.iter(|| rays.iter().filter(|r| bvh_closest(&bvh, &tris, r)).count())
+        });
+        group.bench_function(BenchmarkId::new("any", "grid"), |bench| {
+            bench.iter(|| rays.iter().filter(|r| g.any_hit(&tris, r)).count())
+        });
+        group.bench_function(BenchmarkId::new("any", "obvhs-cwbvh"), |bench| {
+            bench.iter(|| rays.iter().filter(|r| bvh_any(&bvh, &tris, r)).count())
+        });
+        group.throughput(Throughput::Elements(few.len() as u64));
+        group.sample_size(10);
+        group.bench_function(BenchmarkId::new("closest", "brute"), |bench| {
+            bench.iter(|| few.iter().filter(|r| brute::closest_hit(&tris, black_box(r)).is_some()).count())
+        });
+        group.bench_function(BenchmarkId::new("any", "brute"), |bench| {
+            bench.iter(|| few.iter().filter(|r| brute::any_hit(&tris, black_box(r))).count())
+        });
+        group.finish();
+    }
+    let mut group = c.benchmark_group("bunny/build");
+    group.sample_size(10).throughput(Throughput::Elements(tris.len() as u64));
+    group.bench_function("grid", |bench| {
+        bench.iter(|| BuiltGrid::build(black_box(&tris), &GridParams::DEFAULT).expect("grid"))
+    });
+    let otris = to_obvhs(&tris);
+    group.bench_function("obvhs-cwbvh", |bench| {
+        bench.iter(|| {
+            obvhs::cwbvh::builder::build_cwbvh_from_tris(
+                black_box(&otris),
+                obvhs::BvhBuildParams::medium_build(),
+                &mut Duration::default(),
+            )
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, throughput);
+criterion_main!(benches);

@@ -1,0 +1,177 @@
+//! Measurements of the Fuji grid, printed as Markdown tables for `docs/performance.md`.
+//!
+//! - `cargo run --release -p fuji-harness --example grid_study -- scaling`: build time and
+//!   traversal throughput from 1 k to 1 M triangles (icospheres and bunny instances).
+//! - `cargo run --release -p fuji-harness --example grid_study -- params`: the density and
+//!   nesting threshold, swept on the bunny and on a teapot in a stadium.
+//!
+//! One thread throughout. Throughput is closest-hit over incoherent chords through the scene's
+//! box and coherent camera rays at it.
+
+use fuji_harness::accel::BuiltGrid;
+use fuji_harness::mesh::load_obj;
+use fuji_kernel::Vec3;
+use fuji_kernel::aabb::Aabb;
+use fuji_kernel::camera::Camera;
+use fuji_kernel::grid::GridParams;
+use fuji_kernel::ray::Ray;
+use fuji_kernel::rng::Stream;
+use fuji_kernel::shapes::{icosphere_len, icosphere_triangle};
+use fuji_kernel::triangle::Triangle;
+use std::path::Path;
+use std::time::Instant;
+
+fn model(name: &str) -> Vec<Triangle> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/models").join(name);
+    let mesh = load_obj(&path).expect("model loads");
+    mesh.faces.iter().map(|f| Triangle { v: f.map(|i| mesh.positions[i as usize]) }).collect()
+}
+
+fn bounds(tris: &[Triangle]) -> Aabb {
+    tris.iter().fold(Aabb::EMPTY, |b, t| b.grow(t.v[0]).grow(t.v[1]).grow(t.v[2]))
+}
+
+fn chords(b: &Aabb, n: u32) -> Vec<Ray> {
+    let e = b.extent();
+    let lo = b.min - e * 0.2;
+    (0..n)
+        .map(|k| {
+            let s = Stream::new(77, k, 0);
+            let p = |d| lo + e * 1.4 * Vec3::new(s.uniform(d), s.uniform(d + 1), s.uniform(d + 2));
+            let (a, c) = (p(0), p(3));
+            Ray::new(a, c - a)
+        })
+        .collect()
+}
+
+fn camera_rays(b: &Aabb, side: u32) -> Vec<Ray> {
+    let centre = (b.min + b.max) * 0.5;
+    let size = b.extent().max_element();
+    let eye = centre + Vec3::new(0.3 * size, 0.4 * size, 2.5 * size);
+    let cam = Camera::look_at(eye, centre, Vec3::Y, 30.0, side, side, [0.0; 2]).expect("camera");
+    (0..side * side).map(|i| cam.ray((i % side) as f32 + 0.5, (i / side) as f32 + 0.5, 0.0)).collect()
+}
+
+struct Measure {
+    build_ms: f64,
+    refs_per_tri: f64,
+    mib: f64,
+    levels: usize,
+    chords: f64,
+    camera: f64,
+}
+
+fn mrays(tris: &[Triangle], grid: &BuiltGrid, rays: &[Ray]) -> f64 {
+    let g = grid.grid();
+    // Best of three, to shed the noise of a shared machine.
+    (0..3)
+        .map(|_| {
+            let start = Instant::now();
+            let hits = rays.iter().filter(|r| g.closest_hit(tris, r).is_some()).count();
+            std::hint::black_box(hits);
+            rays.len() as f64 / start.elapsed().as_secs_f64() / 1e6
+        })
+        .fold(0.0, f64::max)
+}
+
+fn measure(tris: &[Triangle], params: &GridParams) -> Measure {
+    let b = bounds(tris);
+    let start = Instant::now();
+    let grid = BuiltGrid::build(tris, params).expect("grid");
+    let build_ms = start.elapsed().as_secs_f64() * 1e3;
+    let stats = grid.stats(tris.len());
+    Measure {
+        build_ms,
+        refs_per_tri: stats.refs_per_triangle,
+        mib: stats.bytes as f64 / (1 << 20) as f64,
+        levels: stats.levels,
+        chords: mrays(tris, &grid, &chords(&b, 20_000)),
+        camera: mrays(tris, &grid, &camera_rays(&b, 128)),
+    }
+}
+
+fn icosphere(level: u32) -> Vec<Triangle> {
+    (0..icosphere_len(level).unwrap_or(0)).filter_map(|k| icosphere_triangle(level, k)).collect()
+}
+
+fn instances(base: &[Triangle], per_side: u32) -> Vec<Triangle> {
+    let step = bounds(base).extent() * 1.1;
+    let mut out = Vec::with_capacity(base.len() * (per_side * per_side) as usize);
+    for i in 0..per_side {
+        for j in 0..per_side {
+            let offset = Vec3::new(step.x * i as f32, 0.0, step.z * j as f32);
+            out.extend(base.iter().map(|t| Triangle { v: t.v.map(|v| v + offset) }));
+        }
+    }
+    out
+}
+
+fn stadium() -> Vec<Triangle> {
+    let mut tris: Vec<Triangle> = model("teapot.obj")
+        .into_iter()
+        .map(|t| Triangle { v: t.v.map(|v| v * 0.01) })
+        .collect();
+    let s = 500.0;
+    let (a, b, c, d) = (
+        Vec3::new(-s, 0.0, -s),
+        Vec3::new(-s, 0.0, s),
+        Vec3::new(s, 0.0, s),
+        Vec3::new(s, 0.0, -s),
+    );
+    tris.push(Triangle::new(a, b, c));
+    tris.push(Triangle::new(a, c, d));
+    tris
+}
+
+fn scaling() {
+    println!("| scene | triangles | build ms | Mtri/s | refs/tri | MiB | levels | chords Mrays/s | camera Mrays/s |");
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    let bunny = model("stanford-bunny.obj");
+    let mut scenes: Vec<(String, Vec<Triangle>)> =
+        (3..=8).map(|l| (format!("icosphere {l}"), icosphere(l))).collect();
+    for n in [1, 2, 4] {
+        scenes.push((format!("bunny x{}", n * n), instances(&bunny, n)));
+    }
+    for (name, tris) in &scenes {
+        let m = measure(tris, &GridParams::DEFAULT);
+        println!(
+            "| {name} | {} | {:.1} | {:.2} | {:.2} | {:.1} | {} | {:.2} | {:.2} |",
+            tris.len(),
+            m.build_ms,
+            tris.len() as f64 / m.build_ms / 1e3,
+            m.refs_per_tri,
+            m.mib,
+            m.levels,
+            m.chords,
+            m.camera
+        );
+    }
+}
+
+fn params() {
+    let scenes = [("bunny", model("stanford-bunny.obj")), ("teapot in a stadium", stadium())];
+    for (name, tris) in &scenes {
+        println!("\n{name} ({} triangles)\n", tris.len());
+        println!("| density | max_leaf | build ms | refs/tri | MiB | levels | chords Mrays/s | camera Mrays/s |");
+        println!("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+        for density in [0.5f32, 1.0, 2.0, 4.0, 8.0] {
+            for max_leaf in [4u32, 16, 64, u32::MAX] {
+                let p = GridParams { density, nested_density: density, max_leaf, ..GridParams::DEFAULT };
+                let m = measure(tris, &p);
+                let leaf = if max_leaf == u32::MAX { "none".to_string() } else { max_leaf.to_string() };
+                println!(
+                    "| {density} | {leaf} | {:.1} | {:.2} | {:.1} | {} | {:.2} | {:.2} |",
+                    m.build_ms, m.refs_per_tri, m.mib, m.levels, m.chords, m.camera
+                );
+            }
+        }
+    }
+}
+
+fn main() {
+    match std::env::args().nth(1).as_deref() {
+        Some("scaling") => scaling(),
+        Some("params") => params(),
+        _ => eprintln!("usage: grid_study scaling|params"),
+    }
+}
