@@ -97,14 +97,17 @@ impl GridPlan {
         &self.root
     }
 
-    /// The length of the scratch slice [`GridPlan::count`] needs: the root's counters and the
-    /// root's references. One sweep over the triangles, no storage.
+    /// The length of the scratch slice [`GridPlan::count`] needs: the root's counters and room
+    /// for the root's references, bounded by the cells each triangle's padded box reaches (the
+    /// overlap test only removes cells from those). One sweep over the triangles, no storage.
     pub fn count_scratch_len(&self, triangles: &[Triangle]) -> usize {
         let mut root_refs = 0usize;
         for tri in triangles.iter().filter(|t| hittable(t)) {
-            for_each_cell(&self.root, tri, |_| root_refs += 1);
+            let (lo, hi) = self.root.cell_range(tri);
+            let span = |a: usize| (hi[a] - lo[a] + 1) as usize;
+            root_refs = root_refs.saturating_add(span(0) * span(1) * span(2));
         }
-        self.root.cell_count() as usize + root_refs
+        (self.root.cell_count() as usize).saturating_add(root_refs)
     }
 
     fn nested_level(
