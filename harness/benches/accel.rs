@@ -10,6 +10,7 @@
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use fuji_harness::accel::BuiltGrid;
 use fuji_harness::mesh::load_obj;
+use fuji_kernel::Vec3;
 use fuji_kernel::aabb::Aabb;
 use fuji_kernel::brute;
 use fuji_kernel::camera::Camera;
@@ -17,7 +18,6 @@ use fuji_kernel::grid::GridParams;
 use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
 use fuji_kernel::triangle::{ShearedRay, Triangle};
-use fuji_kernel::Vec3;
 use obvhs::cwbvh::CwBvh;
 use std::hint::black_box;
 use std::path::Path;
@@ -26,11 +26,17 @@ use std::time::Duration;
 fn bunny() -> Vec<Triangle> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/models/stanford-bunny.obj");
     let mesh = load_obj(&path).expect("the bunny loads");
-    mesh.faces.iter().map(|f| Triangle { v: f.map(|i| mesh.positions[i as usize]) }).collect()
+    mesh.faces
+        .iter()
+        .map(|f| Triangle {
+            v: f.map(|i| mesh.positions[i as usize]),
+        })
+        .collect()
 }
 
 fn bounds(tris: &[Triangle]) -> Aabb {
-    tris.iter().fold(Aabb::EMPTY, |b, t| b.grow(t.v[0]).grow(t.v[1]).grow(t.v[2]))
+    tris.iter()
+        .fold(Aabb::EMPTY, |b, t| b.grow(t.v[0]).grow(t.v[1]).grow(t.v[2]))
 }
 
 /// A 64 x 64 view of the whole bunny from the front.
@@ -39,7 +45,9 @@ pub fn camera_rays(b: &Aabb) -> Vec<Ray> {
     let size = b.extent().max_element();
     let eye = centre + Vec3::new(0.0, 0.0, 2.5 * size);
     let cam = Camera::look_at(eye, centre, Vec3::Y, 30.0, 64, 64, [0.0; 2]).expect("camera");
-    (0..64 * 64).map(|i| cam.ray((i % 64) as f32 + 0.5, (i / 64) as f32 + 0.5, 0.0)).collect()
+    (0..64 * 64)
+        .map(|i| cam.ray((i % 64) as f32 + 0.5, (i / 64) as f32 + 0.5, 0.0))
+        .collect()
 }
 
 /// Chords between random points of the bounding box grown by a fifth.
@@ -59,7 +67,11 @@ pub fn chords(b: &Aabb, n: u32) -> Vec<Ray> {
 fn to_obvhs(tris: &[Triangle]) -> Vec<obvhs::triangle::Triangle> {
     let v = |p: Vec3| glam::Vec3A::new(p.x, p.y, p.z);
     tris.iter()
-        .map(|t| obvhs::triangle::Triangle { v0: v(t.v[0]), v1: v(t.v[1]), v2: v(t.v[2]) })
+        .map(|t| obvhs::triangle::Triangle {
+            v0: v(t.v[0]),
+            v1: v(t.v[1]),
+            v2: v(t.v[2]),
+        })
         .collect()
 }
 
@@ -73,7 +85,9 @@ fn bvh_closest(bvh: &CwBvh, tris: &[Triangle], r: &Ray) -> bool {
     let mut hit = obvhs::ray::RayHit::none();
     bvh.ray_traverse(obvhs_ray(r), &mut hit, |_, id| {
         let i = bvh.primitive_indices[id];
-        sheared.intersect(&tris[i as usize], i).map_or(f32::INFINITY, |h| h.t)
+        sheared
+            .intersect(&tris[i as usize], i)
+            .map_or(f32::INFINITY, |h| h.t)
     })
 }
 
@@ -81,7 +95,9 @@ fn bvh_any(bvh: &CwBvh, tris: &[Triangle], r: &Ray) -> bool {
     let sheared = ShearedRay::new(r);
     !bvh.ray_traverse_miss(obvhs_ray(r), |_, id| {
         let i = bvh.primitive_indices[id];
-        sheared.intersect(&tris[i as usize], i).map_or(f32::INFINITY, |h| h.t)
+        sheared
+            .intersect(&tris[i as usize], i)
+            .map_or(f32::INFINITY, |h| h.t)
     })
 }
 
@@ -100,10 +116,16 @@ fn throughput(c: &mut Criterion) {
         // Brute force is ~10^4 times slower: a slice of the rays keeps its run short.
         let few = &rays[..64];
         let mut group = c.benchmark_group(format!("bunny/{kind}"));
-        group.sample_size(20).measurement_time(Duration::from_secs(3));
+        group
+            .sample_size(20)
+            .measurement_time(Duration::from_secs(3));
         group.throughput(Throughput::Elements(rays.len() as u64));
         group.bench_function(BenchmarkId::new("closest", "grid"), |bench| {
-            bench.iter(|| rays.iter().filter(|r| g.closest_hit(&tris, r).is_some()).count())
+            bench.iter(|| {
+                rays.iter()
+                    .filter(|r| g.closest_hit(&tris, r).is_some())
+                    .count()
+            })
         });
         group.bench_function(BenchmarkId::new("closest", "obvhs-cwbvh"), |bench| {
             bench.iter(|| rays.iter().filter(|r| bvh_closest(&bvh, &tris, r)).count())
@@ -117,15 +139,25 @@ fn throughput(c: &mut Criterion) {
         group.throughput(Throughput::Elements(few.len() as u64));
         group.sample_size(10);
         group.bench_function(BenchmarkId::new("closest", "brute"), |bench| {
-            bench.iter(|| few.iter().filter(|r| brute::closest_hit(&tris, black_box(r)).is_some()).count())
+            bench.iter(|| {
+                few.iter()
+                    .filter(|r| brute::closest_hit(&tris, black_box(r)).is_some())
+                    .count()
+            })
         });
         group.bench_function(BenchmarkId::new("any", "brute"), |bench| {
-            bench.iter(|| few.iter().filter(|r| brute::any_hit(&tris, black_box(r))).count())
+            bench.iter(|| {
+                few.iter()
+                    .filter(|r| brute::any_hit(&tris, black_box(r)))
+                    .count()
+            })
         });
         group.finish();
     }
     let mut group = c.benchmark_group("bunny/build");
-    group.sample_size(10).throughput(Throughput::Elements(tris.len() as u64));
+    group
+        .sample_size(10)
+        .throughput(Throughput::Elements(tris.len() as u64));
     group.bench_function("grid", |bench| {
         bench.iter(|| BuiltGrid::build(black_box(&tris), &GridParams::DEFAULT).expect("grid"))
     });

@@ -22,13 +22,21 @@ use std::path::Path;
 use std::time::Instant;
 
 fn model(name: &str) -> Vec<Triangle> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/models").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../shared/models")
+        .join(name);
     let mesh = load_obj(&path).expect("model loads");
-    mesh.faces.iter().map(|f| Triangle { v: f.map(|i| mesh.positions[i as usize]) }).collect()
+    mesh.faces
+        .iter()
+        .map(|f| Triangle {
+            v: f.map(|i| mesh.positions[i as usize]),
+        })
+        .collect()
 }
 
 fn bounds(tris: &[Triangle]) -> Aabb {
-    tris.iter().fold(Aabb::EMPTY, |b, t| b.grow(t.v[0]).grow(t.v[1]).grow(t.v[2]))
+    tris.iter()
+        .fold(Aabb::EMPTY, |b, t| b.grow(t.v[0]).grow(t.v[1]).grow(t.v[2]))
 }
 
 fn chords(b: &Aabb, n: u32) -> Vec<Ray> {
@@ -49,7 +57,9 @@ fn camera_rays(b: &Aabb, side: u32) -> Vec<Ray> {
     let size = b.extent().max_element();
     let eye = centre + Vec3::new(0.3 * size, 0.4 * size, 2.5 * size);
     let cam = Camera::look_at(eye, centre, Vec3::Y, 30.0, side, side, [0.0; 2]).expect("camera");
-    (0..side * side).map(|i| cam.ray((i % side) as f32 + 0.5, (i / side) as f32 + 0.5, 0.0)).collect()
+    (0..side * side)
+        .map(|i| cam.ray((i % side) as f32 + 0.5, (i / side) as f32 + 0.5, 0.0))
+        .collect()
 }
 
 struct Measure {
@@ -67,7 +77,10 @@ fn mrays(tris: &[Triangle], grid: &BuiltGrid, rays: &[Ray]) -> f64 {
     (0..3)
         .map(|_| {
             let start = Instant::now();
-            let hits = rays.iter().filter(|r| g.closest_hit(tris, r).is_some()).count();
+            let hits = rays
+                .iter()
+                .filter(|r| g.closest_hit(tris, r).is_some())
+                .count();
             std::hint::black_box(hits);
             rays.len() as f64 / start.elapsed().as_secs_f64() / 1e6
         })
@@ -91,7 +104,9 @@ fn measure(tris: &[Triangle], params: &GridParams) -> Measure {
 }
 
 fn icosphere(level: u32) -> Vec<Triangle> {
-    (0..icosphere_len(level).unwrap_or(0)).filter_map(|k| icosphere_triangle(level, k)).collect()
+    (0..icosphere_len(level).unwrap_or(0))
+        .filter_map(|k| icosphere_triangle(level, k))
+        .collect()
 }
 
 fn instances(base: &[Triangle], per_side: u32) -> Vec<Triangle> {
@@ -100,7 +115,9 @@ fn instances(base: &[Triangle], per_side: u32) -> Vec<Triangle> {
     for i in 0..per_side {
         for j in 0..per_side {
             let offset = Vec3::new(step.x * i as f32, 0.0, step.z * j as f32);
-            out.extend(base.iter().map(|t| Triangle { v: t.v.map(|v| v + offset) }));
+            out.extend(base.iter().map(|t| Triangle {
+                v: t.v.map(|v| v + offset),
+            }));
         }
     }
     out
@@ -109,7 +126,9 @@ fn instances(base: &[Triangle], per_side: u32) -> Vec<Triangle> {
 fn stadium() -> Vec<Triangle> {
     let mut tris: Vec<Triangle> = model("teapot.obj")
         .into_iter()
-        .map(|t| Triangle { v: t.v.map(|v| v * 0.01) })
+        .map(|t| Triangle {
+            v: t.v.map(|v| v * 0.01),
+        })
         .collect();
     let s = 500.0;
     let (a, b, c, d) = (
@@ -124,11 +143,14 @@ fn stadium() -> Vec<Triangle> {
 }
 
 fn scaling() {
-    println!("| scene | triangles | build ms | Mtri/s | refs/tri | MiB | levels | chords Mrays/s | camera Mrays/s |");
+    println!(
+        "| scene | triangles | build ms | Mtri/s | refs/tri | MiB | levels | chords Mrays/s | camera Mrays/s |"
+    );
     println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     let bunny = model("stanford-bunny.obj");
-    let mut scenes: Vec<(String, Vec<Triangle>)> =
-        (3..=8).map(|l| (format!("icosphere {l}"), icosphere(l))).collect();
+    let mut scenes: Vec<(String, Vec<Triangle>)> = (3..=8)
+        .map(|l| (format!("icosphere {l}"), icosphere(l)))
+        .collect();
     for n in [1, 2, 4] {
         scenes.push((format!("bunny x{}", n * n), instances(&bunny, n)));
     }
@@ -149,16 +171,30 @@ fn scaling() {
 }
 
 fn params() {
-    let scenes = [("bunny", model("stanford-bunny.obj")), ("teapot in a stadium", stadium())];
+    let scenes = [
+        ("bunny", model("stanford-bunny.obj")),
+        ("teapot in a stadium", stadium()),
+    ];
     for (name, tris) in &scenes {
         println!("\n{name} ({} triangles)\n", tris.len());
-        println!("| density | max_leaf | build ms | refs/tri | MiB | levels | chords Mrays/s | camera Mrays/s |");
+        println!(
+            "| density | max_leaf | build ms | refs/tri | MiB | levels | chords Mrays/s | camera Mrays/s |"
+        );
         println!("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
         for density in [0.5f32, 1.0, 2.0, 4.0, 8.0] {
             for max_leaf in [4u32, 16, 64, u32::MAX] {
-                let p = GridParams { density, nested_density: density, max_leaf, ..GridParams::DEFAULT };
+                let p = GridParams {
+                    density,
+                    nested_density: density,
+                    max_leaf,
+                    ..GridParams::DEFAULT
+                };
                 let m = measure(tris, &p);
-                let leaf = if max_leaf == u32::MAX { "none".to_string() } else { max_leaf.to_string() };
+                let leaf = if max_leaf == u32::MAX {
+                    "none".to_string()
+                } else {
+                    max_leaf.to_string()
+                };
                 println!(
                     "| {density} | {leaf} | {:.1} | {:.2} | {:.1} | {} | {:.2} | {:.2} |",
                     m.build_ms, m.refs_per_tri, m.mib, m.levels, m.chords, m.camera

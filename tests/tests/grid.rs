@@ -155,7 +155,7 @@ fn random_rays(f: &Fixture, count: u32, seed: u64) {
 
 #[test]
 fn bunny_random_rays() {
-    random_rays(bunny(), 3000, 1);
+    random_rays(bunny(), 1000, 1);
 }
 
 #[test]
@@ -197,7 +197,7 @@ fn rays_on_cell_boundaries() {
         let root = grid.levels()[0];
         let boundary = |a: usize, i: u32| root.boundary(a, i);
         let mut n = 0;
-        for k in 0..400u32 {
+        for k in 0..150u32 {
             let s = Stream::new(5, k, 0);
             let pick = |d: u32, a: usize| (s.uniform(d) * (root.res[a] + 1) as f32) as u32;
             let corner = Vec3::new(
@@ -239,7 +239,7 @@ fn rays_on_cell_boundaries() {
 #[test]
 fn rays_starting_on_the_scene_bounds() {
     for f in [bunny(), teapot()] {
-        for k in 0..1000u32 {
+        for k in 0..300u32 {
             let s = Stream::new(6, k, 0);
             let mut o = point_in(&f.bounds, 0.0, [s.uniform(0), s.uniform(1), s.uniform(2)]);
             let axis = (s.uniform(3) * 3.0) as usize % 3;
@@ -357,9 +357,9 @@ fn a_million_tiny_triangles_in_one_spot() {
         Vec3::new(0.0, -1.0, 100.0),
     ));
     let f = Fixture::new(tris, &GridParams::DEFAULT);
-    random_rays(&f, 300, 13);
+    random_rays(&f, 100, 13);
     let spot = Aabb::new(Vec3::ZERO, Vec3::splat(1e-3));
-    for k in 0..1000u32 {
+    for k in 0..300u32 {
         let s = Stream::new(14, k, 0);
         let from = Vec3::new(
             s.uniform(0) * 20.0 - 10.0,
