@@ -99,7 +99,30 @@ pub fn cmj_2d(s: u32, count: u32, key: u32) -> [f32; 2] {
     let jy = jitter(s, key.wrapping_mul(0x368C_C8B7));
     let x = (sx as f32 + (sy as f32 + jx) / n as f32) / m as f32;
     let y = (s as f32 + jy) / count as f32;
-    [x.min(ONE_MINUS_EPSILON), y.min(ONE_MINUS_EPSILON)]
+    [
+        into_stratum(x, sx * n + sy, m * n),
+        into_stratum(y, s, count),
+    ]
+}
+
+/// `v` moved by the few units in the last place that rounding may have taken it out of stratum
+/// `index` of `[0, 1)` cut into `strata` equal strips: the result `r` satisfies
+/// `index <= r * strata < index + 1` exactly (the products are exact in `f64`).
+pub fn into_stratum(v: f32, index: u32, strata: u32) -> f32 {
+    let n = f64::from(strata.max(1));
+    let lo = f64::from(index);
+    let mut v = v.clamp(0.0, ONE_MINUS_EPSILON);
+    // A handful of steps always suffice: the rounding error is at most a few ulps.
+    for _ in 0..8 {
+        if f64::from(v) * n < lo {
+            v = f32::from_bits(v.to_bits() + 1);
+        } else if f64::from(v) * n >= lo + 1.0 && v > 0.0 {
+            v = f32::from_bits(v.to_bits() - 1);
+        } else {
+            break;
+        }
+    }
+    v
 }
 
 /// Sample `s` of a `count`-point stratified, jittered, scrambled 1D pattern in `[0, 1)`.
@@ -107,7 +130,7 @@ pub fn stratified_1d(s: u32, count: u32, key: u32) -> f32 {
     let count = count.max(1);
     let stratum = permute(s % count, count, key.wrapping_mul(0x8F2A_C3B1));
     let j = jitter(s % count, key.wrapping_mul(0x2D1F_0E97));
-    ((stratum as f32 + j) / count as f32).min(ONE_MINUS_EPSILON)
+    into_stratum((stratum as f32 + j) / count as f32, stratum, count)
 }
 
 /// The sample patterns of one pixel sample: its stream plus the sample's place in the pixel's
@@ -171,13 +194,14 @@ mod tests {
             for s in 0..count {
                 let [x, y] = cmj_2d(s, count, key);
                 prop_assert!((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y));
-                let yi = (y * count as f32) as usize;
+                // Strata are checked exactly: f32 * u32 is exact in f64.
+                let yi = (f64::from(y) * f64::from(count)) as usize;
                 prop_assert!(!ys[yi], "row strip {yi} twice");
                 ys[yi] = true;
                 // x is stratified into count strips only when the grid is full (m * n == count).
                 let m = libm::sqrtf(count as f32) as u32;
                 if m * m == count {
-                    let xi = (x * count as f32) as usize;
+                    let xi = (f64::from(x) * f64::from(count)) as usize;
                     prop_assert!(!xs[xi], "column strip {xi} twice");
                     xs[xi] = true;
                 }
@@ -190,7 +214,7 @@ mod tests {
             for s in 0..count {
                 let v = stratified_1d(s, count, key);
                 prop_assert!((0.0..1.0).contains(&v));
-                let i = (v * count as f32) as usize;
+                let i = (f64::from(v) * f64::from(count)) as usize;
                 prop_assert!(!seen[i]);
                 seen[i] = true;
             }
@@ -202,6 +226,27 @@ mod tests {
         assert_eq!(permute(5, 0, 3), 0);
         assert_eq!(permute(0, 1, 3), 0);
         assert!(permute(u32::MAX - 1, u32::MAX, 99) < u32::MAX);
+    }
+
+    /// The cases proptest once found: sums that rounded into the next stratum.
+    #[test]
+    fn rounding_stays_in_the_stratum() {
+        for (count, key) in [(256u32, 433_008_546u32), (165, 2_433_966_999)] {
+            let mut seen = [false; 256];
+            for s in 0..count {
+                let v = stratified_1d(s, count, key);
+                let [_, y] = cmj_2d(s, count, key);
+                let i = (f64::from(v) * f64::from(count)) as usize;
+                assert!(
+                    !core::mem::replace(&mut seen[i], true),
+                    "1d stratum {i} twice"
+                );
+                let yi = (f64::from(y) * f64::from(count)) as usize;
+                assert!(yi < count as usize);
+            }
+        }
+        assert!(f64::from(into_stratum(0.1, 1, 10)) * 10.0 >= 1.0);
+        assert!((f64::from(into_stratum(1.0, 9, 10)) * 10.0) < 10.0);
     }
 
     #[test]
