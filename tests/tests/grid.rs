@@ -153,14 +153,35 @@ fn random_rays(f: &Fixture, count: u32, seed: u64) {
     }
 }
 
-#[test]
-fn bunny_random_rays() {
-    random_rays(bunny(), 1000, 1);
+/// A ray from a point of the box grown by 30 % towards a point of the box, over an interval.
+fn chord(f: &Fixture, u: [f32; 6], interval: (f32, f32)) -> Ray {
+    let a = point_in(&f.bounds, 0.3, [u[0], u[1], u[2]]);
+    let b = point_in(&f.bounds, 0.0, [u[3], u[4], u[5]]);
+    let (t0, t1) = interval;
+    Ray::new(a, b - a).with_interval(t0.min(t1), t0.max(t1))
 }
 
-#[test]
-fn teapot_random_rays() {
-    random_rays(teapot(), 3000, 2);
+fn interval() -> impl Strategy<Value = (f32, f32)> {
+    prop_oneof![Just((0.0f32, f32::INFINITY)), (0.0f32..1.2, 0.0f32..1.2)]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1000))]
+
+    #[test]
+    fn bunny_random_rays(u in prop::array::uniform6(0.0f32..1.0), i in interval()) {
+        assert_agrees(bunny(), &chord(bunny(), u, i));
+    }
+
+    #[test]
+    fn teapot_random_rays(u in prop::array::uniform6(0.0f32..1.0), i in interval()) {
+        assert_agrees(teapot(), &chord(teapot(), u, i));
+    }
+
+    #[test]
+    fn stadium_random_rays(u in prop::array::uniform6(0.0f32..1.0), i in interval()) {
+        assert_agrees(stadium(), &chord(stadium(), u, i));
+    }
 }
 
 #[test]
