@@ -4,6 +4,7 @@
 //!   traversal throughput from 1 k to 1 M triangles (icospheres and bunny instances).
 //! - `cargo run --release -p fuji-harness --example grid_study -- params`: the density and
 //!   nesting threshold, swept on the bunny and on a teapot in a stadium.
+//! - `... -- profile`: a steady build-and-walk load on the bunny, for `perf record`.
 //!
 //! One thread throughout. Throughput is closest-hit over incoherent chords through the scene's
 //! box and coherent camera rays at it.
@@ -204,10 +205,23 @@ fn params() {
     }
 }
 
+/// A steady load for a profiler: the bunny's grid, built ten times, then walked by chords.
+fn profile() {
+    let tris = model("stanford-bunny.obj");
+    let mut grid = BuiltGrid::build(&tris, &GridParams::DEFAULT).expect("grid");
+    for _ in 0..9 {
+        grid = BuiltGrid::build(&tris, &GridParams::DEFAULT).expect("grid");
+    }
+    let rays = chords(&bounds(&tris), 20_000);
+    let total: f64 = (0..10).map(|_| mrays(&tris, &grid, &rays)).sum();
+    println!("{:.2} Mrays/s", total / 10.0);
+}
+
 fn main() {
     match std::env::args().nth(1).as_deref() {
         Some("scaling") => scaling(),
         Some("params") => params(),
-        _ => eprintln!("usage: grid_study scaling|params"),
+        Some("profile") => profile(),
+        _ => eprintln!("usage: grid_study scaling|params|profile"),
     }
 }

@@ -36,21 +36,28 @@ pub fn triangle_box(v: &[Vec3; 3], centre: Vec3, half: Vec3) -> bool {
         return false;
     }
 
-    // The nine edge cross products (box axis x triangle edge).
-    for e in [e0, e1, e2] {
-        let axes = [
-            Vec3::new(0.0, -e.z, e.y),
-            Vec3::new(e.z, 0.0, -e.x),
-            Vec3::new(-e.y, e.x, 0.0),
-        ];
-        for a in axes {
-            let p0 = a.dot(v0);
-            let p1 = a.dot(v1);
-            let p2 = a.dot(v2);
-            let r = half.x * a.x.abs() + half.y * a.y.abs() + half.z * a.z.abs();
-            if p0.min(p1).min(p2) > r || p0.max(p1).max(p2) < -r {
-                return false;
-            }
+    // The nine edge cross products (box axis x triangle edge). An axis orthogonal to an edge
+    // projects both of the edge's vertices to the same point, so two projections suffice: the
+    // edge's first vertex and the vertex off the edge.
+    for (e, on, off) in [(e0, v0, v2), (e1, v1, v0), (e2, v2, v1)] {
+        let (ax, ay, az) = (e.x.abs(), e.y.abs(), e.z.abs());
+        // x cross e = (0, -e.z, e.y)
+        let (p, q) = (e.y * on.z - e.z * on.y, e.y * off.z - e.z * off.y);
+        let r = half.y * az + half.z * ay;
+        if p.min(q) > r || p.max(q) < -r {
+            return false;
+        }
+        // y cross e = (e.z, 0, -e.x)
+        let (p, q) = (e.z * on.x - e.x * on.z, e.z * off.x - e.x * off.z);
+        let r = half.x * az + half.z * ax;
+        if p.min(q) > r || p.max(q) < -r {
+            return false;
+        }
+        // z cross e = (-e.y, e.x, 0)
+        let (p, q) = (e.x * on.y - e.y * on.x, e.x * off.y - e.y * off.x);
+        let r = half.x * ay + half.y * ax;
+        if p.min(q) > r || p.max(q) < -r {
+            return false;
         }
     }
     true
@@ -95,6 +102,35 @@ mod tests {
             Vec3::ZERO,
             half
         ));
+    }
+
+    /// Against a dense sampling of the triangle: whenever a sample point lies in the box the test
+    /// must say overlap (it may say overlap a little more often: it is conservative by design).
+    #[test]
+    fn never_misses_a_sampled_overlap() {
+        let mut state = 0x1234_5678_u64;
+        let mut next = || {
+            state = crate::rng::mix64(state);
+            crate::rng::unit_f32(state) * 4.0 - 2.0
+        };
+        for _ in 0..2000 {
+            let t = [
+                Vec3::new(next(), next(), next()),
+                Vec3::new(next(), next(), next()),
+                Vec3::new(next(), next(), next()),
+            ];
+            let half = Vec3::splat(0.5);
+            let inside = (0..=20).any(|i| {
+                (0..=20 - i).any(|j| {
+                    let (a, b) = (i as f32 / 20.0, j as f32 / 20.0);
+                    let p = t[0] * (1.0 - a - b) + t[1] * a + t[2] * b;
+                    p.abs().cmple(half).all()
+                })
+            });
+            if inside {
+                assert!(triangle_box(&t, Vec3::ZERO, half), "{t:?}");
+            }
+        }
     }
 
     #[test]
