@@ -16,8 +16,10 @@
 
 use super::level::GridLevel;
 use super::{Cell, Grid};
+use crate::aabb::Aabb;
 use crate::ray::Ray;
 use crate::triangle::{Hit, ShearedRay, Triangle};
+use glam::Vec3;
 
 /// Nesting deeper than this is ignored by the walk (the build never makes it).
 const MAX_WALK_DEPTH: u32 = 8;
@@ -49,7 +51,8 @@ impl Grid<'_> {
             best: None,
             mailbox: Mailbox::new(),
         };
-        self.walk(0, ray, 0, &mut |grid, cell, t_exit| {
+        let inv = Vec3::ONE / ray.dir;
+        self.walk(0, ray, inv, 0, &mut |grid, cell, t_exit| {
             for &r in grid.run(cell) {
                 search.test(r);
             }
@@ -66,7 +69,8 @@ impl Grid<'_> {
         let sheared = ShearedRay::new(ray);
         let mut found = false;
         let mut mailbox = Mailbox::new();
-        self.walk(0, ray, 0, &mut |grid, cell, _| {
+        let inv = Vec3::ONE / ray.dir;
+        self.walk(0, ray, inv, 0, &mut |grid, cell, _| {
             found = grid.run(cell).iter().any(|&r| {
                 mailbox.first_visit(r)
                     && triangles
@@ -78,19 +82,22 @@ impl Grid<'_> {
         found
     }
 
-    /// Walks level `index` along `ray`, calling `visit(grid, leaf cell, exit parameter)` for the
-    /// leaf cells in ray order, descending into nested levels.
+    /// Walks level `index` along `ray` (`inv` is `1 / ray.dir`), calling
+    /// `visit(grid, leaf cell, exit parameter)` for the leaf cells in ray order, descending into
+    /// nested levels. Boundary parameters use `inv` rather than a division: they only choose
+    /// cells, and the padding absorbs the last-place difference.
     fn walk<F: FnMut(&Self, &Cell, f32) -> Flow>(
         &self,
         index: u32,
         ray: &Ray,
+        inv: Vec3,
         depth: u32,
         visit: &mut F,
     ) -> Flow {
         let Some(level) = self.level(index) else {
             return Flow::Continue;
         };
-        let Some((t0, t1)) = level.padded_bounds().clip(ray) else {
+        let Some((t0, t1)) = clip(&level.padded_bounds(), ray, inv) else {
             return Flow::Continue;
         };
         let entry = ray.at(t0);
@@ -102,10 +109,10 @@ impl Grid<'_> {
             let d = ray.dir[a];
             if d > 0.0 {
                 step[a] = 1;
-                next[a] = (level.boundary(a, i[a] + 1) - ray.origin[a]) / d;
+                next[a] = (level.boundary(a, i[a] + 1) - ray.origin[a]) * inv[a];
             } else if d < 0.0 {
                 step[a] = -1;
-                next[a] = (level.boundary(a, i[a]) - ray.origin[a]) / d;
+                next[a] = (level.boundary(a, i[a]) - ray.origin[a]) * inv[a];
             }
         }
         // Every step moves one index monotonically, so the walk ends within this many cells.
@@ -117,7 +124,7 @@ impl Grid<'_> {
             };
             let flow = match cell.nested() {
                 Some(child) if depth < MAX_WALK_DEPTH => {
-                    match self.walk(child, ray, depth + 1, visit) {
+                    match self.walk(child, ray, inv, depth + 1, visit) {
                         Flow::Stop => Flow::Stop,
                         // The parent's stop rule, at the parent cell's exit.
                         Flow::Continue => visit(self, &Cell::default(), t_exit),
@@ -145,13 +152,13 @@ impl Grid<'_> {
                 if i[a] >= level.res[a] {
                     break;
                 }
-                next[a] = (level.boundary(a, i[a] + 1) - ray.origin[a]) / ray.dir[a];
+                next[a] = (level.boundary(a, i[a] + 1) - ray.origin[a]) * inv[a];
             } else if step[a] < 0 {
                 if i[a] == 0 {
                     break;
                 }
                 i[a] -= 1;
-                next[a] = (level.boundary(a, i[a]) - ray.origin[a]) / ray.dir[a];
+                next[a] = (level.boundary(a, i[a]) - ray.origin[a]) * inv[a];
             } else {
                 break;
             }
@@ -188,6 +195,27 @@ impl Mailbox {
         self.next = self.next.wrapping_add(1);
         true
     }
+}
+
+/// [`Aabb::clip`] with a precomputed reciprocal direction.
+#[inline]
+fn clip(b: &Aabb, ray: &Ray, inv: Vec3) -> Option<(f32, f32)> {
+    let mut lo = ray.tmin;
+    let mut hi = ray.tmax;
+    for a in 0..3 {
+        let o = ray.origin[a];
+        if ray.dir[a] == 0.0 {
+            if !(o >= b.min[a] && o <= b.max[a]) {
+                return None;
+            }
+            continue;
+        }
+        let (p, q) = ((b.min[a] - o) * inv[a], (b.max[a] - o) * inv[a]);
+        let (near, far) = if p <= q { (p, q) } else { (q, p) };
+        lo = lo.max(near);
+        hi = hi.min(far);
+    }
+    (lo <= hi).then_some((lo, hi))
 }
 
 struct Closest<'t> {
