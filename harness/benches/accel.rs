@@ -9,60 +9,15 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use fuji_harness::accel::BuiltGrid;
-use fuji_harness::mesh::load_obj;
+use fuji_harness::study::{bounds, camera_rays, chords, shared_model};
 use fuji_kernel::Vec3;
-use fuji_kernel::aabb::Aabb;
 use fuji_kernel::brute;
-use fuji_kernel::camera::Camera;
 use fuji_kernel::grid::GridParams;
 use fuji_kernel::ray::Ray;
-use fuji_kernel::rng::Stream;
 use fuji_kernel::triangle::{ShearedRay, Triangle};
 use obvhs::cwbvh::CwBvh;
 use std::hint::black_box;
-use std::path::Path;
 use std::time::Duration;
-
-fn bunny() -> Vec<Triangle> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/models/stanford-bunny.obj");
-    let mesh = load_obj(&path).expect("the bunny loads");
-    mesh.faces
-        .iter()
-        .map(|f| Triangle {
-            v: f.map(|i| mesh.positions[i as usize]),
-        })
-        .collect()
-}
-
-fn bounds(tris: &[Triangle]) -> Aabb {
-    tris.iter()
-        .fold(Aabb::EMPTY, |b, t| b.grow(t.v[0]).grow(t.v[1]).grow(t.v[2]))
-}
-
-/// A 64 x 64 view of the whole bunny from the front.
-pub fn camera_rays(b: &Aabb) -> Vec<Ray> {
-    let centre = (b.min + b.max) * 0.5;
-    let size = b.extent().max_element();
-    let eye = centre + Vec3::new(0.0, 0.0, 2.5 * size);
-    let cam = Camera::look_at(eye, centre, Vec3::Y, 30.0, 64, 64, [0.0; 2]).expect("camera");
-    (0..64 * 64)
-        .map(|i| cam.ray((i % 64) as f32 + 0.5, (i / 64) as f32 + 0.5, 0.0))
-        .collect()
-}
-
-/// Chords between random points of the bounding box grown by a fifth.
-pub fn chords(b: &Aabb, n: u32) -> Vec<Ray> {
-    let e = b.extent();
-    let lo = b.min - e * 0.2;
-    (0..n)
-        .map(|k| {
-            let s = Stream::new(77, k, 0);
-            let p = |d| lo + e * 1.4 * Vec3::new(s.uniform(d), s.uniform(d + 1), s.uniform(d + 2));
-            let (a, c) = (p(0), p(3));
-            Ray::new(a, c - a)
-        })
-        .collect()
-}
 
 fn to_obvhs(tris: &[Triangle]) -> Vec<obvhs::triangle::Triangle> {
     let v = |p: Vec3| glam::Vec3A::new(p.x, p.y, p.z);
@@ -102,7 +57,7 @@ fn bvh_any(bvh: &CwBvh, tris: &[Triangle], r: &Ray) -> bool {
 }
 
 fn throughput(c: &mut Criterion) {
-    let tris = bunny();
+    let tris = shared_model("stanford-bunny.obj").expect("the bunny loads");
     let b = bounds(&tris);
     let grid = BuiltGrid::build(&tris, &GridParams::DEFAULT).expect("grid");
     let g = grid.grid();
@@ -111,7 +66,10 @@ fn throughput(c: &mut Criterion) {
         obvhs::BvhBuildParams::medium_build(),
         &mut Duration::default(),
     );
-    let sets = [("camera", camera_rays(&b)), ("chords", chords(&b, 4096))];
+    let sets = [
+        ("camera", camera_rays(&b, 64)),
+        ("chords", chords(&b, 4096)),
+    ];
     for (kind, rays) in &sets {
         // Brute force is ~10^4 times slower: a slice of the rays keeps its run short.
         let few = &rays[..64];

@@ -10,57 +10,16 @@
 //! box and coherent camera rays at it.
 
 use fuji_harness::accel::BuiltGrid;
-use fuji_harness::mesh::load_obj;
+use fuji_harness::study::{bounds, camera_rays, chords, shared_model};
 use fuji_kernel::Vec3;
-use fuji_kernel::aabb::Aabb;
-use fuji_kernel::camera::Camera;
 use fuji_kernel::grid::GridParams;
 use fuji_kernel::ray::Ray;
-use fuji_kernel::rng::Stream;
 use fuji_kernel::shapes::{icosphere_len, icosphere_triangle};
 use fuji_kernel::triangle::Triangle;
-use std::path::Path;
 use std::time::Instant;
 
 fn model(name: &str) -> Vec<Triangle> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/models")
-        .join(name);
-    let mesh = load_obj(&path).expect("model loads");
-    mesh.faces
-        .iter()
-        .map(|f| Triangle {
-            v: f.map(|i| mesh.positions[i as usize]),
-        })
-        .collect()
-}
-
-fn bounds(tris: &[Triangle]) -> Aabb {
-    tris.iter()
-        .fold(Aabb::EMPTY, |b, t| b.grow(t.v[0]).grow(t.v[1]).grow(t.v[2]))
-}
-
-fn chords(b: &Aabb, n: u32) -> Vec<Ray> {
-    let e = b.extent();
-    let lo = b.min - e * 0.2;
-    (0..n)
-        .map(|k| {
-            let s = Stream::new(77, k, 0);
-            let p = |d| lo + e * 1.4 * Vec3::new(s.uniform(d), s.uniform(d + 1), s.uniform(d + 2));
-            let (a, c) = (p(0), p(3));
-            Ray::new(a, c - a)
-        })
-        .collect()
-}
-
-fn camera_rays(b: &Aabb, side: u32) -> Vec<Ray> {
-    let centre = (b.min + b.max) * 0.5;
-    let size = b.extent().max_element();
-    let eye = centre + Vec3::new(0.3 * size, 0.4 * size, 2.5 * size);
-    let cam = Camera::look_at(eye, centre, Vec3::Y, 30.0, side, side, [0.0; 2]).expect("camera");
-    (0..side * side)
-        .map(|i| cam.ray((i % side) as f32 + 0.5, (i / side) as f32 + 0.5, 0.0))
-        .collect()
+    shared_model(name).expect("model loads")
 }
 
 struct Measure {

@@ -13,6 +13,7 @@
 //! - [`image`]: PNG and OpenEXR files, written atomically.
 //! - [`compare`]: image differences and heat-map diff images.
 //! - [`stats`]: the `--stats` JSON report.
+//! - [`study`]: the workloads shared by benchmarks and studies.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
@@ -25,6 +26,7 @@ pub mod image;
 pub mod mesh;
 pub mod render;
 pub mod stats;
+pub mod study;
 
 pub use error::{Error, Result};
 

@@ -18,6 +18,36 @@ pub struct Mesh {
     pub faces: Vec<[u32; 3]>,
 }
 
+/// Appends the triples of `flat` to `out` as vectors, refusing a non-finite one.
+fn append_finite(out: &mut Vec<Vec3>, flat: &[f32], what: &str, model: &str) -> Result<(), String> {
+    for (i, c) in flat.chunks_exact(3).enumerate() {
+        let v = Vec3::new(c[0], c[1], c[2]);
+        if !v.is_finite() {
+            return Err(format!(
+                "{what} {} of model '{model}' is not finite: {v}",
+                i + 1
+            ));
+        }
+        out.push(v);
+    }
+    Ok(())
+}
+
+/// The mesh's faces as triangles of its own vertices (object space, no transform).
+pub fn triangles(mesh: &Mesh) -> Vec<fuji_kernel::triangle::Triangle> {
+    mesh.faces
+        .iter()
+        .filter_map(|f| {
+            let v = |i: u32| mesh.positions.get(i as usize).copied();
+            Some(fuji_kernel::triangle::Triangle::new(
+                v(f[0])?,
+                v(f[1])?,
+                v(f[2])?,
+            ))
+        })
+        .collect()
+}
+
 /// Loads and checks the OBJ file at `path`; the error says what is wrong with it.
 pub fn load_obj(path: &Path) -> Result<Mesh, String> {
     let options = tobj::LoadOptions {
@@ -54,28 +84,8 @@ pub fn load_obj(path: &Path) -> Result<Mesh, String> {
                 model.name
             ));
         }
-        for (i, p) in m.positions.chunks_exact(3).enumerate() {
-            let v = Vec3::new(p[0], p[1], p[2]);
-            if !v.is_finite() {
-                return Err(format!(
-                    "vertex {} of model '{}' is not finite: {v}",
-                    i + 1,
-                    model.name
-                ));
-            }
-            mesh.positions.push(v);
-        }
-        for (i, n) in m.normals.chunks_exact(3).enumerate() {
-            let v = Vec3::new(n[0], n[1], n[2]);
-            if !v.is_finite() {
-                return Err(format!(
-                    "normal {} of model '{}' is not finite: {v}",
-                    i + 1,
-                    model.name
-                ));
-            }
-            mesh.normals.push(v);
-        }
+        append_finite(&mut mesh.positions, &m.positions, "vertex", &model.name)?;
+        append_finite(&mut mesh.normals, &m.normals, "normal", &model.name)?;
         for (f, idx) in m.indices.chunks_exact(3).enumerate() {
             let mut face = [0u32; 3];
             for (slot, &i) in face.iter_mut().zip(idx) {

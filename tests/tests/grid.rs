@@ -3,7 +3,7 @@
 //! stadium, and rays chosen to run along cell faces, edges and corners.
 
 use fuji_harness::accel::BuiltGrid;
-use fuji_harness::mesh::load_obj;
+use fuji_harness::study::{bounds, shared_model};
 use fuji_kernel::Vec3;
 use fuji_kernel::aabb::Aabb;
 use fuji_kernel::brute;
@@ -12,20 +12,10 @@ use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
 use fuji_kernel::triangle::{Hit, Triangle};
 use proptest::prelude::*;
-use std::path::Path;
 use std::sync::OnceLock;
 
 fn model(name: &str) -> Vec<Triangle> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/models")
-        .join(name);
-    let mesh = load_obj(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    mesh.faces
-        .iter()
-        .map(|f| Triangle {
-            v: f.map(|i| mesh.positions[i as usize]),
-        })
-        .collect()
+    shared_model(name).unwrap_or_else(|e| panic!("{e}"))
 }
 
 struct Fixture {
@@ -37,9 +27,7 @@ struct Fixture {
 impl Fixture {
     fn new(triangles: Vec<Triangle>, params: &GridParams) -> Self {
         let grid = BuiltGrid::build(&triangles, params).unwrap();
-        let bounds = triangles
-            .iter()
-            .fold(Aabb::EMPTY, |b, t| b.grow(t.v[0]).grow(t.v[1]).grow(t.v[2]));
+        let bounds = bounds(&triangles);
         Self {
             triangles,
             grid,
