@@ -74,7 +74,9 @@ impl GridLevel {
 
     /// The number of cells.
     pub fn cell_count(&self) -> u32 {
-        self.res[0] * self.res[1] * self.res[2]
+        self.res[0]
+            .saturating_mul(self.res[1])
+            .saturating_mul(self.res[2])
     }
 
     /// The cell index along `axis` of coordinate `x`, clamped into the grid.
@@ -85,7 +87,7 @@ impl GridLevel {
             return 0;
         }
         // `as` saturates; clamp to the last cell.
-        (f as u32).min(self.res[axis] - 1)
+        (f as u32).min(self.res[axis].saturating_sub(1))
     }
 
     /// The coordinate of the boundary below cell `i` along `axis` (`i == res` gives the top).

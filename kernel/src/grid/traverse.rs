@@ -21,8 +21,9 @@ use crate::ray::Ray;
 use crate::triangle::{Hit, ShearedRay, Triangle};
 use glam::Vec3;
 
-/// Nesting deeper than this is ignored by the walk (the build never makes it).
-const MAX_WALK_DEPTH: u32 = 8;
+/// Nesting deeper than the build makes is ignored by the walk, so storage from elsewhere (a
+/// nested cell pointing at its own level, say) cannot make the walk's cost explode.
+const MAX_WALK_DEPTH: u32 = super::build::MAX_NESTING;
 
 /// What a visit tells the walk.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -97,6 +98,9 @@ impl Grid<'_> {
         let Some(level) = self.level(index) else {
             return Flow::Continue;
         };
+        if level.res.contains(&0) {
+            return Flow::Continue;
+        }
         let Some((t0, t1)) = clip(&level.padded_bounds(), ray, inv) else {
             return Flow::Continue;
         };
@@ -116,7 +120,10 @@ impl Grid<'_> {
             }
         }
         // Every step moves one index monotonically, so the walk ends within this many cells.
-        let limit = level.res[0] + level.res[1] + level.res[2] + 3;
+        let limit = level.res[0]
+            .saturating_add(level.res[1])
+            .saturating_add(level.res[2])
+            .saturating_add(3);
         for _ in 0..limit {
             let t_exit = next[0].min(next[1]).min(next[2]).min(t1);
             let Some(cell) = self.cells.get(level.cell_index(i)) else {

@@ -1,0 +1,132 @@
+//! The grid inside the kernel alone: built into fixed-size arrays (no allocator), and walked
+//! safely over storage that did not come from the fill pass.
+
+use fuji_kernel::aabb::Aabb;
+use fuji_kernel::brute;
+use fuji_kernel::grid::build::build_into;
+use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan};
+use fuji_kernel::ray::Ray;
+use fuji_kernel::rng::Stream;
+use fuji_kernel::shapes::{cube, icosphere_triangle};
+use fuji_kernel::triangle::Triangle;
+use glam::Vec3;
+use proptest::prelude::*;
+
+/// An icosphere of 320 triangles inside a cube, in stack arrays sized from the counting pass.
+#[test]
+fn builds_into_fixed_arrays() {
+    let mut tris = [Triangle::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO); 332];
+    for (k, t) in tris.iter_mut().take(320).enumerate() {
+        *t = icosphere_triangle(2, k).unwrap();
+    }
+    for (t, c) in tris[320..].iter_mut().zip(cube()) {
+        *t = Triangle {
+            v: c.v.map(|v| v * 3.0),
+        };
+    }
+    let plan = GridPlan::new(&tris, &GridParams::DEFAULT).unwrap();
+    let mut scratch = [0u32; 4096];
+    let need = plan.count_scratch_len(&tris);
+    assert!(need <= scratch.len(), "scratch {need}");
+    let sizes = plan.count(&tris, &mut scratch[..need]).unwrap();
+    let mut levels = [GridLevel::EMPTY; 64];
+    let mut cells = [Cell::default(); 8192];
+    let mut refs = [0u32; 16384];
+    assert!(
+        sizes.levels <= levels.len() && sizes.cells <= cells.len() && sizes.refs <= refs.len(),
+        "{sizes:?}"
+    );
+    // Exactly the counted sizes suffice ...
+    let grid = build_into(
+        &plan,
+        &tris,
+        &mut levels[..sizes.levels],
+        &mut cells[..sizes.cells],
+        &mut refs[..sizes.refs],
+    )
+    .unwrap();
+    for k in 0..2000u32 {
+        let s = Stream::new(1, k, 0);
+        let p = |d| Vec3::new(s.uniform(d), s.uniform(d + 1), s.uniform(d + 2)) * 8.0 - 4.0;
+        let ray = Ray::new(p(0), p(3) - p(0));
+        assert_eq!(
+            grid.closest_hit(&tris, &ray),
+            brute::closest_hit(&tris, &ray)
+        );
+        assert_eq!(grid.any_hit(&tris, &ray), brute::any_hit(&tris, &ray));
+    }
+    // ... and one reference fewer is refused, not overrun.
+    let mut small_refs = [0u32; 16384];
+    let result = plan.fill(
+        &tris,
+        &mut levels,
+        &mut cells,
+        &mut small_refs[..sizes.refs - 1],
+    );
+    assert!(result.is_err());
+}
+
+#[test]
+fn bad_parameters_are_refused() {
+    let tris = cube();
+    for density in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+        let params = GridParams {
+            density,
+            ..GridParams::DEFAULT
+        };
+        assert!(GridPlan::new(&tris, &params).is_err(), "density {density}");
+    }
+}
+
+fn level() -> impl Strategy<Value = GridLevel> {
+    (
+        prop::array::uniform3(0u32..6),
+        0u32..50,
+        prop::array::uniform3(-2.0f32..2.0),
+        prop::array::uniform3(0.0f32..3.0),
+    )
+        .prop_map(|(res, first, lo, size)| {
+            let lo = Vec3::from(lo);
+            GridLevel {
+                bounds: Aabb::new(lo, lo + Vec3::from(size)),
+                res,
+                first_cell: first,
+                cell: Vec3::from(size) / 2.0,
+                inv_cell: Vec3::splat(2.0),
+                pad: 0.01,
+            }
+        })
+}
+
+fn cell() -> impl Strategy<Value = Cell> {
+    prop_oneof![
+        (0u32..100, 0u32..100).prop_map(|(first, count)| Cell { first, count }),
+        (0u32..10).prop_map(|first| Cell {
+            first,
+            count: Cell::NESTED
+        }),
+        Just(Cell {
+            first: u32::MAX,
+            count: u32::MAX - 1
+        }),
+    ]
+}
+
+proptest! {
+    /// Storage that the fill pass did not write (indices out of range, nested grids that point
+    /// at themselves, zero resolutions) never makes the walk panic or loop.
+    #[test]
+    fn garbage_storage_never_panics(
+        levels in prop::collection::vec(level(), 0..6),
+        cells in prop::collection::vec(cell(), 0..200),
+        refs in prop::collection::vec(0u32..40, 0..200),
+        o in prop::array::uniform3(-3.0f32..3.0),
+        d in prop::array::uniform3(-1.0f32..1.0),
+    ) {
+        let tris = cube();
+        let grid = Grid::new(&levels, &cells, &refs);
+        let ray = Ray::new(Vec3::from(o), Vec3::from(d));
+        let _ = grid.closest_hit(&tris, &ray);
+        let _ = grid.any_hit(&tris, &ray);
+    }
+}
