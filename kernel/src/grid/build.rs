@@ -391,23 +391,10 @@ impl Filler<'_, '_, '_> {
     }
 }
 
-/// Calls `f` with every cell of `level` that lists `tri`, in row-major order.
+/// Calls `f` with every cell of `level` that lists `tri` ([`GridLevel::for_each_listed_cell`]).
 #[inline]
-fn for_each_cell(level: &GridLevel, tri: &Triangle, mut f: impl FnMut([u32; 3])) {
-    let (lo, hi) = level.cell_range(tri);
-    let single = lo == hi;
-    for z in lo[2]..=hi[2] {
-        for y in lo[1]..=hi[1] {
-            for x in lo[0]..=hi[0] {
-                let i = [x, y, z];
-                // A padded box within one cell is listed there without the overlap test
-                // ([`GridLevel::holds`] applies the same rule).
-                if single || level.meets(tri, i) {
-                    f(i);
-                }
-            }
-        }
-    }
+fn for_each_cell(level: &GridLevel, tri: &Triangle, f: impl FnMut([u32; 3])) {
+    level.for_each_listed_cell(tri, f);
 }
 
 fn local_index(level: &GridLevel, i: [u32; 3]) -> usize {

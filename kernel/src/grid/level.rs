@@ -136,21 +136,32 @@ impl GridLevel {
         (a, b)
     }
 
-    /// Whether `tri` is listed in cell `i`: the cell lies in the triangle's padded cell range, and
-    /// either that range is this one cell or the triangle meets the padded cell. The fill pass
-    /// lists triangles by exactly this rule.
-    pub fn holds(&self, tri: &Triangle, i: [u32; 3]) -> bool {
-        let (lo, hi) = self.cell_range(tri);
-        (0..3).all(|a| lo[a] <= i[a] && i[a] <= hi[a]) && (lo == hi || self.meets(tri, i))
-    }
-
-    /// Whether `tri` meets the padded box of cell `i`.
+    /// Calls `f` with every cell that lists `tri`, in row-major order: the cells of the
+    /// triangle's padded cell range that the triangle meets once padded — or, when that range is
+    /// a single cell, that cell without further test. Both build passes list triangles by this
+    /// one rule.
     #[inline]
-    pub fn meets(&self, tri: &Triangle, i: [u32; 3]) -> bool {
-        let b = self.cell_box(i);
-        let centre = (b.min + b.max) * 0.5;
-        let half = (b.max - b.min) * 0.5 + Vec3::splat(self.pad);
-        crate::overlap::triangle_box(&tri.v, centre, half)
+    pub fn for_each_listed_cell(&self, tri: &Triangle, mut f: impl FnMut([u32; 3])) {
+        let (lo, hi) = self.cell_range(tri);
+        if lo == hi {
+            f(lo);
+            return;
+        }
+        let pad = Vec3::splat(self.pad);
+        for z in lo[2]..=hi[2] {
+            let (z0, z1) = (self.boundary(2, z), self.boundary(2, z + 1));
+            for y in lo[1]..=hi[1] {
+                let (y0, y1) = (self.boundary(1, y), self.boundary(1, y + 1));
+                for x in lo[0]..=hi[0] {
+                    let (x0, x1) = (self.boundary(0, x), self.boundary(0, x + 1));
+                    let centre = Vec3::new(x0 + x1, y0 + y1, z0 + z1) * 0.5;
+                    let half = Vec3::new(x1 - x0, y1 - y0, z1 - z0) * 0.5 + pad;
+                    if crate::overlap::triangle_box(&tri.v, centre, half) {
+                        f([x, y, z]);
+                    }
+                }
+            }
+        }
     }
 
     /// The box in which rays are walked: the bounds grown by the padding.
