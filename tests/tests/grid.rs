@@ -379,3 +379,24 @@ fn a_million_tiny_triangles_in_one_spot() {
         assert_agrees(&f, &Ray::new(from, to - from));
     }
 }
+
+/// Building is deterministic: the same triangles give the same storage, bit for bit.
+#[test]
+fn builds_are_deterministic() {
+    let f = bunny();
+    let again = BuiltGrid::build(&f.triangles, &GridParams::DEFAULT).unwrap();
+    let (a, b) = (f.grid(), again.grid());
+    assert_eq!(a.levels(), b.levels());
+    assert_eq!(a.cells(), b.cells());
+    assert_eq!(a.refs(), b.refs());
+    // Every run lists its triangles in increasing order, as the fill pass promises.
+    for level in a.levels() {
+        let first = level.first_cell as usize;
+        for cell in &a.cells()[first..first + level.cell_count() as usize] {
+            if cell.nested().is_none() {
+                let run = &a.refs()[cell.first as usize..(cell.first + cell.count) as usize];
+                assert!(run.windows(2).all(|w| w[0] < w[1]));
+            }
+        }
+    }
+}
