@@ -7,13 +7,13 @@
 //! is bit-identical on every target.
 
 use crate::error::{Error, Location, Result};
-use crate::format::{self, MAX_SIDE, ObjectDef, SceneFile, Shape};
+use crate::format::{self, DiscSamplingDef, MAX_SIDE, ObjectDef, SceneFile, Shape};
 use crate::mesh::{self, Mesh};
 use fuji_kernel::Vec3;
 use fuji_kernel::accel::Accel;
 use fuji_kernel::camera::{Camera, CameraError};
 use fuji_kernel::grid::GridParams;
-use fuji_kernel::light::Light;
+use fuji_kernel::light::{DiscSampling, Light};
 use fuji_kernel::material::Material;
 use fuji_kernel::normals::vertex_normals;
 use fuji_kernel::scene::{MAX_SPP, Scene, Settings, Shading};
@@ -196,6 +196,10 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
         seed: overrides.seed.unwrap_or(r.seed.0),
         max_depth: r.max_depth.0,
         background: vec3(r.background.0),
+        disc_sampling: match r.disc_sampling {
+            DiscSamplingDef::Table => DiscSampling::Table,
+            DiscSamplingDef::Random => DiscSampling::Random,
+        },
     };
 
     let c = &file.camera;
@@ -269,9 +273,13 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
     let lights = file
         .lights
         .iter()
-        .map(|l| Light {
-            position: vec3(l.position.0),
-            intensity: vec3(l.intensity.0),
+        .map(|l| {
+            Light::ball(
+                vec3(l.position.0),
+                vec3(l.intensity.0),
+                l.radius.0,
+                l.shadow_rays.0,
+            )
         })
         .collect();
 

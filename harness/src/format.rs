@@ -6,7 +6,7 @@
 //! features add optional keys whose defaults keep existing scenes rendering as before.
 
 use crate::error::{Error, Location, Result};
-use fuji_kernel::scene::{MAX_DEPTH, MAX_SPP};
+use fuji_kernel::scene::{MAX_DEPTH, MAX_SHADOW_RAYS, MAX_SPP};
 use fuji_kernel::shapes::MAX_ICOSPHERE_LEVEL;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
@@ -90,6 +90,8 @@ pub struct RenderDef {
     pub max_depth: Int<0, MAX_DEPTH>,
     /// Radiance of rays that leave the scene.
     pub background: Color,
+    /// How ball lights pick points on their disc.
+    pub disc_sampling: DiscSamplingDef,
 }
 
 impl Default for RenderDef {
@@ -101,6 +103,7 @@ impl Default for RenderDef {
             seed: Seed(0),
             max_depth: Int(4),
             background: Color([0.0; 3]),
+            disc_sampling: DiscSamplingDef::Table,
         }
     }
 }
@@ -152,14 +155,52 @@ fn default_diffuse() -> Albedo {
     Albedo([0.5; 3])
 }
 
-/// `[[lights]]`: a point light.
+/// `[[lights]]`: a point light, or a ball light when `radius` is above 0.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LightDef {
-    /// Where the light is.
+    /// Where the light's centre is.
     pub position: Point,
     /// Radiant intensity, W/sr, one number or per channel.
     pub intensity: Color,
+    /// The ball's radius; 0 (the default) for a point light.
+    #[serde(default)]
+    pub radius: NonNegative,
+    /// Shadow rays per shading point for a ball light.
+    #[serde(default = "default_shadow_rays")]
+    pub shadow_rays: Int<1, MAX_SHADOW_RAYS>,
+}
+
+fn default_shadow_rays() -> Int<1, MAX_SHADOW_RAYS> {
+    Int(16)
+}
+
+/// A finite number at or above zero.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct NonNegative(pub f32);
+
+impl<'de> Deserialize<'de> for NonNegative {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = d.deserialize_any(NumVisitor)?;
+        if v >= 0.0 {
+            Ok(NonNegative(v))
+        } else {
+            Err(de::Error::custom(format!(
+                "expected a number at or above 0, found {v}"
+            )))
+        }
+    }
+}
+
+/// How ball lights pick points on their disc.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DiscSamplingDef {
+    /// The evenly spread disc table (the default).
+    #[default]
+    Table,
+    /// Independent uniform points (for comparison).
+    Random,
 }
 
 /// The kinds of object.

@@ -38,8 +38,8 @@
 //! let floor = quad();
 //! let shading = [Shading::flat(0); 2];
 //! let materials = [Material::DEFAULT];
-//! let lights = [Light { position: Vec3::new(0.0, 2.0, 0.0), intensity: Vec3::splat(4.0) }];
-//! let settings = Settings { width: 4, height: 4, spp: 2, seed: 1, max_depth: 0, background: Vec3::ZERO };
+//! let lights = [Light::point(Vec3::new(0.0, 2.0, 0.0), Vec3::splat(4.0))];
+//! let settings = Settings { width: 4, height: 4, spp: 2, seed: 1, max_depth: 0, ..Settings::DEFAULT };
 //! let camera = Camera::look_at(Vec3::new(0.0, 1.0, 0.01), Vec3::ZERO, Vec3::Y, 40.0, 4, 4, [0.0, 0.0])
 //!     .unwrap();
 //! let scene = Scene::new(&floor, &shading, &materials, &lights, camera, settings, Accel::Brute).unwrap();
@@ -62,6 +62,7 @@ pub mod accel;
 pub mod basis;
 pub mod brute;
 pub mod camera;
+pub mod disc;
 pub mod grid;
 pub mod light;
 pub mod material;

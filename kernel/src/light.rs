@@ -1,17 +1,64 @@
-//! Lights.
+//! Lights: points and balls.
 //!
-//! A point light of radiant intensity `intensity` (W/sr per channel) produces at distance `d` the
+//! A light of radiant intensity `intensity` (W/sr per channel) produces at distance `d` the
 //! irradiance `intensity * cos(theta) / d^2` on a surface whose normal makes the angle `theta` with
-//! the direction to the light. Ball lights (a radius) extend this struct later; radius zero will
-//! remain exactly this point light.
+//! the direction to the light's centre, times the fraction of the light that the surface sees.
+//!
+//! A point light (`radius == 0`) is seen or not, through one shadow ray to its centre. A ball light
+//! of radius `r` is seen in part: `shadow_rays` rays go to points of a disc of radius `r` centred
+//! on the light and facing the shaded point, taken from the kernel's evenly spread
+//! [disc table](crate::disc), and the fraction that arrives is the light's visibility. Its
+//! irradiance is otherwise that of the point at its centre, so a ball's soft shadow is a pure
+//! visibility effect, as in the seed renderer.
 
 use glam::Vec3;
 
-/// A point light.
+/// How a ball light's shadow rays choose their points on the disc.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DiscSampling {
+    /// Points of the evenly spread disc table, rotated per pixel sample and jittered.
+    #[default]
+    Table,
+    /// Independent uniform points of the disc (the alternative the table is measured against).
+    Random,
+}
+
+/// A point or ball light.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
-    /// Where the light is.
+    /// Where the light's centre is.
     pub position: Vec3,
     /// Radiant intensity per channel, W/sr.
     pub intensity: Vec3,
+    /// The ball's radius; 0 for a point light.
+    pub radius: f32,
+    /// Shadow rays per shading point for a ball (a point light always casts one).
+    pub shadow_rays: u32,
+}
+
+impl Light {
+    /// A point light.
+    pub const fn point(position: Vec3, intensity: Vec3) -> Self {
+        Self {
+            position,
+            intensity,
+            radius: 0.0,
+            shadow_rays: 1,
+        }
+    }
+
+    /// A ball light of `radius` sampled by `shadow_rays` rays.
+    pub const fn ball(position: Vec3, intensity: Vec3, radius: f32, shadow_rays: u32) -> Self {
+        Self {
+            position,
+            intensity,
+            radius,
+            shadow_rays,
+        }
+    }
+
+    /// Whether the light is a point (one shadow ray to its centre).
+    pub fn is_point(&self) -> bool {
+        !(self.radius > 0.0) || self.shadow_rays == 0
+    }
 }

@@ -75,7 +75,7 @@ pub fn render_pixel(scene: &Scene, x: u32, y: u32, stats: &mut RayStats) -> Vec3
         let time = sampler.stratified_1d(DIM_TIME);
         let ray = scene.camera().ray(x as f32 + jx, y as f32 + jy, time);
         stats.camera += 1;
-        let l = radiance(scene, ray, stats);
+        let l = radiance(scene, ray, &sampler, stats);
         if l.is_finite() {
             sum += l;
         } else {

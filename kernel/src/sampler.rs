@@ -17,8 +17,13 @@ pub const DIM_PIXEL: u32 = 0;
 pub const DIM_TIME: u32 = 1;
 /// Dimension of the lens position (a 2D pattern, used by depth of field).
 pub const DIM_LENS: u32 = 2;
-/// First dimension free for per-bounce decisions; bounce `k` uses `DIM_BOUNCE + 16 k ..`.
+/// First dimension free for per-bounce decisions; bounce `k` uses `DIM_BOUNCE + 16 k ..`
+/// ([`PixelSampler::bounce_dim`]).
 pub const DIM_BOUNCE: u32 = 16;
+/// Within a bounce: the rotation of the disc table for ball lights' shadow rays.
+pub const BOUNCE_DISC_ROTATION: u32 = 0;
+/// Within a bounce: the jitter of ball lights' shadow rays.
+pub const BOUNCE_DISC_JITTER: u32 = 1;
 
 /// Kensler's hashed permutation of `[0, len)`: `permute(i, len, key)` for `i` in `[0, len)` visits
 /// every element of `[0, len)` once. Returns 0 for `len == 0`.
@@ -166,6 +171,16 @@ impl PixelSampler {
     /// An independent uniform value for dimension `dim` (no stratification across samples).
     pub fn uniform(&self, dim: u32) -> f32 {
         self.stream.uniform(dim)
+    }
+
+    /// This sample's random stream.
+    pub fn stream(&self) -> &Stream {
+        &self.stream
+    }
+
+    /// The dimension of bounce `depth`'s choice `k` (`k < 16`).
+    pub const fn bounce_dim(depth: u32, k: u32) -> u32 {
+        DIM_BOUNCE + depth * 16 + k
     }
 }
 

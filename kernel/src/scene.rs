@@ -6,7 +6,7 @@
 
 use crate::accel::Accel;
 use crate::camera::Camera;
-use crate::light::Light;
+use crate::light::{DiscSampling, Light};
 use crate::material::Material;
 use crate::ray::Ray;
 use crate::triangle::{Hit, Triangle};
@@ -16,6 +16,8 @@ use glam::Vec3;
 pub const MAX_DEPTH: u32 = 64;
 /// The most samples per pixel a scene may ask for.
 pub const MAX_SPP: u32 = 1 << 20;
+/// The most shadow rays a ball light may ask for per shading point.
+pub const MAX_SHADOW_RAYS: u32 = 4096;
 
 /// Per-triangle shading data.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,6 +56,21 @@ pub struct Settings {
     pub max_depth: u32,
     /// Radiance of rays that leave the scene.
     pub background: Vec3,
+    /// How ball lights choose their shadow rays' points.
+    pub disc_sampling: DiscSampling,
+}
+
+impl Settings {
+    /// 320 x 180 pixels, 8 samples, seed 0, four bounces, black background, table sampling.
+    pub const DEFAULT: Self = Self {
+        width: 320,
+        height: 180,
+        spp: 8,
+        seed: 0,
+        max_depth: 4,
+        background: Vec3::ZERO,
+        disc_sampling: DiscSampling::Table,
+    };
 }
 
 /// Why a scene was refused.
@@ -76,7 +93,8 @@ pub enum SceneError {
     MaterialIndex(u32),
     /// Material `0` has a non-finite or negative component.
     BadMaterial(u32),
-    /// Light `0` has a non-finite position or a non-finite or negative intensity.
+    /// Light `0` has a non-finite position, a non-finite or negative intensity or radius, or a
+    /// shadow-ray count of 0 or above [`MAX_SHADOW_RAYS`].
     BadLight(u32),
     /// The background is non-finite or negative.
     BadBackground,
@@ -142,7 +160,9 @@ impl<'a> Scene<'a> {
             }
         }
         for (l, i) in lights.iter().zip(0u32..) {
-            if !l.position.is_finite() || !non_negative(l.intensity) {
+            let radius_ok = l.radius.is_finite() && l.radius >= 0.0;
+            let rays_ok = l.shadow_rays >= 1 && l.shadow_rays <= MAX_SHADOW_RAYS;
+            if !l.position.is_finite() || !non_negative(l.intensity) || !radius_ok || !rays_ok {
                 return Err(SceneError::BadLight(i));
             }
         }

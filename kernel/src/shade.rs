@@ -1,12 +1,18 @@
-//! Shading: Lambert diffuse under point lights with hard shadows, plus mirror reflection.
+//! Shading: Lambert diffuse under point lights (hard shadows) and ball lights (soft shadows), plus
+//! mirror reflection.
 //!
 //! The path of one camera sample is followed iteratively (no recursion): at each hit the direct
 //! light of every light is gathered through a shadow ray, then, if the material is a mirror and
 //! the depth allows, the path continues along the reflected direction with its throughput scaled
 //! by the mirror reflectance. Surfaces are two-sided: normals are turned to face the incoming ray.
 
+use crate::basis::Basis;
+use crate::disc;
+use crate::light::{DiscSampling, Light};
 use crate::offset::offset_origin;
 use crate::ray::Ray;
+use crate::rng::unit_f32;
+use crate::sampler::{BOUNCE_DISC_JITTER, BOUNCE_DISC_ROTATION, PixelSampler};
 use crate::scene::Scene;
 use crate::stats::RayStats;
 use crate::triangle::unit_normal;
@@ -18,8 +24,62 @@ pub fn reflect(d: Vec3, n: Vec3) -> Vec3 {
     d - n * (2.0 * d.dot(n))
 }
 
-/// The radiance arriving along `ray` (a camera ray), counting the secondary rays cast in `stats`.
-pub fn radiance(scene: &Scene, ray: Ray, stats: &mut RayStats) -> Vec3 {
+/// The fraction of ball light `light` (index `index`) that `origin` sees, by `light.shadow_rays`
+/// shadow rays to points of the disc facing `origin`, whose unit direction to the centre is `l`.
+#[allow(clippy::too_many_arguments)]
+fn ball_visibility(
+    scene: &Scene,
+    light: &Light,
+    index: u32,
+    origin: Vec3,
+    l: Vec3,
+    time: f32,
+    depth: u32,
+    sampler: &PixelSampler,
+    stats: &mut RayStats,
+) -> f32 {
+    let n = light.shadow_rays;
+    let frame = Basis::from_normal(-l);
+    let stream = sampler.stream();
+    let rotation = stream.bits_at(
+        PixelSampler::bounce_dim(depth, BOUNCE_DISC_ROTATION),
+        u64::from(index),
+    );
+    let jitter_dim = PixelSampler::bounce_dim(depth, BOUNCE_DISC_JITTER);
+    // A random turn of the whole table per shading point: the table's even spread stays, and
+    // no direction across the disc is favoured (the spiral alone is not symmetric about every
+    // line through its centre, which biases half-occluded discs).
+    let turn = 2.0 * core::f32::consts::PI * unit_f32(rotation);
+    let (sin, cos) = (libm::sinf(turn), libm::cosf(turn));
+    let mut visible = 0u32;
+    for j in 0..n {
+        let bits = stream.bits_at(jitter_dim, (u64::from(index) << 32) | u64::from(j));
+        let (u, v) = (unit_f32(bits), unit_f32(bits << 24));
+        let [x, y] = match scene.settings().disc_sampling {
+            DiscSampling::Table => {
+                // Spread the n picks evenly along the spiral, from a rotated start.
+                let k = (rotation as u32)
+                    .wrapping_add((u64::from(j) * disc::DISC_POINTS as u64 / u64::from(n)) as u32);
+                let [x, y] = disc::point(k, u, v);
+                [cos * x - sin * y, sin * x + cos * y]
+            }
+            DiscSampling::Random => disc::concentric(u, v),
+        };
+        let target = light.position + (frame.tangent * x + frame.bitangent * y) * light.radius;
+        stats.shadow += 1;
+        let shadow = Ray::new(origin, target - origin)
+            .with_interval(0.0, 1.0)
+            .at_time(time);
+        if !scene.any_hit(&shadow) {
+            visible += 1;
+        }
+    }
+    visible as f32 / n as f32
+}
+
+/// The radiance arriving along `ray` (a camera ray of the pixel sample `sampler`), counting the
+/// secondary rays cast in `stats`.
+pub fn radiance(scene: &Scene, ray: Ray, sampler: &PixelSampler, stats: &mut RayStats) -> Vec3 {
     let settings = scene.settings();
     let mut ray = ray;
     let mut throughput = Vec3::ONE;
@@ -49,7 +109,7 @@ pub fn radiance(scene: &Scene, ray: Ray, stats: &mut RayStats) -> Vec3 {
         let origin = offset_origin(p, ng);
 
         if material.diffuse.max_element() > 0.0 {
-            for light in scene.lights() {
+            for (light, index) in scene.lights().iter().zip(0u32..) {
                 // Irradiance is measured at the surface point; only the shadow ray starts from
                 // the offset origin.
                 let to_light = light.position - p;
@@ -61,6 +121,17 @@ pub fn radiance(scene: &Scene, ray: Ray, stats: &mut RayStats) -> Vec3 {
                 let cos = ns.dot(l);
                 // Light below the geometric surface is blocked by the surface itself.
                 if !(ng.dot(l) > 0.0 && cos > 0.0) {
+                    continue;
+                }
+                if !light.is_point() {
+                    let seen = ball_visibility(
+                        scene, light, index, origin, l, ray.time, depth, sampler, stats,
+                    );
+                    result += throughput
+                        * material.diffuse
+                        * light.intensity
+                        * (FRAC_1_PI * cos / dist2)
+                        * seen;
                     continue;
                 }
                 stats.shadow += 1;

@@ -7,6 +7,7 @@ use fuji_kernel::light::Light;
 use fuji_kernel::material::Material;
 use fuji_kernel::ray::Ray;
 use fuji_kernel::render::{RenderError, Tile, render_pixel, render_tile, tiles};
+use fuji_kernel::sampler::PixelSampler;
 use fuji_kernel::scene::{Scene, SceneError, Settings, Shading};
 use fuji_kernel::shade::radiance;
 use fuji_kernel::shapes::{cube, quad};
@@ -23,6 +24,7 @@ fn settings(width: u32, height: u32, spp: u32) -> Settings {
         seed: 42,
         max_depth: 3,
         background: Vec3::new(0.1, 0.2, 0.3),
+        ..Settings::DEFAULT
     }
 }
 
@@ -80,14 +82,8 @@ impl Fixture {
                 },
             ],
             lights: vec![
-                Light {
-                    position: Vec3::new(2.0, 4.0, 2.0),
-                    intensity: Vec3::splat(30.0),
-                },
-                Light {
-                    position: Vec3::new(-3.0, 2.0, 1.0),
-                    intensity: Vec3::new(2.0, 3.0, 8.0),
-                },
+                Light::point(Vec3::new(2.0, 4.0, 2.0), Vec3::splat(30.0)),
+                Light::point(Vec3::new(-3.0, 2.0, 1.0), Vec3::new(2.0, 3.0, 8.0)),
             ],
         }
     }
@@ -193,10 +189,7 @@ fn lambert_closed_form() {
         mirror: Vec3::ZERO,
     }];
     // The light sits exactly where the camera ray's hit point's normal points.
-    let lights = [Light {
-        position: Vec3::new(0.0, h, 0.0),
-        intensity: Vec3::splat(intensity),
-    }];
+    let lights = [Light::point(Vec3::new(0.0, h, 0.0), Vec3::splat(intensity))];
     let cam = Camera::look_at(
         Vec3::new(0.0, 1.0, 0.0),
         Vec3::ZERO,
@@ -224,6 +217,7 @@ fn lambert_closed_form() {
     let l = radiance(
         &scene,
         Ray::new(Vec3::new(0.0, 1.0, 0.0), -Vec3::Y),
+        &PixelSampler::new(1, 0, 0, 1),
         &mut stats,
     );
     let expected = rho / core::f32::consts::PI * intensity / (h * h);
@@ -234,10 +228,7 @@ fn lambert_closed_form() {
     assert_eq!(stats.shadow, 1);
     // Tilted incidence: light displaced sideways by d gives cos(theta) / r^2 with r^2 = h^2 + d^2.
     let d = 1.5;
-    let lights = [Light {
-        position: Vec3::new(d, h, 0.0),
-        intensity: Vec3::splat(intensity),
-    }];
+    let lights = [Light::point(Vec3::new(d, h, 0.0), Vec3::splat(intensity))];
     let scene = Scene::new(
         &triangles,
         &shading,
@@ -251,6 +242,7 @@ fn lambert_closed_form() {
     let l = radiance(
         &scene,
         Ray::new(Vec3::new(0.0, 1.0, 0.0), -Vec3::Y),
+        &PixelSampler::new(1, 0, 0, 1),
         &mut stats,
     );
     let r2: f32 = h * h + d * d;
@@ -292,7 +284,7 @@ fn mirror_depth_is_bounded() {
             Vec3::new(0.0, 0.5, 0.0),
             Vec3::new(0.3, 1.0, 0.1).normalize(),
         );
-        let l = radiance(&scene, ray, &mut stats);
+        let l = radiance(&scene, ray, &PixelSampler::new(1, 0, 0, 1), &mut stats);
         assert_eq!(stats.reflection, u64::from(depth), "depth {depth}");
         assert!(
             l.is_finite() && l == Vec3::ZERO,
