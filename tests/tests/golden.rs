@@ -204,6 +204,11 @@ fn primitives() {
     golden("primitives");
 }
 
+#[test]
+fn soft_shadows() {
+    golden("soft_shadows");
+}
+
 /// The grid and the brute-force oracle render every golden scene to the same bits.
 #[test]
 fn grid_equals_brute_force_on_every_golden_scene() {
@@ -214,7 +219,7 @@ fn grid_equals_brute_force_on_every_golden_scene() {
         spp: Some(2),
         ..DEFAULT_GOLDEN
     };
-    for name in ["default", "bunny", "mirrors", "shadows", "primitives"] {
+    for name in ["default", "bunny", "mirrors", "shadows", "primitives", "soft_shadows"] {
         let grid = render_with(name, true, &small);
         let brute = render_with(name, false, &small);
         assert_eq!(digest(&grid), digest(&brute), "{name}");
@@ -231,7 +236,7 @@ fn every_golden_scene_has_a_test() {
         })
         .collect();
     scenes.sort();
-    assert_eq!(scenes, ["bunny", "mirrors", "primitives", "shadows"]);
+    assert_eq!(scenes, ["bunny", "mirrors", "primitives", "shadows", "soft_shadows"]);
 }
 
 /// The check bites: one pixel off by one unit in the last place, invisible in the PNG, fails it,
