@@ -51,16 +51,14 @@ fn ball_visibility(
     // line through its centre, which biases half-occluded discs).
     let turn = 2.0 * core::f32::consts::PI * unit_f32(rotation);
     let (sin, cos) = (libm::sinf(turn), libm::cosf(turn));
+    let spiral = disc::spiral_for(n);
     let mut visible = 0u32;
     for j in 0..n {
         let bits = stream.bits_at(jitter_dim, (u64::from(index) << 32) | u64::from(j));
         let (u, v) = (unit_f32(bits), unit_f32(bits << 24));
         let [x, y] = match scene.settings().disc_sampling {
             DiscSampling::Table => {
-                // Spread the n picks evenly along the spiral, from a rotated start.
-                let k = (rotation as u32)
-                    .wrapping_add((u64::from(j) * disc::DISC_POINTS as u64 / u64::from(n)) as u32);
-                let [x, y] = disc::point(k, u, v);
+                let [x, y] = disc::point(spiral, j, u, v);
                 [cos * x - sin * y, sin * x + cos * y]
             }
             DiscSampling::Random => disc::concentric(u, v),

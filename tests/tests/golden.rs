@@ -219,7 +219,14 @@ fn grid_equals_brute_force_on_every_golden_scene() {
         spp: Some(2),
         ..DEFAULT_GOLDEN
     };
-    for name in ["default", "bunny", "mirrors", "shadows", "primitives", "soft_shadows"] {
+    for name in [
+        "default",
+        "bunny",
+        "mirrors",
+        "shadows",
+        "primitives",
+        "soft_shadows",
+    ] {
         let grid = render_with(name, true, &small);
         let brute = render_with(name, false, &small);
         assert_eq!(digest(&grid), digest(&brute), "{name}");
@@ -236,7 +243,10 @@ fn every_golden_scene_has_a_test() {
         })
         .collect();
     scenes.sort();
-    assert_eq!(scenes, ["bunny", "mirrors", "primitives", "shadows", "soft_shadows"]);
+    assert_eq!(
+        scenes,
+        ["bunny", "mirrors", "primitives", "shadows", "soft_shadows"]
+    );
 }
 
 /// The check bites: one pixel off by one unit in the last place, invisible in the PNG, fails it,
