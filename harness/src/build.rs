@@ -231,6 +231,16 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
         }
         other => src.whole(format!("camera: {other:?}")),
     })?;
+    let focal = c.focal_distance.as_ref().map_or_else(
+        || (vec3(c.look_at.0) - vec3(c.position.0)).length(),
+        |f| f.get_ref().0,
+    );
+    let camera = camera.with_lens(c.lens_radius.0, focal).map_err(|_| {
+        src.whole(format!(
+            "camera: a lens of radius {} cannot focus at distance {focal}",
+            c.lens_radius.0
+        ))
+    })?;
 
     let names: Vec<&String> = file.materials.keys().collect();
     let mut materials: Vec<Material> = file

@@ -125,6 +125,13 @@ pub struct CameraDef {
     /// Shutter `[open, close]`.
     #[serde(default = "default_shutter")]
     pub shutter: Spanned<[Num; 2]>,
+    /// The lens radius; 0 (the default) is a pinhole.
+    #[serde(default)]
+    pub lens_radius: NonNegative,
+    /// The distance of the plane in focus, along the viewing direction; by default the
+    /// distance from `position` to `look_at`.
+    #[serde(default)]
+    pub focal_distance: Option<Spanned<Positive>>,
 }
 
 fn default_up() -> Point {

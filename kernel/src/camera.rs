@@ -1,9 +1,14 @@
-//! The pinhole camera.
+//! The camera: a pinhole, or a thin lens for depth of field.
 //!
 //! A camera looks from `position` towards `target` with a vertical field of view. Pixel `(x, y)`
 //! covers `[x, x + 1) x [y, y + 1)` in raster space, `y` growing downwards. The shutter is open
-//! over `[open, close]`; each ray carries its instant (the lens of depth of field comes later, on
-//! top of the same raster mapping).
+//! over `[open, close]`; each ray carries its instant.
+//!
+//! With a lens of radius `R` focused at distance `f` (measured along the viewing direction), a
+//! primary ray starts at a point of the lens disc around the camera position and passes through
+//! the point where the pinhole ray meets the focal plane. Points on the focal plane stay sharp; a
+//! point at depth `d` is spread over a disc of radius `R |f - d| / f` (the thin-lens circle of
+//! confusion, measured at that depth). A lens of radius 0 is the pinhole, bit for bit.
 
 use crate::ray::Ray;
 use glam::Vec3;
@@ -24,6 +29,8 @@ pub enum CameraError {
     EmptyImage,
     /// The shutter closes before it opens.
     Shutter,
+    /// The lens radius is negative or not finite, or the focal distance is not above 0.
+    Lens,
 }
 
 /// A pinhole camera bound to an image size.
@@ -36,6 +43,10 @@ pub struct Camera {
     inv_width: f32,
     inv_height: f32,
     shutter: [f32; 2],
+    right_unit: Vec3,
+    up_unit: Vec3,
+    lens_radius: f32,
+    focal_distance: f32,
 }
 
 impl Camera {
@@ -85,7 +96,37 @@ impl Camera {
             inv_width: 1.0 / width as f32,
             inv_height: 1.0 / height as f32,
             shutter,
+            right_unit: right,
+            up_unit: true_up,
+            lens_radius: 0.0,
+            focal_distance: 1.0,
         })
+    }
+
+    /// The same camera with a thin lens of `radius` focused at `focal_distance`.
+    pub fn with_lens(self, radius: f32, focal_distance: f32) -> Result<Self, CameraError> {
+        if !(radius.is_finite()
+            && radius >= 0.0
+            && focal_distance.is_finite()
+            && focal_distance > 0.0)
+        {
+            return Err(CameraError::Lens);
+        }
+        Ok(Self {
+            lens_radius: radius,
+            focal_distance,
+            ..self
+        })
+    }
+
+    /// Whether rays leave a lens rather than a pinhole.
+    pub fn has_lens(&self) -> bool {
+        self.lens_radius > 0.0
+    }
+
+    /// The unit viewing direction.
+    pub fn forward(&self) -> Vec3 {
+        self.forward
     }
 
     /// The camera's position.
@@ -110,6 +151,24 @@ impl Camera {
         let sy = 1.0 - 2.0 * y * self.inv_height;
         let dir = (self.forward + self.right * sx + self.up * sy).normalize_or_zero();
         Ray::new(self.position, dir).at_time(self.time(time_u))
+    }
+
+    /// The primary ray through raster position `(x, y)` from the point `lens` of the unit disc
+    /// (scaled to the lens). Without a lens, exactly [`Camera::ray`].
+    pub fn lens_ray(&self, x: f32, y: f32, time_u: f32, lens: [f32; 2]) -> Ray {
+        let pinhole = self.ray(x, y, time_u);
+        if !self.has_lens() {
+            return pinhole;
+        }
+        let along = pinhole.dir.dot(self.forward);
+        if !(along > 0.0) {
+            return pinhole;
+        }
+        let focus = self.position + pinhole.dir * (self.focal_distance / along);
+        let origin =
+            self.position + (self.right_unit * lens[0] + self.up_unit * lens[1]) * self.lens_radius;
+        let dir = (focus - origin).normalize_or_zero();
+        Ray::new(origin, dir).at_time(pinhole.time)
     }
 }
 

@@ -4,7 +4,7 @@
 //! (seed, pixel index in the whole image, sample index), summed in sample order and divided by the
 //! sample count. Tiles therefore compose into the same bits whatever their size, order or thread.
 
-use crate::sampler::{DIM_PIXEL, DIM_TIME, PixelSampler};
+use crate::sampler::{DIM_LENS, DIM_PIXEL, DIM_TIME, PixelSampler};
 use crate::scene::Scene;
 use crate::shade::radiance;
 use crate::stats::RayStats;
@@ -73,7 +73,17 @@ pub fn render_pixel(scene: &Scene, x: u32, y: u32, stats: &mut RayStats) -> Vec3
         let sampler = PixelSampler::new(settings.seed, pixel, s, settings.spp);
         let [jx, jy] = sampler.stratified_2d(DIM_PIXEL);
         let time = sampler.stratified_1d(DIM_TIME);
-        let ray = scene.camera().ray(x as f32 + jx, y as f32 + jy, time);
+        let camera = scene.camera();
+        let ray = if camera.has_lens() {
+            camera.lens_ray(
+                x as f32 + jx,
+                y as f32 + jy,
+                time,
+                sampler.disc_point(DIM_LENS),
+            )
+        } else {
+            camera.ray(x as f32 + jx, y as f32 + jy, time)
+        };
         stats.camera += 1;
         let l = radiance(scene, ray, &sampler, stats);
         if l.is_finite() {

@@ -178,6 +178,35 @@ impl PixelSampler {
         &self.stream
     }
 
+    /// This sample's index among the pixel's samples.
+    pub fn index(&self) -> u32 {
+        self.index
+    }
+
+    /// The pixel's sample count.
+    pub fn count(&self) -> u32 {
+        self.count
+    }
+
+    /// A point of the unit disc for dimension `dim` from the disc table: the pixel's samples take
+    /// the points of the spiral for their count in turn, the spiral turned by an angle shared by
+    /// the pixel's samples (so they stay an even spread) and each point jittered.
+    pub fn disc_point(&self, dim: u32) -> [f32; 2] {
+        let spiral = crate::disc::spiral_for(self.count);
+        let turn = 2.0
+            * core::f32::consts::PI
+            * crate::rng::unit_f32(u64::from(self.stream.pixel_pattern(dim)) << 32);
+        let bits = self.stream.bits(dim);
+        let [x, y] = crate::disc::point(
+            spiral,
+            self.index,
+            crate::rng::unit_f32(bits),
+            crate::rng::unit_f32(bits << 24),
+        );
+        let (s, c) = (libm::sinf(turn), libm::cosf(turn));
+        [c * x - s * y, s * x + c * y]
+    }
+
     /// The dimension of bounce `depth`'s choice `k` (`k < 16`).
     pub const fn bounce_dim(depth: u32, k: u32) -> u32 {
         DIM_BOUNCE + depth * 16 + k

@@ -209,6 +209,16 @@ fn soft_shadows() {
     golden("soft_shadows");
 }
 
+#[test]
+fn dof() {
+    golden("dof");
+}
+
+#[test]
+fn dof_wide() {
+    golden("dof_wide");
+}
+
 /// The grid and the brute-force oracle render every golden scene to the same bits.
 #[test]
 fn grid_equals_brute_force_on_every_golden_scene() {
@@ -245,7 +255,15 @@ fn every_golden_scene_has_a_test() {
     scenes.sort();
     assert_eq!(
         scenes,
-        ["bunny", "mirrors", "primitives", "shadows", "soft_shadows"]
+        [
+            "bunny",
+            "dof",
+            "dof_wide",
+            "mirrors",
+            "primitives",
+            "shadows",
+            "soft_shadows"
+        ]
     );
 }
 
