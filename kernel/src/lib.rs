@@ -63,6 +63,7 @@ pub mod basis;
 pub mod brute;
 pub mod camera;
 pub mod disc;
+pub mod fresnel;
 pub mod grid;
 pub mod light;
 pub mod material;
