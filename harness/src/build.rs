@@ -249,6 +249,7 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
         .map(|m| Material {
             diffuse: vec3(m.diffuse.0),
             mirror: vec3(m.mirror.0),
+            gloss: m.gloss.0.to_radians(),
         })
         .collect();
     let default_material = materials.len() as u32;

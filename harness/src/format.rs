@@ -156,6 +156,26 @@ pub struct MaterialDef {
     /// Mirror reflectance.
     #[serde(default)]
     pub mirror: Albedo,
+    /// Gloss: the half-angle in degrees of the cone reflections are jittered in, below 90.
+    #[serde(default)]
+    pub gloss: GlossAngle,
+}
+
+/// A gloss angle in degrees, in `[0, 90)`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct GlossAngle(pub f32);
+
+impl<'de> Deserialize<'de> for GlossAngle {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = d.deserialize_any(NumVisitor)?;
+        if (0.0..90.0).contains(&v) {
+            Ok(GlossAngle(v))
+        } else {
+            Err(de::Error::custom(format!(
+                "expected an angle from 0 to below 90 degrees, found {v}"
+            )))
+        }
+    }
 }
 
 fn default_diffuse() -> Albedo {

@@ -24,6 +24,8 @@ pub const DIM_BOUNCE: u32 = 16;
 pub const BOUNCE_DISC_ROTATION: u32 = 0;
 /// Within a bounce: the jitter of ball lights' shadow rays.
 pub const BOUNCE_DISC_JITTER: u32 = 1;
+/// Within a bounce: the point of the disc that tilts a glossy reflection.
+pub const BOUNCE_GLOSS: u32 = 2;
 
 /// Kensler's hashed permutation of `[0, len)`: `permute(i, len, key)` for `i` in `[0, len)` visits
 /// every element of `[0, len)` once. Returns 0 for `len == 0`.

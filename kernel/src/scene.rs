@@ -91,7 +91,8 @@ pub enum SceneError {
     NonFiniteTriangle(u32),
     /// Triangle `0` names a material that does not exist.
     MaterialIndex(u32),
-    /// Material `0` has a non-finite or negative component.
+    /// Material `0` has a non-finite or negative component, or a gloss angle outside
+    /// `[0, pi/2)`.
     BadMaterial(u32),
     /// Light `0` has a non-finite position, a non-finite or negative intensity or radius, or a
     /// shadow-ray count of 0 or above [`MAX_SHADOW_RAYS`].
@@ -155,7 +156,9 @@ impl<'a> Scene<'a> {
             }
         }
         for (m, i) in materials.iter().zip(0u32..) {
-            if !non_negative(m.diffuse) || !non_negative(m.mirror) {
+            let gloss_ok =
+                m.gloss.is_finite() && (0.0..core::f32::consts::FRAC_PI_2).contains(&m.gloss);
+            if !non_negative(m.diffuse) || !non_negative(m.mirror) || !gloss_ok {
                 return Err(SceneError::BadMaterial(i));
             }
         }

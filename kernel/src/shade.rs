@@ -1,5 +1,5 @@
 //! Shading: Lambert diffuse under point lights (hard shadows) and ball lights (soft shadows), plus
-//! mirror reflection.
+//! mirror reflection, optionally glossy (the mirror direction jittered within a cone).
 //!
 //! The path of one camera sample is followed iteratively (no recursion): at each hit the direct
 //! light of every light is gathered through a shadow ray, then, if the material is a mirror and
@@ -12,12 +12,23 @@ use crate::light::{DiscSampling, Light};
 use crate::offset::offset_origin;
 use crate::ray::Ray;
 use crate::rng::unit_f32;
-use crate::sampler::{BOUNCE_DISC_JITTER, BOUNCE_DISC_ROTATION, PixelSampler};
+use crate::sampler::{BOUNCE_DISC_JITTER, BOUNCE_DISC_ROTATION, BOUNCE_GLOSS, PixelSampler};
 use crate::scene::Scene;
 use crate::stats::RayStats;
 use crate::triangle::unit_normal;
 use core::f32::consts::FRAC_1_PI;
 use glam::Vec3;
+
+/// The unit direction `d` tilted towards the point `p` of the unit disc placed on the plane
+/// orthogonal to `d` and scaled by `tan_angle`: it lies within the cone of that half-angle around
+/// `d` (angular jitter, for glossy reflection and refraction).
+pub fn jitter_direction(d: Vec3, tan_angle: f32, p: [f32; 2]) -> Vec3 {
+    if !(tan_angle > 0.0) {
+        return d;
+    }
+    let frame = Basis::from_normal(d);
+    (d + (frame.tangent * p[0] + frame.bitangent * p[1]) * tan_angle).normalize_or(d)
+}
 
 /// The mirror image of direction `d` about the unit normal `n`.
 pub fn reflect(d: Vec3, n: Vec3) -> Vec3 {
@@ -152,9 +163,18 @@ pub fn radiance(scene: &Scene, ray: Ray, sampler: &PixelSampler, stats: &mut Ray
         if !(r.dot(ng) > 0.0) {
             r = reflect(ray.dir, ng);
         }
+        let mut dir = r.normalize_or_zero();
+        if material.gloss > 0.0 {
+            let p = sampler.disc_point(PixelSampler::bounce_dim(depth, BOUNCE_GLOSS));
+            let glossy = jitter_direction(dir, libm::tanf(material.gloss), p);
+            // A perturbation below the surface falls back to the mirror direction.
+            if glossy.dot(ng) > 0.0 {
+                dir = glossy;
+            }
+        }
         throughput *= material.mirror;
         stats.reflection += 1;
-        ray = Ray::new(origin, r.normalize_or_zero()).at_time(ray.time);
+        ray = Ray::new(origin, dir).at_time(ray.time);
     }
     result
 }

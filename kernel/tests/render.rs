@@ -68,18 +68,9 @@ impl Fixture {
             triangles,
             shading,
             materials: vec![
-                Material {
-                    diffuse: Vec3::splat(0.6),
-                    mirror: Vec3::ZERO,
-                },
-                Material {
-                    diffuse: Vec3::splat(0.05),
-                    mirror: Vec3::splat(0.9),
-                },
-                Material {
-                    diffuse: Vec3::new(0.8, 0.2, 0.1),
-                    mirror: Vec3::ZERO,
-                },
+                Material::new(Vec3::splat(0.6), Vec3::ZERO),
+                Material::new(Vec3::splat(0.05), Vec3::splat(0.9)),
+                Material::new(Vec3::new(0.8, 0.2, 0.1), Vec3::ZERO),
             ],
             lights: vec![
                 Light::point(Vec3::new(2.0, 4.0, 2.0), Vec3::splat(30.0)),
@@ -184,10 +175,7 @@ fn lambert_closed_form() {
         })
         .collect();
     let shading = vec![Shading::flat(0); 2];
-    let materials = [Material {
-        diffuse: Vec3::splat(rho),
-        mirror: Vec3::ZERO,
-    }];
+    let materials = [Material::new(Vec3::splat(rho), Vec3::ZERO)];
     // The light sits exactly where the camera ray's hit point's normal points.
     let lights = [Light::point(Vec3::new(0.0, h, 0.0), Vec3::splat(intensity))];
     let cam = Camera::look_at(
@@ -267,10 +255,7 @@ fn mirror_depth_is_bounded() {
         }
     }
     let shading = vec![Shading::flat(0); 4];
-    let materials = [Material {
-        diffuse: Vec3::ZERO,
-        mirror: Vec3::splat(0.5),
-    }];
+    let materials = [Material::new(Vec3::ZERO, Vec3::splat(0.5))];
     for depth in [0, 1, 5, 64] {
         let s = Settings {
             max_depth: depth,

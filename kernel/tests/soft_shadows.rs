@@ -45,10 +45,7 @@ fn geometry(occluder: bool) -> Vec<Triangle> {
 
 fn shade(tris: &[Triangle], light: Light, sampling: DiscSampling, sample: u32) -> (Vec3, RayStats) {
     let shading = vec![Shading::flat(0); tris.len()];
-    let materials = [Material {
-        diffuse: Vec3::splat(0.5),
-        mirror: Vec3::ZERO,
-    }];
+    let materials = [Material::new(Vec3::splat(0.5), Vec3::ZERO)];
     let lights = [light];
     let cam = Camera::look_at(
         Vec3::new(0.0, 1.0, 0.0),

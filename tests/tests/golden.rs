@@ -219,6 +219,11 @@ fn dof_wide() {
     golden("dof_wide");
 }
 
+#[test]
+fn glossy() {
+    golden("glossy");
+}
+
 /// The grid and the brute-force oracle render every golden scene to the same bits.
 #[test]
 fn grid_equals_brute_force_on_every_golden_scene() {
@@ -259,6 +264,7 @@ fn every_golden_scene_has_a_test() {
             "bunny",
             "dof",
             "dof_wide",
+            "glossy",
             "mirrors",
             "primitives",
             "shadows",
