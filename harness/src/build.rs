@@ -7,7 +7,7 @@
 //! is bit-identical on every target.
 
 use crate::error::{Error, Location, Result};
-use crate::format::{self, DiscSamplingDef, MAX_SIDE, ObjectDef, SceneFile, Shape};
+use crate::format::{self, DiscSamplingDef, FresnelDef, MAX_SIDE, ObjectDef, SceneFile, Shape};
 use crate::mesh::{self, Mesh};
 use fuji_kernel::Vec3;
 use fuji_kernel::accel::Accel;
@@ -250,6 +250,9 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
             diffuse: vec3(m.diffuse.0),
             mirror: vec3(m.mirror.0),
             gloss: m.gloss.0.to_radians(),
+            transmission: vec3(m.transmission.0),
+            ior: m.ior.0,
+            schlick: m.fresnel == FresnelDef::Schlick,
         })
         .collect();
     let default_material = materials.len() as u32;

@@ -159,6 +159,30 @@ pub struct MaterialDef {
     /// Gloss: the half-angle in degrees of the cone reflections are jittered in, below 90.
     #[serde(default)]
     pub gloss: GlossAngle,
+    /// Transmittance of a dielectric; 0 (the default) is opaque.
+    #[serde(default)]
+    pub transmission: Albedo,
+    /// Index of refraction of a dielectric.
+    #[serde(default = "default_ior")]
+    pub ior: Positive,
+    /// The Fresnel term of a dielectric.
+    #[serde(default)]
+    pub fresnel: FresnelDef,
+}
+
+fn default_ior() -> Positive {
+    Positive(1.5)
+}
+
+/// Which Fresnel reflectance a dielectric uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FresnelDef {
+    /// The exact unpolarized dielectric term (the default).
+    #[default]
+    Exact,
+    /// Schlick's approximation.
+    Schlick,
 }
 
 /// A gloss angle in degrees, in `[0, 90)`.

@@ -10,8 +10,10 @@ pub struct Rays {
     pub camera: u64,
     /// Shadow rays.
     pub shadow: u64,
-    /// Mirror reflection rays.
+    /// Mirror and Fresnel reflection rays.
     pub reflection: u64,
+    /// Refraction rays.
+    pub refraction: u64,
     /// All rays.
     pub total: u64,
 }
@@ -22,6 +24,7 @@ impl From<RayStats> for Rays {
             camera: s.camera,
             shadow: s.shadow,
             reflection: s.reflection,
+            refraction: s.refraction,
             total: s.total_rays(),
         }
     }

@@ -16,6 +16,13 @@ pub struct Material {
     /// Gloss: the half-angle, in radians, of the cone around the mirror direction within which
     /// reflections are jittered; 0 is a perfect mirror, bit for bit.
     pub gloss: f32,
+    /// Transmittance per channel of a dielectric, in `[0, 1]`; 0 for an opaque surface.
+    pub transmission: Vec3,
+    /// Index of refraction of a dielectric (used when `transmission` is not zero).
+    pub ior: f32,
+    /// Whether a dielectric's reflectance uses Schlick's approximation instead of the exact
+    /// Fresnel term.
+    pub schlick: bool,
 }
 
 impl Material {
@@ -24,6 +31,9 @@ impl Material {
         diffuse: Vec3::splat(0.5),
         mirror: Vec3::ZERO,
         gloss: 0.0,
+        transmission: Vec3::ZERO,
+        ior: 1.5,
+        schlick: false,
     };
 
     /// A diffuse and mirror material without gloss.
@@ -31,8 +41,25 @@ impl Material {
         Self {
             diffuse,
             mirror,
-            gloss: 0.0,
+            ..Self::DEFAULT
         }
+    }
+
+    /// A clear dielectric of index `ior` (transmission 1, no diffuse, no mirror).
+    pub const fn glass(ior: f32) -> Self {
+        Self {
+            diffuse: Vec3::ZERO,
+            mirror: Vec3::ZERO,
+            gloss: 0.0,
+            transmission: Vec3::ONE,
+            ior,
+            schlick: false,
+        }
+    }
+
+    /// Whether light passes through the surface (refraction and Fresnel reflection).
+    pub fn is_dielectric(&self) -> bool {
+        self.transmission.max_element() > 0.0
     }
 
     /// Whether the material reflects any light as a mirror.

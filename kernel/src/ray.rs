@@ -17,6 +17,9 @@ pub struct Ray {
     pub tmax: f32,
     /// The instant within the shutter interval that this ray samples.
     pub time: f32,
+    /// Whether back faces are ignored (camera, reflection and shadow rays); refraction rays see
+    /// both sides.
+    pub cull_back: bool,
 }
 
 impl Ray {
@@ -28,7 +31,13 @@ impl Ray {
             tmin: 0.0,
             tmax: f32::INFINITY,
             time: 0.0,
+            cull_back: false,
         }
+    }
+
+    /// The same ray, ignoring back faces or not.
+    pub const fn culling(self, cull_back: bool) -> Self {
+        Self { cull_back, ..self }
     }
 
     /// The same ray over the interval `(tmin, tmax)`.

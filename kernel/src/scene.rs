@@ -158,7 +158,13 @@ impl<'a> Scene<'a> {
         for (m, i) in materials.iter().zip(0u32..) {
             let gloss_ok =
                 m.gloss.is_finite() && (0.0..core::f32::consts::FRAC_PI_2).contains(&m.gloss);
-            if !non_negative(m.diffuse) || !non_negative(m.mirror) || !gloss_ok {
+            let ior_ok = m.ior.is_finite() && m.ior > 0.0;
+            if !non_negative(m.diffuse)
+                || !non_negative(m.mirror)
+                || !non_negative(m.transmission)
+                || !gloss_ok
+                || !ior_ok
+            {
                 return Err(SceneError::BadMaterial(i));
             }
         }

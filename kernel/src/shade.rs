@@ -8,6 +8,7 @@
 
 use crate::basis::Basis;
 use crate::disc;
+use crate::fresnel;
 use crate::light::{DiscSampling, Light};
 use crate::offset::offset_origin;
 use crate::ray::Ray;
@@ -15,7 +16,7 @@ use crate::rng::unit_f32;
 use crate::sampler::{BOUNCE_DISC_JITTER, BOUNCE_DISC_ROTATION, BOUNCE_GLOSS, PixelSampler};
 use crate::scene::Scene;
 use crate::stats::RayStats;
-use crate::triangle::unit_normal;
+use crate::triangle::{Facing, unit_normal};
 use core::f32::consts::FRAC_1_PI;
 use glam::Vec3;
 
@@ -78,7 +79,8 @@ fn ball_visibility(
         stats.shadow += 1;
         let shadow = Ray::new(origin, target - origin)
             .with_interval(0.0, 1.0)
-            .at_time(time);
+            .at_time(time)
+            .culling(true);
         if !scene.any_hit(&shadow) {
             visible += 1;
         }
@@ -86,26 +88,170 @@ fn ball_visibility(
     visible as f32 / n as f32
 }
 
+/// The most media a path can be nested in (air included); deeper entries overwrite the innermost.
+pub const MAX_MEDIA: usize = 4;
+/// The most branches (Fresnel reflections set aside while their refraction is followed) per
+/// camera sample, waiting or followed: a bound on the work of one sample, however many interfaces
+/// its paths cross. A branch beyond it is dropped.
+pub const MAX_BRANCHES: usize = 64;
+/// A Fresnel reflection carrying less than this (largest channel of its throughput) is dropped
+/// rather than followed.
+pub const MIN_BRANCH_WEIGHT: f32 = 1e-4;
+/// The most index-1 interfaces one path passes straight through.
+const MAX_PASSES: u32 = 1024;
+
+/// The indices of refraction of the media a path is in, the innermost last; air at the bottom.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Media {
+    ior: [f32; MAX_MEDIA],
+    len: usize,
+}
+
+impl Media {
+    /// Air alone.
+    pub const AIR: Self = Self {
+        ior: [1.0; MAX_MEDIA],
+        len: 1,
+    };
+
+    /// The index of the medium the path is in.
+    pub fn current(&self) -> f32 {
+        self.ior[self.len.clamp(1, MAX_MEDIA) - 1]
+    }
+
+    /// The index of the medium around the current one.
+    pub fn outside(&self) -> f32 {
+        if self.len >= 2 {
+            self.ior[self.len.min(MAX_MEDIA) - 2]
+        } else {
+            1.0
+        }
+    }
+
+    /// Whether the path is in air, inside no object.
+    pub fn in_air(&self) -> bool {
+        self.len <= 1
+    }
+
+    /// The media after entering a medium of index `ior`.
+    pub fn entered(mut self, ior: f32) -> Self {
+        if self.len < MAX_MEDIA {
+            self.len += 1;
+        }
+        self.ior[self.len - 1] = ior;
+        self
+    }
+
+    /// The media after leaving the current one.
+    pub fn left(mut self) -> Self {
+        if self.len > 1 {
+            self.len -= 1;
+        }
+        self
+    }
+}
+
+/// A ray still to be followed, with what it carries.
+#[derive(Clone, Copy, Debug)]
+struct Path {
+    ray: Ray,
+    throughput: Vec3,
+    depth: u32,
+    media: Media,
+}
+
 /// The radiance arriving along `ray` (a camera ray of the pixel sample `sampler`), counting the
 /// secondary rays cast in `stats`.
+///
+/// Paths are followed in a loop; at a dielectric, the Fresnel reflection waits on a small fixed
+/// stack while the refraction is followed, so no recursion and no allocation are needed.
 pub fn radiance(scene: &Scene, ray: Ray, sampler: &PixelSampler, stats: &mut RayStats) -> Vec3 {
-    let settings = scene.settings();
-    let mut ray = ray;
-    let mut throughput = Vec3::ONE;
+    let mut pending = [None::<Path>; MAX_BRANCHES];
+    let mut waiting = 0usize;
+    let mut budget = MAX_BRANCHES;
     let mut result = Vec3::ZERO;
-    for depth in 0..=settings.max_depth {
+    let mut next = Some(Path {
+        ray,
+        throughput: Vec3::ONE,
+        depth: 0,
+        media: Media::AIR,
+    });
+    while let Some(path) = next.take() {
+        follow(scene, path, sampler, stats, &mut result, &mut |branch| {
+            if budget == 0 || !(branch.throughput.max_element() >= MIN_BRANCH_WEIGHT) {
+                return false;
+            }
+            match pending.get_mut(waiting) {
+                Some(slot) => {
+                    *slot = Some(branch);
+                    waiting += 1;
+                    budget -= 1;
+                    true
+                }
+                None => false,
+            }
+        });
+        if waiting > 0 {
+            waiting -= 1;
+            next = pending[waiting].take();
+        }
+    }
+    result
+}
+
+/// Follows one path until it leaves the scene, is absorbed or runs out of depth, adding what it
+/// gathers to `result` and handing Fresnel reflections to `branch` (which says whether it took
+/// them).
+fn follow(
+    scene: &Scene,
+    path: Path,
+    sampler: &PixelSampler,
+    stats: &mut RayStats,
+    result: &mut Vec3,
+    branch: &mut dyn FnMut(Path) -> bool,
+) {
+    let settings = scene.settings();
+    let Path {
+        mut ray,
+        mut throughput,
+        mut depth,
+        mut media,
+    } = path;
+    let mut passes = 0u32;
+    while depth <= settings.max_depth {
         let Some(hit) = scene.closest_hit(&ray) else {
-            result += throughput * settings.background;
-            break;
+            *result += throughput * settings.background;
+            return;
         };
         let Some((tri, shading, material)) = scene.surface(hit.index) else {
-            break;
+            return;
         };
         let wo = -ray.dir;
         let p = tri.point(hit.b);
         // A hit triangle has non-zero area along the ray, but its normal can still underflow.
         let ng = unit_normal(tri).unwrap_or(wo.normalize_or_zero());
         let ng = if ng.dot(wo) < 0.0 { -ng } else { ng };
+        let entering = hit.facing == Facing::Front;
+        if material.is_dielectric() {
+            let (n1, n2) = if entering {
+                (media.current(), material.ior)
+            } else {
+                (media.current(), media.outside())
+            };
+            // An interface between equal indices is no interface: the same ray goes on, bit for
+            // bit as if the surface were not there.
+            if n1 == n2 && passes < MAX_PASSES {
+                passes += 1;
+                throughput *= material.transmission;
+                media = if entering {
+                    media.entered(material.ior)
+                } else {
+                    media.left()
+                };
+                ray = Ray { tmin: hit.t, ..ray };
+                continue;
+            }
+        }
         let ns = if shading.smooth {
             let n = shading.normals[0] * hit.b[0]
                 + shading.normals[1] * hit.b[1]
@@ -136,7 +282,7 @@ pub fn radiance(scene: &Scene, ray: Ray, sampler: &PixelSampler, stats: &mut Ray
                     let seen = ball_visibility(
                         scene, light, index, origin, l, ray.time, depth, sampler, stats,
                     );
-                    result += throughput
+                    *result += throughput
                         * material.diffuse
                         * light.intensity
                         * (FRAC_1_PI * cos / dist2)
@@ -147,17 +293,69 @@ pub fn radiance(scene: &Scene, ray: Ray, sampler: &PixelSampler, stats: &mut Ray
                 // Unnormalized direction: the light sits at t = 1.
                 let shadow = Ray::new(origin, light.position - origin)
                     .with_interval(0.0, 1.0)
-                    .at_time(ray.time);
+                    .at_time(ray.time)
+                    .culling(true);
                 if scene.any_hit(&shadow) {
                     continue;
                 }
-                result +=
+                *result +=
                     throughput * material.diffuse * light.intensity * (FRAC_1_PI * cos / dist2);
             }
         }
 
-        if depth == settings.max_depth || !material.is_mirror() {
-            break;
+        if depth == settings.max_depth {
+            return;
+        }
+        if material.is_dielectric() {
+            let (n1, n2) = if entering {
+                (media.current(), material.ior)
+            } else {
+                (media.current(), media.outside())
+            };
+            let eta = n1 / n2;
+            let cos_i = wo.dot(ng).clamp(0.0, 1.0);
+            let refracted = fresnel::refract(ray.dir, ng, eta);
+            let reflectance = match refracted {
+                None => 1.0,
+                Some(_) if material.schlick => fresnel::schlick(cos_i, eta),
+                Some(_) => fresnel::exact(cos_i, eta),
+            };
+            let mirror = reflect(ray.dir, ng).normalize_or_zero();
+            let reflection = Path {
+                // Inside a medium a reflection must see the inner faces.
+                ray: Ray::new(origin, mirror)
+                    .at_time(ray.time)
+                    .culling(media.in_air()),
+                throughput: throughput * reflectance,
+                depth: depth + 1,
+                media,
+            };
+            match refracted {
+                Some(dir) => {
+                    if reflectance > 0.0 && branch(reflection) {
+                        stats.reflection += 1;
+                    }
+                    stats.refraction += 1;
+                    throughput = throughput * material.transmission * (1.0 - reflectance);
+                    media = if entering {
+                        media.entered(material.ior)
+                    } else {
+                        media.left()
+                    };
+                    ray =
+                        Ray::new(offset_origin(p, -ng), dir.normalize_or_zero()).at_time(ray.time);
+                }
+                None => {
+                    stats.reflection += 1;
+                    throughput = reflection.throughput;
+                    ray = reflection.ray;
+                }
+            }
+            depth += 1;
+            continue;
+        }
+        if !material.is_mirror() {
+            return;
         }
         let mut r = reflect(ray.dir, ns);
         if !(r.dot(ng) > 0.0) {
@@ -174,7 +372,9 @@ pub fn radiance(scene: &Scene, ray: Ray, sampler: &PixelSampler, stats: &mut Ray
         }
         throughput *= material.mirror;
         stats.reflection += 1;
-        ray = Ray::new(origin, dir).at_time(ray.time);
+        ray = Ray::new(origin, dir)
+            .at_time(ray.time)
+            .culling(media.in_air());
+        depth += 1;
     }
-    result
 }

@@ -7,8 +7,10 @@ pub struct RayStats {
     pub camera: u64,
     /// Shadow rays towards lights.
     pub shadow: u64,
-    /// Mirror reflection rays.
+    /// Mirror and Fresnel reflection rays.
     pub reflection: u64,
+    /// Refraction rays.
+    pub refraction: u64,
     /// Samples whose radiance was NaN or infinite and was replaced by black.
     pub non_finite_samples: u64,
 }
@@ -22,6 +24,7 @@ impl core::ops::Add for RayStats {
             camera: self.camera + other.camera,
             shadow: self.shadow + other.shadow,
             reflection: self.reflection + other.reflection,
+            refraction: self.refraction + other.refraction,
             non_finite_samples: self.non_finite_samples + other.non_finite_samples,
         }
     }
@@ -30,6 +33,6 @@ impl core::ops::Add for RayStats {
 impl RayStats {
     /// All rays cast.
     pub fn total_rays(&self) -> u64 {
-        self.camera + self.shadow + self.reflection
+        self.camera + self.shadow + self.reflection + self.refraction
     }
 }

@@ -122,6 +122,8 @@ pub struct ShearedRay {
     sz: f32,
     tmin: f32,
     tmax: f32,
+    cull_back: bool,
+    dir: Vec3,
 }
 
 impl ShearedRay {
@@ -151,6 +153,8 @@ impl ShearedRay {
             sz: 1.0 / d[kz],
             tmin: ray.tmin,
             tmax: ray.tmax,
+            cull_back: ray.cull_back,
+            dir: d,
         }
     }
 
@@ -210,17 +214,23 @@ impl ShearedRay {
         }
         // Rounding in the shear can leave a tiny non-zero determinant for a triangle whose
         // vertices are collinear or repeated; such a triangle has no normal and is never hit.
-        if tri.normal() == Vec3::ZERO {
+        let normal = tri.normal();
+        if normal == Vec3::ZERO {
+            return None;
+        }
+        // The side is read off the geometric normal, whatever the axis permutation of the shear.
+        let facing = if normal.dot(self.dir) < 0.0 {
+            Facing::Front
+        } else {
+            Facing::Back
+        };
+        if self.cull_back && facing == Facing::Back {
             return None;
         }
         Some(Hit {
             t,
             b: bary,
-            facing: if det > 0.0 {
-                Facing::Front
-            } else {
-                Facing::Back
-            },
+            facing,
             index,
         })
     }

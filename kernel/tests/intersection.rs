@@ -106,6 +106,28 @@ fn unit_triangle() -> Triangle {
     )
 }
 
+/// The side is the same whatever the direction's dominant axis and sign (the shear permutes and
+/// swaps axes); found by a ray going up through a downward-facing triangle off the axis.
+#[test]
+fn facing_for_oblique_rays() {
+    let tri = Triangle::new(
+        Vec3::new(-5.0, 2.0, 5.0),
+        Vec3::new(0.0, 2.0, -5.0),
+        Vec3::new(0.0, 2.0, 5.0),
+    );
+    assert!(tri.normal().y < 0.0);
+    for dir in [
+        Vec3::new(-0.3, 4.0, 0.0),
+        Vec3::new(-0.3, 4.0, 0.2),
+        Vec3::new(0.0, 1.0, 0.0),
+    ] {
+        let h = intersect(&Ray::new(Vec3::new(-1.0, 0.0, 0.0), dir), &tri, 0).unwrap();
+        assert_eq!(h.facing, Facing::Front, "{dir}");
+        let h = intersect(&Ray::new(Vec3::new(-1.0, 4.0, 0.0), -dir), &tri, 0).unwrap();
+        assert_eq!(h.facing, Facing::Back, "{dir}");
+    }
+}
+
 #[test]
 fn facing_follows_winding() {
     let tri = unit_triangle(); // normal +z

@@ -12,7 +12,8 @@ use fuji_kernel::stats::RayStats;
 use fuji_kernel::triangle::Triangle;
 use glam::Vec3;
 
-/// A floor at y = 0 and, optionally, a half-plane occluder at y = 2 covering x < 0.
+/// A floor at y = 0 and, optionally, a half-plane occluder at y = 2 covering x < 0, facing the
+/// floor.
 fn geometry(occluder: bool) -> Vec<Triangle> {
     let s = 100.0;
     let mut t = vec![
@@ -28,16 +29,17 @@ fn geometry(occluder: bool) -> Vec<Triangle> {
         ),
     ];
     if occluder {
+        // Facing down, towards the shaded point: shadow rays cull back faces.
         let y = 2.0;
         t.push(Triangle::new(
             Vec3::new(-s, y, s),
-            Vec3::new(0.0, y, s),
             Vec3::new(0.0, y, -s),
+            Vec3::new(0.0, y, s),
         ));
         t.push(Triangle::new(
             Vec3::new(-s, y, s),
-            Vec3::new(0.0, y, -s),
             Vec3::new(-s, y, -s),
+            Vec3::new(0.0, y, -s),
         ));
     }
     t

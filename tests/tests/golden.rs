@@ -224,6 +224,11 @@ fn glossy() {
     golden("glossy");
 }
 
+#[test]
+fn glass() {
+    golden("glass");
+}
+
 /// The grid and the brute-force oracle render every golden scene to the same bits.
 #[test]
 fn grid_equals_brute_force_on_every_golden_scene() {
@@ -264,6 +269,7 @@ fn every_golden_scene_has_a_test() {
             "bunny",
             "dof",
             "dof_wide",
+            "glass",
             "glossy",
             "mirrors",
             "primitives",

@@ -1,0 +1,167 @@
+//! Dielectrics in shading: the slab's closed form, energy conservation with total internal
+//! reflection and nested media, and the index-1 interface that is no interface at all.
+
+use fuji_kernel::accel::Accel;
+use fuji_kernel::camera::Camera;
+use fuji_kernel::material::Material;
+use fuji_kernel::ray::Ray;
+use fuji_kernel::rng::Stream;
+use fuji_kernel::sampler::PixelSampler;
+use fuji_kernel::scene::{Scene, Settings, Shading};
+use fuji_kernel::shade::radiance;
+use fuji_kernel::shapes::{cube, icosphere_len, icosphere_triangle};
+use fuji_kernel::stats::RayStats;
+use fuji_kernel::triangle::Triangle;
+use glam::Vec3;
+
+fn quad(c: Vec3, u: Vec3, v: Vec3) -> [Triangle; 2] {
+    // Facing u x v.
+    let (a, b, cc, d) = (c - u - v, c + u - v, c + u + v, c - u + v);
+    [Triangle::new(a, b, cc), Triangle::new(a, cc, d)]
+}
+
+fn trace(
+    tris: &[Triangle],
+    materials_of: &[u32],
+    materials: &[Material],
+    background: f32,
+    ray: Ray,
+) -> (Vec3, RayStats) {
+    let shading: Vec<Shading> = materials_of.iter().map(|&m| Shading::flat(m)).collect();
+    let cam = Camera::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 40.0, 1, 1, [0.0; 2]).unwrap();
+    let settings = Settings {
+        width: 1,
+        height: 1,
+        spp: 1,
+        max_depth: 40,
+        background: Vec3::splat(background),
+        ..Settings::DEFAULT
+    };
+    let scene = Scene::new(tris, &shading, materials, &[], cam, settings, Accel::Brute).unwrap();
+    let mut stats = RayStats::default();
+    let l = radiance(
+        &scene,
+        ray.culling(true),
+        &PixelSampler::new(1, 0, 0, 1),
+        &mut stats,
+    );
+    (l, stats)
+}
+
+/// A thick non-absorbing slab at normal incidence transmits (1 - R)^2 / (1 - R^2) = 2n / (n^2 + 1)
+/// of the light over all its internal bounces. A black wall behind the camera swallows what the
+/// slab reflects, so only transmitted background arrives.
+#[test]
+fn thick_slab_transmits_2n_over_n2_plus_1() {
+    for n in [1.5f32, 1.33, 2.4] {
+        let mut tris = Vec::new();
+        let mut mats = Vec::new();
+        // The slab between z = -1 and z = -3: a front face towards +z, a back face towards -z,
+        // and side faces far away.
+        let s = 100.0;
+        tris.extend(quad(Vec3::new(0.0, 0.0, -1.0), Vec3::X * s, Vec3::Y * s));
+        tris.extend(quad(Vec3::new(0.0, 0.0, -3.0), Vec3::Y * s, Vec3::X * s));
+        mats.extend([0, 0, 0, 0]);
+        // The black wall at z = 5, facing the slab.
+        tris.extend(quad(Vec3::new(0.0, 0.0, 5.0), Vec3::Y * s, Vec3::X * s));
+        mats.extend([1, 1]);
+        let materials = [Material::glass(n), Material::new(Vec3::ZERO, Vec3::ZERO)];
+        let (l, stats) = trace(
+            &tris,
+            &mats,
+            &materials,
+            1.0,
+            Ray::new(Vec3::ZERO, -Vec3::Z),
+        );
+        let expected = 2.0 * n / (n * n + 1.0);
+        // Branches weighing under MIN_BRANCH_WEIGHT (1e-4) are dropped: for n = 2.4 that loses
+        // the bounces past the sixth, 1.7e-5 of the light.
+        assert!(
+            (l.x - expected).abs() < 3e-5,
+            "n {n}: {} vs {expected}",
+            l.x
+        );
+        assert!(stats.refraction >= 2 && stats.reflection >= 2, "{stats:?}");
+    }
+}
+
+fn sphere(level: u32, scale: f32, material: u32, tris: &mut Vec<Triangle>, mats: &mut Vec<u32>) {
+    for k in 0..icosphere_len(level).unwrap() {
+        let t = icosphere_triangle(level, k).unwrap();
+        tris.push(Triangle {
+            v: t.v.map(|v| v * scale),
+        });
+        mats.push(material);
+    }
+}
+
+/// Under a uniform white background, lossless glass neither adds nor removes light: every path
+/// leaves again, through refraction or (total internal) reflection. Checked for a glass cube
+/// (where total internal reflection is common) and for a glass ball holding an air bubble.
+#[test]
+fn lossless_glass_conserves_energy() {
+    let mut cube_tris: Vec<Triangle> = cube().to_vec();
+    let cube_mats = vec![0u32; cube_tris.len()];
+    let mut ball_tris = Vec::new();
+    let mut ball_mats = Vec::new();
+    sphere(3, 1.0, 0, &mut ball_tris, &mut ball_mats);
+    sphere(2, 0.4, 1, &mut ball_tris, &mut ball_mats);
+    let materials = [Material::glass(1.5), Material::glass(1.0)];
+    let rotate = |v: Vec3| Vec3::new(v.x * 0.8 - v.y * 0.6, v.x * 0.6 + v.y * 0.8, v.z);
+    for t in &mut cube_tris {
+        t.v = t.v.map(rotate);
+    }
+    for (tris, mats) in [(&cube_tris, &cube_mats), (&ball_tris, &ball_mats)] {
+        let mut worst = 0.0f32;
+        for k in 0..500u32 {
+            let s = Stream::new(8, k, 0);
+            let target =
+                Vec3::new(s.uniform(0) - 0.5, s.uniform(1) - 0.5, s.uniform(2) - 0.5) * 0.9;
+            let origin = Vec3::new(s.uniform(3) - 0.5, s.uniform(4) - 0.5, 1.0).normalize() * 4.0;
+            let (l, _) = trace(
+                tris,
+                mats,
+                &materials,
+                1.0,
+                Ray::new(origin, (target - origin).normalize()),
+            );
+            worst = worst.max((l.x - 1.0).abs());
+        }
+        assert!(worst < 2e-3, "worst {worst}");
+    }
+}
+
+/// Glass of index 1 (clear) in front of a mirror: the ray passes through it unchanged, and the
+/// image is the same bits as without it.
+#[test]
+fn index_one_is_no_interface() {
+    let s = 10.0;
+    let mut tris: Vec<Triangle> =
+        quad(Vec3::new(0.0, -1.0, 0.0), Vec3::Z * s, Vec3::X * s).to_vec();
+    let mut mats = vec![0u32, 0];
+    let materials = [
+        Material::new(Vec3::ZERO, Vec3::new(0.9, 0.8, 0.7)),
+        Material::glass(1.0),
+    ];
+    let with_box: Vec<Triangle> = cube()
+        .iter()
+        .map(|t| Triangle {
+            v: t.v.map(|v| v * 0.8 + Vec3::new(0.0, -0.4, -2.0)),
+        })
+        .collect();
+    let bare = (tris.clone(), mats.clone());
+    tris.extend(with_box);
+    mats.extend(vec![1u32; 12]);
+    for k in 0..300u32 {
+        let st = Stream::new(10, k, 0);
+        let dir = Vec3::new(st.uniform(0) * 0.6 - 0.3, st.uniform(1) * 0.4 - 0.5, -1.0).normalize();
+        let ray = Ray::new(Vec3::new(0.0, 0.5, 2.0), dir);
+        let (a, _) = trace(&bare.0, &bare.1, &materials, 0.5, ray);
+        let (b, _) = trace(&tris, &mats, &materials, 0.5, ray);
+        assert_eq!(
+            a.to_array().map(f32::to_bits),
+            b.to_array().map(f32::to_bits),
+            "{dir}"
+        );
+    }
+}
