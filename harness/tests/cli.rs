@@ -511,7 +511,7 @@ fn documented_example_parses() {
     let file = fuji_harness::format::parse(example, Path::new("scene-format.md"))
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(file.objects.len(), 4);
-    assert_eq!(file.materials.len(), 2);
+    assert_eq!(file.materials.len(), 3);
     // Everything but the mesh builds (the mesh file is not shipped with the docs).
     let dir = tempfile::tempdir().unwrap();
     let body = example.replace("models/bunny.obj", "bunny.obj");
