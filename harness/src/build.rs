@@ -7,14 +7,16 @@
 //! is bit-identical on every target.
 
 use crate::error::{Error, Location, Result};
-use crate::format::{self, DiscSamplingDef, FresnelDef, MAX_SIDE, ObjectDef, SceneFile, Shape};
+use crate::format::{
+    self, CausticsDef, DiscSamplingDef, FresnelDef, MAX_SIDE, ObjectDef, SceneFile, Shape,
+};
 use crate::mesh::{self, Mesh};
 use fuji_kernel::Vec3;
 use fuji_kernel::accel::Accel;
 use fuji_kernel::camera::{Camera, CameraError};
 use fuji_kernel::grid::GridParams;
 use fuji_kernel::light::{DiscSampling, Light};
-use fuji_kernel::material::Material;
+use fuji_kernel::material::{Caustics, Material};
 use fuji_kernel::normals::vertex_normals;
 use fuji_kernel::scene::{MAX_SPP, Scene, Settings, Shading};
 use fuji_kernel::shapes;
@@ -253,6 +255,11 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
             transmission: vec3(m.transmission.0),
             ior: m.ior.0,
             schlick: m.fresnel == FresnelDef::Schlick,
+            caustics: match m.caustics {
+                CausticsDef::None => Caustics::None,
+                CausticsDef::One => Caustics::Normal,
+                CausticsDef::Two => Caustics::Refracted,
+            },
         })
         .collect();
     let default_material = materials.len() as u32;

@@ -168,6 +168,22 @@ pub struct MaterialDef {
     /// The Fresnel term of a dielectric.
     #[serde(default)]
     pub fresnel: FresnelDef,
+    /// The fake caustic a dielectric casts into its shadow.
+    #[serde(default)]
+    pub caustics: CausticsDef,
+}
+
+/// `caustics = "none" | "one" | "two"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CausticsDef {
+    /// An ordinary shadow (the default).
+    #[default]
+    None,
+    /// Mode one: the shadow ray against the refractor's normal.
+    One,
+    /// Mode two: the shadow ray against its refraction.
+    Two,
 }
 
 fn default_ior() -> Positive {

@@ -23,6 +23,22 @@ pub struct Material {
     /// Whether a dielectric's reflectance uses Schlick's approximation instead of the exact
     /// Fresnel term.
     pub schlick: bool,
+    /// The fake caustic a dielectric casts into its own ray-traced shadow.
+    pub caustics: Caustics,
+}
+
+/// Fake caustics (the seed's recipe): inside the shadow a refractor casts, the light is scaled by a
+/// caustic intensity instead of being blocked.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Caustics {
+    /// An ordinary shadow.
+    #[default]
+    None,
+    /// Mode one: the cosine between the shadow ray and the refractor's surface normal where the
+    /// shadow ray meets it.
+    Normal,
+    /// Mode two: the cosine between the true shadow ray and the shadow ray refracted there.
+    Refracted,
 }
 
 impl Material {
@@ -34,6 +50,7 @@ impl Material {
         transmission: Vec3::ZERO,
         ior: 1.5,
         schlick: false,
+        caustics: Caustics::None,
     };
 
     /// A diffuse and mirror material without gloss.
@@ -54,6 +71,22 @@ impl Material {
             transmission: Vec3::ONE,
             ior,
             schlick: false,
+            caustics: Caustics::None,
+        }
+    }
+
+    /// How much light a shadow ray of unit direction `d` keeps where it meets this material with
+    /// unit normal `n` (facing against `d`): 0 for an opaque surface or a refractor without
+    /// caustics, the caustic intensity otherwise.
+    pub fn caustic_factor(&self, d: Vec3, n: Vec3) -> f32 {
+        if !self.is_dielectric() {
+            return 0.0;
+        }
+        match self.caustics {
+            Caustics::None => 0.0,
+            Caustics::Normal => (-d.dot(n)).clamp(0.0, 1.0),
+            Caustics::Refracted => crate::fresnel::refract(d, n, 1.0 / self.ior)
+                .map_or(0.0, |t| d.dot(t).clamp(0.0, 1.0)),
         }
     }
 

@@ -111,6 +111,7 @@ pub struct Scene<'a> {
     camera: Camera,
     settings: Settings,
     accel: Accel<'a>,
+    caustics: bool,
 }
 
 fn non_negative(v: Vec3) -> bool {
@@ -175,6 +176,9 @@ impl<'a> Scene<'a> {
                 return Err(SceneError::BadLight(i));
             }
         }
+        let caustics = materials
+            .iter()
+            .any(|m| m.is_dielectric() && m.caustics != crate::material::Caustics::None);
         Ok(Self {
             triangles,
             shading,
@@ -183,7 +187,38 @@ impl<'a> Scene<'a> {
             camera,
             settings,
             accel,
+            caustics,
         })
+    }
+
+    /// How much light arrives along the shadow ray `ray` (unit direction not required): 0 when
+    /// something opaque blocks it, 1 when nothing does, and the product of the caustic factors of
+    /// the caustic-casting refractors it passes otherwise. Without such materials in the scene
+    /// this is the plain any-hit test.
+    pub fn shadow_transmission(&self, ray: &Ray) -> f32 {
+        if !self.caustics {
+            return if self.any_hit(ray) { 0.0 } else { 1.0 };
+        }
+        let d = ray.dir.normalize_or_zero();
+        let mut ray = *ray;
+        let mut factor = 1.0;
+        // Each refractor passed moves the interval's start beyond it; a few suffice.
+        for _ in 0..8 {
+            let Some(hit) = self.closest_hit(&ray) else {
+                return factor;
+            };
+            let Some((tri, _, material)) = self.surface(hit.index) else {
+                return 0.0;
+            };
+            let n = crate::triangle::unit_normal(tri).unwrap_or(-d);
+            let n = if n.dot(d) > 0.0 { -n } else { n };
+            factor *= material.caustic_factor(d, n);
+            if !(factor > 0.0) {
+                return 0.0;
+            }
+            ray = Ray { tmin: hit.t, ..ray };
+        }
+        0.0
     }
 
     /// The same scene traced with another accelerator.

@@ -64,7 +64,7 @@ fn ball_visibility(
     let turn = 2.0 * core::f32::consts::PI * unit_f32(rotation);
     let (sin, cos) = (libm::sinf(turn), libm::cosf(turn));
     let spiral = disc::spiral_for(n);
-    let mut visible = 0u32;
+    let mut visible = 0.0f32;
     for j in 0..n {
         let bits = stream.bits_at(jitter_dim, (u64::from(index) << 32) | u64::from(j));
         let (u, v) = (unit_f32(bits), unit_f32(bits << 24));
@@ -81,11 +81,9 @@ fn ball_visibility(
             .with_interval(0.0, 1.0)
             .at_time(time)
             .culling(true);
-        if !scene.any_hit(&shadow) {
-            visible += 1;
-        }
+        visible += scene.shadow_transmission(&shadow);
     }
-    visible as f32 / n as f32
+    visible / n as f32
 }
 
 /// The most media a path can be nested in (air included); deeper entries overwrite the innermost.
@@ -295,11 +293,14 @@ fn follow(
                     .with_interval(0.0, 1.0)
                     .at_time(ray.time)
                     .culling(true);
-                if scene.any_hit(&shadow) {
+                let seen = scene.shadow_transmission(&shadow);
+                if !(seen > 0.0) {
                     continue;
                 }
-                *result +=
+                let lit =
                     throughput * material.diffuse * light.intensity * (FRAC_1_PI * cos / dist2);
+                // A caustic scales the light; full visibility keeps the point light's exact bits.
+                *result += if seen == 1.0 { lit } else { lit * seen };
             }
         }
 

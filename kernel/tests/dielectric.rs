@@ -165,3 +165,80 @@ fn index_one_is_no_interface() {
         );
     }
 }
+
+/// Fake caustics: mode one is the cosine of the shadow ray with the refractor's normal, mode two
+/// the cosine between the shadow ray and its refraction; an opaque surface or a refractor without
+/// caustics blocks the light.
+#[test]
+fn caustic_factors() {
+    use fuji_kernel::material::Caustics;
+    let n = Vec3::Y;
+    let theta = 50.0f32.to_radians();
+    let d = Vec3::new(libm::sinf(theta), -libm::cosf(theta), 0.0);
+    let mut glass = Material::glass(1.5);
+    assert_eq!(glass.caustic_factor(d, n), 0.0);
+    glass.caustics = Caustics::Normal;
+    assert!((glass.caustic_factor(d, n) - libm::cosf(theta)).abs() < 1e-6);
+    glass.caustics = Caustics::Refracted;
+    let theta_t = libm::asinf(libm::sinf(theta) / 1.5);
+    assert!((glass.caustic_factor(d, n) - libm::cosf(theta - theta_t)).abs() < 1e-5);
+    let mut opaque = Material::new(Vec3::splat(0.5), Vec3::ZERO);
+    opaque.caustics = Caustics::Normal;
+    assert_eq!(opaque.caustic_factor(d, n), 0.0);
+}
+
+/// In the shadow of a caustic slab the floor receives the caustic factor of the light; without
+/// caustics, none.
+#[test]
+fn caustics_light_the_shadow() {
+    use fuji_kernel::light::Light;
+    use fuji_kernel::material::Caustics;
+    let s = 10.0;
+    let mut tris: Vec<Triangle> = quad(Vec3::ZERO, Vec3::Z * s, Vec3::X * s).to_vec();
+    // A glass pane at y = 1 facing down (the floor side) and up.
+    tris.extend(quad(Vec3::new(0.0, 1.0, 0.0), Vec3::X * 2.0, Vec3::Z * 2.0));
+    tris.extend(quad(Vec3::new(0.0, 1.1, 0.0), Vec3::Z * 2.0, Vec3::X * 2.0));
+    let mats = [0u32, 0, 1, 1, 1, 1];
+    let lights = [Light::point(Vec3::new(0.0, 4.0, 0.0), Vec3::splat(10.0))];
+    let shading: Vec<Shading> = mats.iter().map(|&m| Shading::flat(m)).collect();
+    let cam = Camera::look_at(
+        Vec3::new(0.0, 0.5, 0.0),
+        Vec3::ZERO,
+        Vec3::Z,
+        40.0,
+        1,
+        1,
+        [0.0; 2],
+    )
+    .unwrap();
+    let settings = Settings {
+        width: 1,
+        height: 1,
+        spp: 1,
+        max_depth: 0,
+        ..Settings::DEFAULT
+    };
+    let shade_with = |caustics| {
+        let mut glass = Material::glass(1.5);
+        glass.caustics = caustics;
+        let materials = [Material::new(Vec3::splat(0.5), Vec3::ZERO), glass];
+        let scene = Scene::new(
+            &tris,
+            &shading,
+            &materials,
+            &lights,
+            cam,
+            settings,
+            Accel::Brute,
+        )
+        .unwrap();
+        let mut stats = RayStats::default();
+        let ray = Ray::new(Vec3::new(0.0, 0.5, 0.0), -Vec3::Y).culling(true);
+        radiance(&scene, ray, &PixelSampler::new(1, 0, 0, 1), &mut stats).x
+    };
+    let lit = 0.5 / core::f32::consts::PI * 10.0 / 16.0;
+    assert_eq!(shade_with(Caustics::None), 0.0);
+    // Straight down through the pane: both cosines are 1 at each of its two faces.
+    assert!((shade_with(Caustics::Normal) - lit).abs() < 1e-5 * lit.max(1.0));
+    assert!((shade_with(Caustics::Refracted) - lit).abs() < 1e-5 * lit.max(1.0));
+}

@@ -229,6 +229,11 @@ fn glass() {
     golden("glass");
 }
 
+#[test]
+fn caustics() {
+    golden("caustics");
+}
+
 /// The grid and the brute-force oracle render every golden scene to the same bits.
 #[test]
 fn grid_equals_brute_force_on_every_golden_scene() {
@@ -267,6 +272,7 @@ fn every_golden_scene_has_a_test() {
         scenes,
         [
             "bunny",
+            "caustics",
             "dof",
             "dof_wide",
             "glass",
