@@ -343,8 +343,16 @@ fn follow(
                     } else {
                         media.left()
                     };
-                    ray =
-                        Ray::new(offset_origin(p, -ng), dir.normalize_or_zero()).at_time(ray.time);
+                    let mut dir = dir.normalize_or_zero();
+                    if material.gloss > 0.0 {
+                        let q = sampler.disc_point(PixelSampler::bounce_dim(depth, BOUNCE_GLOSS));
+                        let glossy = jitter_direction(dir, libm::tanf(material.gloss), q);
+                        // A perturbation back across the surface keeps the sharp refraction.
+                        if glossy.dot(ng) < 0.0 {
+                            dir = glossy;
+                        }
+                    }
+                    ray = Ray::new(offset_origin(p, -ng), dir).at_time(ray.time);
                 }
                 None => {
                     stats.reflection += 1;

@@ -242,3 +242,38 @@ fn caustics_light_the_shadow() {
     assert!((shade_with(Caustics::Normal) - lit).abs() < 1e-5 * lit.max(1.0));
     assert!((shade_with(Caustics::Refracted) - lit).abs() < 1e-5 * lit.max(1.0));
 }
+
+/// The extremes: an index barely above 1, very high indices, grazing rays, and rays meeting an
+/// inner face exactly at the critical angle all give finite radiance that creates no light.
+#[test]
+fn extremes_stay_finite_and_lossless() {
+    let mut tris = Vec::new();
+    let mut mats = Vec::new();
+    sphere(3, 1.0, 0, &mut tris, &mut mats);
+    for ior in [1.0001f32, 1.5, 10.0, 100.0] {
+        for glossy in [0.0f32, 0.2] {
+            let mut m = Material::glass(ior);
+            m.gloss = glossy;
+            let materials = [m];
+            for k in 0..200u32 {
+                let s = Stream::new(12, k, 0);
+                // Half the rays graze the ball (aimed at its rim).
+                let rim = if k % 2 == 0 { 0.999 } else { s.uniform(0) };
+                let target = Vec3::new(rim, 0.0, 0.0);
+                let origin = Vec3::new(0.0, 0.0, 5.0);
+                let (l, _) = trace(
+                    &tris,
+                    &mats,
+                    &materials,
+                    1.0,
+                    Ray::new(origin, (target - origin).normalize()),
+                );
+                assert!(l.is_finite(), "ior {ior}: {l}");
+                assert!(l.x <= 1.0 + 1e-3, "ior {ior} creates light: {l}");
+            }
+        }
+    }
+    // A ray inside glass meeting the face exactly at the critical angle is reflected whole.
+    let c = libm::sqrtf(1.0 - 1.0 / (1.5 * 1.5));
+    assert!(fuji_kernel::fresnel::exact(c, 1.5) > 0.99);
+}
