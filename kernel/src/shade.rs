@@ -10,6 +10,7 @@ use crate::basis::Basis;
 use crate::disc;
 use crate::fresnel;
 use crate::light::{DiscSampling, Light};
+use crate::material::Material;
 use crate::offset::offset_origin;
 use crate::ray::Ray;
 use crate::rng::unit_f32;
@@ -29,6 +30,17 @@ pub fn jitter_direction(d: Vec3, tan_angle: f32, p: [f32; 2]) -> Vec3 {
     }
     let frame = Basis::from_normal(d);
     (d + (frame.tangent * p[0] + frame.bitangent * p[1]) * tan_angle).normalize_or(d)
+}
+
+/// The unit direction `dir` jittered by `material`'s gloss (unchanged without gloss); a
+/// jittered direction that leaves the side `side` points to falls back to `dir`.
+fn glossy(dir: Vec3, side: Vec3, material: &Material, sampler: &PixelSampler, depth: u32) -> Vec3 {
+    if !(material.gloss > 0.0) {
+        return dir;
+    }
+    let p = sampler.disc_point(PixelSampler::bounce_dim(depth, BOUNCE_GLOSS));
+    let tilted = jitter_direction(dir, libm::tanf(material.gloss), p);
+    if tilted.dot(side) > 0.0 { tilted } else { dir }
 }
 
 /// The mirror image of direction `d` about the unit normal `n`.
@@ -230,12 +242,13 @@ fn follow(
         let ng = unit_normal(tri).unwrap_or(wo.normalize_or_zero());
         let ng = if ng.dot(wo) < 0.0 { -ng } else { ng };
         let entering = hit.facing == Facing::Front;
+        // The indices on the incident and the far side of a dielectric's surface.
+        let (n1, n2) = if entering {
+            (media.current(), material.ior)
+        } else {
+            (media.current(), media.outside())
+        };
         if material.is_dielectric() {
-            let (n1, n2) = if entering {
-                (media.current(), material.ior)
-            } else {
-                (media.current(), media.outside())
-            };
             // An interface between equal indices is no interface: the same ray goes on, bit for
             // bit as if the surface were not there.
             if n1 == n2 && passes < MAX_PASSES {
@@ -308,11 +321,6 @@ fn follow(
             return;
         }
         if material.is_dielectric() {
-            let (n1, n2) = if entering {
-                (media.current(), material.ior)
-            } else {
-                (media.current(), media.outside())
-            };
             let eta = n1 / n2;
             let cos_i = wo.dot(ng).clamp(0.0, 1.0);
             let refracted = fresnel::refract(ray.dir, ng, eta);
@@ -343,15 +351,8 @@ fn follow(
                     } else {
                         media.left()
                     };
-                    let mut dir = dir.normalize_or_zero();
-                    if material.gloss > 0.0 {
-                        let q = sampler.disc_point(PixelSampler::bounce_dim(depth, BOUNCE_GLOSS));
-                        let glossy = jitter_direction(dir, libm::tanf(material.gloss), q);
-                        // A perturbation back across the surface keeps the sharp refraction.
-                        if glossy.dot(ng) < 0.0 {
-                            dir = glossy;
-                        }
-                    }
+                    // Below the surface: the side opposite the geometric normal.
+                    let dir = glossy(dir.normalize_or_zero(), -ng, material, sampler, depth);
                     ray = Ray::new(offset_origin(p, -ng), dir).at_time(ray.time);
                 }
                 None => {
@@ -370,15 +371,7 @@ fn follow(
         if !(r.dot(ng) > 0.0) {
             r = reflect(ray.dir, ng);
         }
-        let mut dir = r.normalize_or_zero();
-        if material.gloss > 0.0 {
-            let p = sampler.disc_point(PixelSampler::bounce_dim(depth, BOUNCE_GLOSS));
-            let glossy = jitter_direction(dir, libm::tanf(material.gloss), p);
-            // A perturbation below the surface falls back to the mirror direction.
-            if glossy.dot(ng) > 0.0 {
-                dir = glossy;
-            }
-        }
+        let dir = glossy(r.normalize_or_zero(), ng, material, sampler, depth);
         throughput *= material.mirror;
         stats.reflection += 1;
         ray = Ray::new(origin, dir)
