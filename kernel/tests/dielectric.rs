@@ -1,14 +1,14 @@
 //! Dielectrics in shading: the slab's closed form, energy conservation with total internal
 //! reflection and nested media, and the index-1 interface that is no interface at all.
 
-use fuji_kernel::accel::Accel;
-use fuji_kernel::camera::Camera;
+mod common;
+
+use common::{one_pixel, shade_one};
 use fuji_kernel::material::Material;
 use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
 use fuji_kernel::sampler::PixelSampler;
-use fuji_kernel::scene::{Scene, Settings, Shading};
-use fuji_kernel::shade::radiance;
+use fuji_kernel::scene::Settings;
 use fuji_kernel::shapes::{cube, icosphere_len, icosphere_triangle};
 use fuji_kernel::stats::RayStats;
 use fuji_kernel::triangle::Triangle;
@@ -27,25 +27,21 @@ fn trace(
     background: f32,
     ray: Ray,
 ) -> (Vec3, RayStats) {
-    let shading: Vec<Shading> = materials_of.iter().map(|&m| Shading::flat(m)).collect();
-    let cam = Camera::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 40.0, 1, 1, [0.0; 2]).unwrap();
     let settings = Settings {
-        width: 1,
-        height: 1,
-        spp: 1,
         max_depth: 40,
         background: Vec3::splat(background),
-        ..Settings::DEFAULT
+        ..one_pixel()
     };
-    let scene = Scene::new(tris, &shading, materials, &[], cam, settings, Accel::Brute).unwrap();
-    let mut stats = RayStats::default();
-    let l = radiance(
-        &scene,
+    let sampler = PixelSampler::new(1, 0, 0, 1);
+    shade_one(
+        tris,
+        materials_of,
+        materials,
+        &[],
+        settings,
         ray.culling(true),
-        &PixelSampler::new(1, 0, 0, 1),
-        &mut stats,
-    );
-    (l, stats)
+        &sampler,
+    )
 }
 
 /// A thick non-absorbing slab at normal incidence transmits (1 - R)^2 / (1 - R^2) = 2n / (n^2 + 1)
@@ -200,41 +196,19 @@ fn caustics_light_the_shadow() {
     tris.extend(quad(Vec3::new(0.0, 1.1, 0.0), Vec3::Z * 2.0, Vec3::X * 2.0));
     let mats = [0u32, 0, 1, 1, 1, 1];
     let lights = [Light::point(Vec3::new(0.0, 4.0, 0.0), Vec3::splat(10.0))];
-    let shading: Vec<Shading> = mats.iter().map(|&m| Shading::flat(m)).collect();
-    let cam = Camera::look_at(
-        Vec3::new(0.0, 0.5, 0.0),
-        Vec3::ZERO,
-        Vec3::Z,
-        40.0,
-        1,
-        1,
-        [0.0; 2],
-    )
-    .unwrap();
     let settings = Settings {
-        width: 1,
-        height: 1,
-        spp: 1,
         max_depth: 0,
-        ..Settings::DEFAULT
+        ..one_pixel()
     };
     let shade_with = |caustics| {
         let mut glass = Material::glass(1.5);
         glass.caustics = caustics;
         let materials = [Material::new(Vec3::splat(0.5), Vec3::ZERO), glass];
-        let scene = Scene::new(
-            &tris,
-            &shading,
-            &materials,
-            &lights,
-            cam,
-            settings,
-            Accel::Brute,
-        )
-        .unwrap();
-        let mut stats = RayStats::default();
         let ray = Ray::new(Vec3::new(0.0, 0.5, 0.0), -Vec3::Y).culling(true);
-        radiance(&scene, ray, &PixelSampler::new(1, 0, 0, 1), &mut stats).x
+        let sampler = PixelSampler::new(1, 0, 0, 1);
+        shade_one(&tris, &mats, &materials, &lights, settings, ray, &sampler)
+            .0
+            .x
     };
     let lit = 0.5 / core::f32::consts::PI * 10.0 / 16.0;
     assert_eq!(shade_with(Caustics::None), 0.0);

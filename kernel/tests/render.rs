@@ -1,6 +1,9 @@
 //! The renderer end to end, without the harness: closed-form radiance, tile composition, depth
 //! bounds and refusal of bad calls.
 
+mod common;
+
+use common::{one_pixel, shade_one};
 use fuji_kernel::accel::Accel;
 use fuji_kernel::camera::Camera;
 use fuji_kernel::light::Light;
@@ -174,39 +177,23 @@ fn lambert_closed_form() {
             v: t.v.map(|v| v * 10.0),
         })
         .collect();
-    let shading = vec![Shading::flat(0); 2];
     let materials = [Material::new(Vec3::splat(rho), Vec3::ZERO)];
+    let settings = Settings {
+        max_depth: 0,
+        ..one_pixel()
+    };
+    let ray = Ray::new(Vec3::new(0.0, 1.0, 0.0), -Vec3::Y);
+    let sampler = PixelSampler::new(1, 0, 0, 1);
     // The light sits exactly where the camera ray's hit point's normal points.
     let lights = [Light::point(Vec3::new(0.0, h, 0.0), Vec3::splat(intensity))];
-    let cam = Camera::look_at(
-        Vec3::new(0.0, 1.0, 0.0),
-        Vec3::ZERO,
-        Vec3::Z,
-        30.0,
-        1,
-        1,
-        [0.0; 2],
-    )
-    .unwrap();
-    let scene = Scene::new(
+    let (l, stats) = shade_one(
         &triangles,
-        &shading,
+        &[0, 0],
         &materials,
         &lights,
-        cam,
-        Settings {
-            max_depth: 0,
-            ..settings(1, 1, 1)
-        },
-        Accel::Brute,
-    )
-    .unwrap();
-    let mut stats = RayStats::default();
-    let l = radiance(
-        &scene,
-        Ray::new(Vec3::new(0.0, 1.0, 0.0), -Vec3::Y),
-        &PixelSampler::new(1, 0, 0, 1),
-        &mut stats,
+        settings,
+        ray,
+        &sampler,
     );
     let expected = rho / core::f32::consts::PI * intensity / (h * h);
     assert!(
@@ -217,21 +204,14 @@ fn lambert_closed_form() {
     // Tilted incidence: light displaced sideways by d gives cos(theta) / r^2 with r^2 = h^2 + d^2.
     let d = 1.5;
     let lights = [Light::point(Vec3::new(d, h, 0.0), Vec3::splat(intensity))];
-    let scene = Scene::new(
+    let (l, _) = shade_one(
         &triangles,
-        &shading,
+        &[0, 0],
         &materials,
         &lights,
-        cam,
-        *scene.settings(),
-        Accel::Brute,
-    )
-    .unwrap();
-    let l = radiance(
-        &scene,
-        Ray::new(Vec3::new(0.0, 1.0, 0.0), -Vec3::Y),
-        &PixelSampler::new(1, 0, 0, 1),
-        &mut stats,
+        settings,
+        ray,
+        &sampler,
     );
     let r2: f32 = h * h + d * d;
     let expected = rho / core::f32::consts::PI * intensity * (h / r2.sqrt()) / r2;

@@ -1,13 +1,13 @@
 //! Ball lights: the half-plane closed form, and the point-light limit bit for bit.
 
-use fuji_kernel::accel::Accel;
-use fuji_kernel::camera::Camera;
+mod common;
+
+use common::{one_pixel, shade_one};
 use fuji_kernel::light::{DiscSampling, Light};
 use fuji_kernel::material::Material;
 use fuji_kernel::ray::Ray;
 use fuji_kernel::sampler::PixelSampler;
-use fuji_kernel::scene::{Scene, Settings, Shading};
-use fuji_kernel::shade::radiance;
+use fuji_kernel::scene::Settings;
 use fuji_kernel::stats::RayStats;
 use fuji_kernel::triangle::Triangle;
 use glam::Vec3;
@@ -46,42 +46,25 @@ fn geometry(occluder: bool) -> Vec<Triangle> {
 }
 
 fn shade(tris: &[Triangle], light: Light, sampling: DiscSampling, sample: u32) -> (Vec3, RayStats) {
-    let shading = vec![Shading::flat(0); tris.len()];
     let materials = [Material::new(Vec3::splat(0.5), Vec3::ZERO)];
-    let lights = [light];
-    let cam = Camera::look_at(
-        Vec3::new(0.0, 1.0, 0.0),
-        Vec3::ZERO,
-        Vec3::Z,
-        30.0,
-        1,
-        1,
-        [0.0; 2],
-    )
-    .unwrap();
     let settings = Settings {
         max_depth: 0,
-        spp: 1,
-        width: 1,
-        height: 1,
         disc_sampling: sampling,
-        ..Settings::DEFAULT
+        ..one_pixel()
     };
-    let scene = Scene::new(
-        tris,
-        &shading,
-        &materials,
-        &lights,
-        cam,
-        settings,
-        Accel::Brute,
-    )
-    .unwrap();
-    let mut stats = RayStats::default();
     // The shaded point is the origin, right below the occluder's edge.
     let ray = Ray::new(Vec3::new(0.0, 1.0, 0.0), -Vec3::Y);
-    let l = radiance(&scene, ray, &PixelSampler::new(9, 0, sample, 1), &mut stats);
-    (l, stats)
+    let materials_of = vec![0u32; tris.len()];
+    let sampler = PixelSampler::new(9, 0, sample, 1);
+    shade_one(
+        tris,
+        &materials_of,
+        &materials,
+        &[light],
+        settings,
+        ray,
+        &sampler,
+    )
 }
 
 /// The occluder's edge passes through the line from the shaded point to the light's centre, so
