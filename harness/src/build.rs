@@ -202,6 +202,7 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
             DiscSamplingDef::Table => DiscSampling::Table,
             DiscSamplingDef::Random => DiscSampling::Random,
         },
+        ..Settings::DEFAULT
     };
 
     let c = &file.camera;

@@ -8,6 +8,8 @@ use crate::accel::Accel;
 use crate::camera::Camera;
 use crate::light::{DiscSampling, Light};
 use crate::material::Material;
+use crate::motion::{Motion, MotionStats, Stages};
+use crate::primitives::{MotionQuery, Triangles};
 use crate::ray::Ray;
 use crate::triangle::{Hit, Triangle};
 use glam::Vec3;
@@ -58,6 +60,8 @@ pub struct Settings {
     pub background: Vec3,
     /// How ball lights choose their shadow rays' points.
     pub disc_sampling: DiscSampling,
+    /// Which bounding-sphere stages MB triangles run before their triangle test.
+    pub motion_stages: Stages,
 }
 
 impl Settings {
@@ -70,6 +74,7 @@ impl Settings {
         max_depth: 4,
         background: Vec3::ZERO,
         disc_sampling: DiscSampling::Table,
+        motion_stages: Stages::ALL,
     };
 }
 
@@ -99,6 +104,22 @@ pub enum SceneError {
     BadLight(u32),
     /// The background is non-finite or negative.
     BadBackground,
+    /// Static and moving triangles together are more than `u32` can index.
+    TooManyMoving,
+    /// MB triangle `0` names a material that does not exist.
+    MotionMaterialIndex(u32),
+}
+
+/// What a hit surface is at the hit's time: the triangle (built at that time if it moves), its
+/// shading data and its material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Surface<'a> {
+    /// The triangle.
+    pub triangle: Triangle,
+    /// Its shading data (vertex normals at that time if it moves).
+    pub shading: Shading,
+    /// Its material.
+    pub material: &'a Material,
 }
 
 /// Everything a render needs, validated.
@@ -112,6 +133,8 @@ pub struct Scene<'a> {
     settings: Settings,
     accel: Accel<'a>,
     caustics: bool,
+    motion: Motion<'a>,
+    motion_accel: Accel<'a>,
 }
 
 fn non_negative(v: Vec3) -> bool {
@@ -188,29 +211,61 @@ impl<'a> Scene<'a> {
             settings,
             accel,
             caustics,
+            motion: Motion::EMPTY,
+            motion_accel: Accel::Brute,
         })
+    }
+
+    /// The same scene with moving geometry `motion`, traced with `accel` (built over `motion`),
+    /// after the static triangles: MB triangle `i` is scene triangle `triangles().len() + i`.
+    pub fn with_motion(self, motion: Motion<'a>, accel: Accel<'a>) -> Result<Self, SceneError> {
+        let total = self.triangles.len() as u64 + motion.len() as u64;
+        if total > u64::from(u32::MAX) {
+            return Err(SceneError::TooManyMoving);
+        }
+        for (m, i) in motion.triangles().iter().zip(0u32..) {
+            if m.material as usize >= self.materials.len() {
+                return Err(SceneError::MotionMaterialIndex(i));
+            }
+        }
+        Ok(Self {
+            motion,
+            motion_accel: accel,
+            ..self
+        })
+    }
+
+    /// The moving geometry.
+    pub fn motion(&self) -> &Motion<'a> {
+        &self.motion
+    }
+
+    /// The accelerator of the moving geometry.
+    pub fn motion_accel(&self) -> Accel<'a> {
+        self.motion_accel
     }
 
     /// How much light arrives along the shadow ray `ray` (unit direction not required): 0 when
     /// something opaque blocks it, 1 when nothing does, and the product of the caustic factors of
     /// the caustic-casting refractors it passes otherwise. Without such materials in the scene
     /// this is the plain any-hit test.
-    pub fn shadow_transmission(&self, ray: &Ray) -> f32 {
+    pub fn shadow_transmission(&self, ray: &Ray, stats: &mut MotionStats) -> f32 {
         if !self.caustics {
-            return if self.any_hit(ray) { 0.0 } else { 1.0 };
+            return if self.occluded(ray, stats) { 0.0 } else { 1.0 };
         }
         let d = ray.dir.normalize_or_zero();
         let mut ray = *ray;
         let mut factor = 1.0;
         // Each refractor passed moves the interval's start beyond it; a few suffice.
         for _ in 0..8 {
-            let Some(hit) = self.closest_hit(&ray) else {
+            let Some(hit) = self.trace(&ray, stats) else {
                 return factor;
             };
-            let Some((tri, _, material)) = self.surface(hit.index) else {
+            let Some(surface) = self.surface(hit.index, ray.time) else {
                 return 0.0;
             };
-            let n = crate::triangle::unit_normal(tri).unwrap_or(-d);
+            let material = surface.material;
+            let n = crate::triangle::unit_normal(&surface.triangle).unwrap_or(-d);
             let n = if n.dot(d) > 0.0 { -n } else { n };
             factor *= material.caustic_factor(d, n);
             if !(factor > 0.0) {
@@ -228,7 +283,7 @@ impl<'a> Scene<'a> {
 
     /// The same scene with other settings, if they are valid.
     pub fn with_settings(self, settings: Settings) -> Result<Self, SceneError> {
-        Self::new(
+        let scene = Self::new(
             self.triangles,
             self.shading,
             self.materials,
@@ -236,7 +291,8 @@ impl<'a> Scene<'a> {
             self.camera,
             settings,
             self.accel,
-        )
+        )?;
+        scene.with_motion(self.motion, self.motion_accel)
     }
 
     /// The triangles.
@@ -264,22 +320,81 @@ impl<'a> Scene<'a> {
         self.accel
     }
 
-    /// The triangle, shading data and material of triangle `index`, if it exists.
-    pub fn surface(&self, index: u32) -> Option<(&'a Triangle, &'a Shading, &'a Material)> {
+    /// The surface of scene triangle `index` at `time` (static triangles ignore it), if it
+    /// exists.
+    #[inline]
+    pub fn surface(&self, index: u32, time: f32) -> Option<Surface<'a>> {
         let i = index as usize;
-        let tri = self.triangles.get(i)?;
-        let sh = self.shading.get(i)?;
-        let mat = self.materials.get(sh.material as usize)?;
-        Some((tri, sh, mat))
+        if let Some(triangle) = self.triangles.get(i) {
+            let shading = *self.shading.get(i)?;
+            let material = self.materials.get(shading.material as usize)?;
+            return Some(Surface {
+                triangle: *triangle,
+                shading,
+                material,
+            });
+        }
+        let m = u32::try_from(i - self.triangles.len()).ok()?;
+        let mb = self.motion.triangles().get(m as usize)?;
+        let triangle = self.motion.triangle_at(m, time)?;
+        let normals = if mb.smooth {
+            self.motion.normals_at(m, time)
+        } else {
+            None
+        };
+        let shading = Shading {
+            normals: normals.unwrap_or([Vec3::ZERO; 3]),
+            smooth: normals.is_some(),
+            material: mb.material,
+        };
+        let material = self.materials.get(mb.material as usize)?;
+        Some(Surface {
+            triangle,
+            shading,
+            material,
+        })
     }
 
-    /// The closest hit of `ray`.
+    fn motion_query<'s>(&'s self, stats: &'s mut MotionStats) -> MotionQuery<'s, 's> {
+        MotionQuery {
+            motion: &self.motion,
+            base: self.triangles.len() as u32,
+            stages: self.settings.motion_stages,
+            stats,
+        }
+    }
+
+    /// The closest hit of `ray` among static and moving triangles; `stats` counts the MB
+    /// triangle tests.
+    #[inline]
+    pub fn trace(&self, ray: &Ray, stats: &mut MotionStats) -> Option<Hit> {
+        let best = self.accel.closest_hit(self.triangles, ray);
+        if self.motion.is_empty() {
+            return best;
+        }
+        self.motion_accel
+            .closest_with(&mut self.motion_query(stats), ray, best)
+    }
+
+    /// Whether `ray` hits anything, static or moving; `stats` counts the MB triangle tests.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray, stats: &mut MotionStats) -> bool {
+        if self.accel.any_with(&mut Triangles(self.triangles), ray) {
+            return true;
+        }
+        !self.motion.is_empty()
+            && self
+                .motion_accel
+                .any_with(&mut self.motion_query(stats), ray)
+    }
+
+    /// The closest hit of `ray` ([`Scene::trace`] without counters).
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
-        self.accel.closest_hit(self.triangles, ray)
+        self.trace(ray, &mut MotionStats::default())
     }
 
-    /// Whether `ray` hits anything.
+    /// Whether `ray` hits anything ([`Scene::occluded`] without counters).
     pub fn any_hit(&self, ray: &Ray) -> bool {
-        self.accel.any_hit(self.triangles, ray)
+        self.occluded(ray, &mut MotionStats::default())
     }
 }

@@ -93,7 +93,7 @@ fn ball_visibility(
             .with_interval(0.0, 1.0)
             .at_time(time)
             .culling(true);
-        visible += scene.shadow_transmission(&shadow);
+        visible += scene.shadow_transmission(&shadow, &mut stats.motion);
     }
     visible / n as f32
 }
@@ -229,13 +229,14 @@ fn follow(
     } = path;
     let mut passes = 0u32;
     while depth <= settings.max_depth {
-        let Some(hit) = scene.closest_hit(&ray) else {
+        let Some(hit) = scene.trace(&ray, &mut stats.motion) else {
             *result += throughput * settings.background;
             return;
         };
-        let Some((tri, shading, material)) = scene.surface(hit.index) else {
+        let Some(surface) = scene.surface(hit.index, ray.time) else {
             return;
         };
+        let (tri, shading, material) = (&surface.triangle, &surface.shading, surface.material);
         let wo = -ray.dir;
         let p = tri.point(hit.b);
         // A hit triangle has non-zero area along the ray, but its normal can still underflow.
@@ -306,7 +307,7 @@ fn follow(
                     .with_interval(0.0, 1.0)
                     .at_time(ray.time)
                     .culling(true);
-                let seen = scene.shadow_transmission(&shadow);
+                let seen = scene.shadow_transmission(&shadow, &mut stats.motion);
                 if !(seen > 0.0) {
                     continue;
                 }

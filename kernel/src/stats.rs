@@ -1,5 +1,7 @@
 //! Counters of the work a render did.
 
+use crate::motion::MotionStats;
+
 /// Rays cast by kind, and samples discarded for being non-finite.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RayStats {
@@ -13,6 +15,8 @@ pub struct RayStats {
     pub refraction: u64,
     /// Samples whose radiance was NaN or infinite and was replaced by black.
     pub non_finite_samples: u64,
+    /// What the MB triangle tests did.
+    pub motion: MotionStats,
 }
 
 impl core::ops::Add for RayStats {
@@ -26,6 +30,7 @@ impl core::ops::Add for RayStats {
             reflection: self.reflection + other.reflection,
             refraction: self.refraction + other.refraction,
             non_finite_samples: self.non_finite_samples + other.non_finite_samples,
+            motion: self.motion + other.motion,
         }
     }
 }

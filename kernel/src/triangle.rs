@@ -124,6 +124,7 @@ pub struct ShearedRay {
     tmax: f32,
     cull_back: bool,
     dir: Vec3,
+    time: f32,
 }
 
 impl ShearedRay {
@@ -155,6 +156,7 @@ impl ShearedRay {
             tmax: ray.tmax,
             cull_back: ray.cull_back,
             dir: d,
+            time: ray.time,
         }
     }
 
@@ -238,6 +240,26 @@ impl ShearedRay {
     /// The ray's interval end, for shrinking by a closer hit.
     pub fn tmax(&self) -> f32 {
         self.tmax
+    }
+
+    /// The ray's interval start.
+    pub fn tmin(&self) -> f32 {
+        self.tmin
+    }
+
+    /// The ray's origin.
+    pub fn origin(&self) -> Vec3 {
+        self.origin
+    }
+
+    /// The ray's direction.
+    pub fn dir(&self) -> Vec3 {
+        self.dir
+    }
+
+    /// The ray's time.
+    pub fn time(&self) -> f32 {
+        self.time
     }
 
     /// The same prepared ray with a new interval end.

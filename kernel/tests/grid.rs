@@ -24,11 +24,11 @@ fn builds_into_fixed_arrays() {
             v: c.v.map(|v| v * 3.0),
         };
     }
-    let plan = GridPlan::new(&tris, &GridParams::DEFAULT).unwrap();
+    let plan = GridPlan::new(&tris[..], &GridParams::DEFAULT).unwrap();
     let mut scratch = [0u32; 4096];
-    let need = plan.count_scratch_len(&tris);
+    let need = plan.count_scratch_len(&tris[..]);
     assert!(need <= scratch.len(), "scratch {need}");
-    let sizes = plan.count(&tris, &mut scratch[..need]).unwrap();
+    let sizes = plan.count(&tris[..], &mut scratch[..need]).unwrap();
     let mut levels = [GridLevel::EMPTY; 64];
     let mut cells = [Cell::default(); 8192];
     let mut refs = [0u32; 16384];
@@ -39,7 +39,7 @@ fn builds_into_fixed_arrays() {
     // Exactly the counted sizes suffice ...
     let grid = build_into(
         &plan,
-        &tris,
+        &tris[..],
         &mut levels[..sizes.levels],
         &mut cells[..sizes.cells],
         &mut refs[..sizes.refs],
@@ -58,7 +58,7 @@ fn builds_into_fixed_arrays() {
     // ... and one reference fewer is refused, not overrun.
     let mut small_refs = [0u32; 16384];
     let result = plan.fill(
-        &tris,
+        &tris[..],
         &mut levels,
         &mut cells,
         &mut small_refs[..sizes.refs - 1],
@@ -74,7 +74,10 @@ fn bad_parameters_are_refused() {
             density,
             ..GridParams::DEFAULT
         };
-        assert!(GridPlan::new(&tris, &params).is_err(), "density {density}");
+        assert!(
+            GridPlan::new(&tris[..], &params).is_err(),
+            "density {density}"
+        );
     }
 }
 

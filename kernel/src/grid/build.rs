@@ -18,7 +18,7 @@
 use super::level::GridLevel;
 use super::{Cell, Grid, GridParams};
 use crate::aabb::Aabb;
-use crate::triangle::Triangle;
+use crate::primitives::Listing;
 
 /// Why a grid could not be built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -43,12 +43,6 @@ pub struct GridSizes {
     pub refs: usize,
 }
 
-/// Whether a triangle can ever be hit: finite, with a non-zero normal (see
-/// [`ShearedRay::intersect`](crate::triangle::ShearedRay::intersect)).
-fn hittable(tri: &Triangle) -> bool {
-    tri.is_finite() && tri.normal() != glam::Vec3::ZERO
-}
-
 /// The root level and parameters of a grid over a triangle slice.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GridPlan {
@@ -65,17 +59,17 @@ pub struct GridPlan {
 pub const MAX_NESTING: u32 = 1;
 
 impl GridPlan {
-    /// Plans a grid over `triangles`: one sweep for the bounds, no storage.
-    pub fn new(triangles: &[Triangle], params: &GridParams) -> Result<Self, GridError> {
+    /// Plans a grid over `triangles` (static or moving): one sweep for the bounds, no storage.
+    pub fn new<P: Listing + ?Sized>(triangles: &P, params: &GridParams) -> Result<Self, GridError> {
         let positive = |x: f32| x.is_finite() && x > 0.0;
         if !positive(params.density) || !positive(params.nested_density) {
             return Err(GridError::BadParams);
         }
-        let n = u32::try_from(triangles.len()).map_err(|_| GridError::TooLarge)?;
+        let n = u32::try_from(triangles.count()).map_err(|_| GridError::TooLarge)?;
         let mut bounds = Aabb::EMPTY;
         let mut live = 0u32;
-        for tri in triangles.iter().filter(|t| hittable(t)) {
-            bounds = bounds.grow(tri.v[0]).grow(tri.v[1]).grow(tri.v[2]);
+        for b in (0..n).filter_map(|i| triangles.bounds(i)) {
+            bounds = bounds.union(b);
             live += 1;
         }
         if bounds.is_empty() {
@@ -100,10 +94,10 @@ impl GridPlan {
     /// The length of the scratch slice [`GridPlan::count`] needs: the root's counters and room
     /// for the root's references, bounded by the cells each triangle's padded box reaches (the
     /// overlap test only removes cells from those). One sweep over the triangles, no storage.
-    pub fn count_scratch_len(&self, triangles: &[Triangle]) -> usize {
+    pub fn count_scratch_len<P: Listing + ?Sized>(&self, triangles: &P) -> usize {
         let mut root_refs = 0usize;
-        for tri in triangles.iter().filter(|t| hittable(t)) {
-            let (lo, hi) = self.root.cell_range(tri);
+        for b in (0..self.triangles).filter_map(|i| triangles.bounds(i)) {
+            let (lo, hi) = self.root.box_range(&b);
             let span = |a: usize| (hi[a] - lo[a] + 1) as usize;
             root_refs = root_refs.saturating_add(span(0) * span(1) * span(2));
         }
@@ -136,12 +130,12 @@ impl GridPlan {
     ///
     /// It lays out the root's runs in `scratch` as the fill pass lays them out in the reference
     /// slice, so a nested level finds its candidates in its root cell's run.
-    pub fn count(
+    pub fn count<P: Listing + ?Sized>(
         &self,
-        triangles: &[Triangle],
+        triangles: &P,
         scratch: &mut [u32],
     ) -> Result<GridSizes, GridError> {
-        if triangles.len() != self.triangles as usize {
+        if triangles.count() != self.triangles as usize {
             return Err(GridError::StorageTooSmall);
         }
         let root = &self.root;
@@ -151,8 +145,8 @@ impl GridPlan {
             .ok_or(GridError::StorageTooSmall)?;
         // Counts, then exclusive prefix sums, then the scatter turns each entry into its run's end.
         ends.fill(0);
-        for tri in triangles.iter().filter(|t| hittable(t)) {
-            for_each_cell(root, tri, |i| {
+        for t in 0..self.triangles {
+            for_each_cell(root, triangles, t, |i| {
                 if let Some(e) = ends.get_mut(local_index(root, i)) {
                     *e += 1;
                 }
@@ -168,11 +162,11 @@ impl GridPlan {
         let runs = rest
             .get_mut(..root_refs)
             .ok_or(GridError::StorageTooSmall)?;
-        for (t, tri) in triangles.iter().enumerate().filter(|(_, t)| hittable(t)) {
-            for_each_cell(root, tri, |i| {
+        for t in 0..self.triangles {
+            for_each_cell(root, triangles, t, |i| {
                 if let Some(e) = ends.get_mut(local_index(root, i)) {
                     if let Some(slot) = runs.get_mut(*e as usize) {
-                        *slot = t as u32;
+                        *slot = t;
                     }
                     *e += 1;
                 }
@@ -186,9 +180,6 @@ impl GridPlan {
         if self.params.max_depth == 0 {
             return Ok(sizes);
         }
-        if self.params.max_depth == 0 {
-            return Ok(sizes);
-        }
         for c in 0..n_cells {
             let start = if c == 0 { 0 } else { ends[c - 1] as usize };
             let run = runs.get(start..ends[c] as usize).unwrap_or(&[]);
@@ -196,8 +187,8 @@ impl GridPlan {
                 continue;
             }
             let mut bounds = Aabb::EMPTY;
-            for tri in run.iter().filter_map(|&t| triangles.get(t as usize)) {
-                bounds = bounds.grow(tri.v[0]).grow(tri.v[1]).grow(tri.v[2]);
+            for b in run.iter().filter_map(|&t| triangles.bounds(t)) {
+                bounds = bounds.union(b);
             }
             let first = u32::try_from(sizes.cells).map_err(|_| GridError::TooLarge)?;
             let child =
@@ -209,8 +200,8 @@ impl GridPlan {
                 .filter(|&c| c <= u32::MAX as usize)
                 .ok_or(GridError::TooLarge)?;
             let mut refs = 0usize;
-            for tri in run.iter().filter_map(|&t| triangles.get(t as usize)) {
-                for_each_cell(&child, tri, |_| refs += 1);
+            for &t in run {
+                for_each_cell(&child, triangles, t, |_| refs += 1);
             }
             sizes.refs = sizes
                 .refs
@@ -222,14 +213,14 @@ impl GridPlan {
     }
 
     /// The fill pass: writes the grid into slices of exactly (or at least) the counted lengths.
-    pub fn fill<'a>(
+    pub fn fill<'a, P: Listing + ?Sized>(
         &self,
-        triangles: &[Triangle],
+        triangles: &P,
         levels: &'a mut [GridLevel],
         cells: &'a mut [Cell],
         refs: &'a mut [u32],
     ) -> Result<GridSizes, GridError> {
-        if triangles.len() != self.triangles as usize || levels.is_empty() {
+        if triangles.count() != self.triangles as usize || levels.is_empty() {
             return Err(GridError::StorageTooSmall);
         }
         let mut f = Filler {
@@ -262,21 +253,21 @@ enum Candidates {
     Run { first: usize, count: usize },
 }
 
-struct Filler<'p, 't, 'a> {
+struct Filler<'p, 't, 'a, P: Listing + ?Sized> {
     plan: &'p GridPlan,
-    triangles: &'t [Triangle],
+    triangles: &'t P,
     levels: &'a mut [GridLevel],
     cells: &'a mut [Cell],
     refs: &'a mut [u32],
     sizes: GridSizes,
 }
 
-impl Filler<'_, '_, '_> {
+impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
     fn candidate(&self, from: Candidates, k: usize) -> Option<u32> {
         match from {
             Candidates::All => {
-                let t = self.triangles.get(k)?;
-                hittable(t).then_some(k as u32)
+                let k = u32::try_from(k).ok()?;
+                self.triangles.bounds(k).map(|_| k)
             }
             Candidates::Run { first, .. } => self.refs.get(first + k).copied(),
         }
@@ -284,7 +275,7 @@ impl Filler<'_, '_, '_> {
 
     fn candidate_count(&self, from: Candidates) -> usize {
         match from {
-            Candidates::All => self.triangles.len(),
+            Candidates::All => self.triangles.count(),
             Candidates::Run { count, .. } => count,
         }
     }
@@ -304,11 +295,8 @@ impl Filler<'_, '_, '_> {
             let Some(t) = self.candidate(from, k) else {
                 continue;
             };
-            let Some(tri) = self.triangles.get(t as usize) else {
-                continue;
-            };
             let cells = &mut *self.cells;
-            for_each_cell(&level, tri, |i| {
+            for_each_cell(&level, self.triangles, t, |i| {
                 if let Some(c) = cells.get_mut(level.cell_index(i)) {
                     c.count += 1;
                 }
@@ -330,11 +318,8 @@ impl Filler<'_, '_, '_> {
             let Some(t) = self.candidate(from, k) else {
                 continue;
             };
-            let Some(tri) = self.triangles.get(t as usize) else {
-                continue;
-            };
             let (cells, refs) = (&mut *self.cells, &mut *self.refs);
-            for_each_cell(&level, tri, |i| {
+            for_each_cell(&level, self.triangles, t, |i| {
                 if let Some(c) = cells.get_mut(level.cell_index(i)) {
                     if let Some(slot) = refs.get_mut(c.first as usize + c.count as usize) {
                         *slot = t;
@@ -359,11 +344,11 @@ impl Filler<'_, '_, '_> {
             };
             let mut bounds = Aabb::EMPTY;
             for k in 0..cell.count as usize {
-                if let Some(tri) = self
+                if let Some(b) = self
                     .candidate(run, k)
-                    .and_then(|t| self.triangles.get(t as usize))
+                    .and_then(|t| self.triangles.bounds(t))
                 {
-                    bounds = bounds.grow(tri.v[0]).grow(tri.v[1]).grow(tri.v[2]);
+                    bounds = bounds.union(b);
                 }
             }
             let child_first = u32::try_from(self.sizes.cells).map_err(|_| GridError::TooLarge)?;
@@ -391,10 +376,18 @@ impl Filler<'_, '_, '_> {
     }
 }
 
-/// Calls `f` with every cell of `level` that lists `tri` ([`GridLevel::for_each_listed_cell`]).
+/// Calls `f` with every cell of `level` that lists triangle `t` ([`GridLevel::for_each_listed`]);
+/// a triangle that cannot be hit is listed nowhere.
 #[inline]
-fn for_each_cell(level: &GridLevel, tri: &Triangle, f: impl FnMut([u32; 3])) {
-    level.for_each_listed_cell(tri, f);
+fn for_each_cell<P: Listing + ?Sized>(
+    level: &GridLevel,
+    triangles: &P,
+    t: u32,
+    f: impl FnMut([u32; 3]),
+) {
+    if let Some(b) = triangles.bounds(t) {
+        level.for_each_listed(&b, |centre, half| triangles.overlaps(t, centre, half), f);
+    }
 }
 
 fn local_index(level: &GridLevel, i: [u32; 3]) -> usize {
@@ -413,9 +406,9 @@ fn cell_coords(level: &GridLevel, c: usize) -> [u32; 3] {
 
 /// Plans, counts and fills in one call for callers that already hold storage of the right size;
 /// returns the grid over it.
-pub fn build_into<'a>(
+pub fn build_into<'a, P: Listing + ?Sized>(
     plan: &GridPlan,
-    triangles: &[Triangle],
+    triangles: &P,
     levels: &'a mut [GridLevel],
     cells: &'a mut [Cell],
     refs: &'a mut [u32],

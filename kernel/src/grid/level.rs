@@ -125,8 +125,16 @@ impl GridLevel {
 
     /// The range of cells `[lo, hi]` (inclusive) that the padded bounding box of `tri` reaches.
     pub fn cell_range(&self, tri: &Triangle) -> ([u32; 3], [u32; 3]) {
-        let lo = tri.v[0].min(tri.v[1]).min(tri.v[2]) - Vec3::splat(self.pad);
-        let hi = tri.v[0].max(tri.v[1]).max(tri.v[2]) + Vec3::splat(self.pad);
+        self.box_range(&Aabb::new(
+            tri.v[0].min(tri.v[1]).min(tri.v[2]),
+            tri.v[0].max(tri.v[1]).max(tri.v[2]),
+        ))
+    }
+
+    /// The range of cells `[lo, hi]` (inclusive) that the box `b`, padded, reaches.
+    pub fn box_range(&self, b: &Aabb) -> ([u32; 3], [u32; 3]) {
+        let lo = b.min - Vec3::splat(self.pad);
+        let hi = b.max + Vec3::splat(self.pad);
         let mut a = [0; 3];
         let mut b = [0; 3];
         for axis in 0..3 {
@@ -141,8 +149,28 @@ impl GridLevel {
     /// a single cell, that cell without further test. Both build passes list triangles by this
     /// one rule.
     #[inline]
-    pub fn for_each_listed_cell(&self, tri: &Triangle, mut f: impl FnMut([u32; 3])) {
-        let (lo, hi) = self.cell_range(tri);
+    pub fn for_each_listed_cell(&self, tri: &Triangle, f: impl FnMut([u32; 3])) {
+        let bounds = Aabb::new(
+            tri.v[0].min(tri.v[1]).min(tri.v[2]),
+            tri.v[0].max(tri.v[1]).max(tri.v[2]),
+        );
+        self.for_each_listed(
+            &bounds,
+            |centre, half| crate::overlap::triangle_box(&tri.v, centre, half),
+            f,
+        );
+    }
+
+    /// Calls `f` with every cell that lists a primitive of box `bounds` that `overlaps` a given
+    /// box (centre, half-extent), by the rule of [`GridLevel::for_each_listed_cell`].
+    #[inline]
+    pub fn for_each_listed(
+        &self,
+        bounds: &Aabb,
+        overlaps: impl Fn(Vec3, Vec3) -> bool,
+        mut f: impl FnMut([u32; 3]),
+    ) {
+        let (lo, hi) = self.box_range(bounds);
         if lo == hi {
             f(lo);
             return;
@@ -156,7 +184,7 @@ impl GridLevel {
                     let (x0, x1) = (self.boundary(0, x), self.boundary(0, x + 1));
                     let centre = Vec3::new(x0 + x1, y0 + y1, z0 + z1) * 0.5;
                     let half = Vec3::new(x1 - x0, y1 - y0, z1 - z0) * 0.5 + pad;
-                    if crate::overlap::triangle_box(&tri.v, centre, half) {
+                    if overlaps(centre, half) {
                         f([x, y, z]);
                     }
                 }

@@ -17,6 +17,7 @@
 use super::level::GridLevel;
 use super::{Cell, Grid};
 use crate::aabb::Aabb;
+use crate::primitives::{Intersector, Triangles};
 use crate::ray::Ray;
 use crate::triangle::{Hit, ShearedRay, Triangle};
 use glam::Vec3;
@@ -46,10 +47,31 @@ impl Grid<'_> {
 
     /// The closest hit of `ray` among `triangles` (the slice the grid was built over).
     pub fn closest_hit(&self, triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
+        self.closest_with(&mut Triangles(triangles), ray, None)
+    }
+
+    /// Whether `ray` hits any of `triangles` (the slice the grid was built over).
+    pub fn any_hit(&self, triangles: &[Triangle], ray: &Ray) -> bool {
+        self.any_with(&mut Triangles(triangles), ray)
+    }
+
+    /// The closest hit of `ray` among the primitives the grid was built over, tested by `prims`,
+    /// if it beats `best` (a hit found elsewhere, under [`Hit::is_closer_than`]); otherwise
+    /// `best`.
+    pub fn closest_with<I: Intersector>(
+        &self,
+        prims: &mut I,
+        ray: &Ray,
+        best: Option<Hit>,
+    ) -> Option<Hit> {
+        let mut sheared = ShearedRay::new(ray);
+        if let Some(b) = best {
+            sheared = sheared.with_tmax(crate::brute::next_up(b.t).min(sheared.tmax()));
+        }
         let mut search = Closest {
-            triangles,
-            sheared: ShearedRay::new(ray),
-            best: None,
+            prims,
+            sheared,
+            best,
             mailbox: Mailbox::new(),
         };
         let inv = Vec3::ONE / ray.dir;
@@ -65,19 +87,17 @@ impl Grid<'_> {
         search.best
     }
 
-    /// Whether `ray` hits any of `triangles` (the slice the grid was built over).
-    pub fn any_hit(&self, triangles: &[Triangle], ray: &Ray) -> bool {
+    /// Whether `ray` hits any of the primitives the grid was built over, tested by `prims`.
+    pub fn any_with<I: Intersector>(&self, prims: &mut I, ray: &Ray) -> bool {
         let sheared = ShearedRay::new(ray);
         let mut found = false;
         let mut mailbox = Mailbox::new();
         let inv = Vec3::ONE / ray.dir;
         self.walk(0, ray, inv, 0, &mut |grid, cell, _| {
-            found = grid.run(cell).iter().any(|&r| {
-                mailbox.first_visit(r)
-                    && triangles
-                        .get(r as usize)
-                        .is_some_and(|tri| sheared.intersect(tri, r).is_some())
-            });
+            found = grid
+                .run(cell)
+                .iter()
+                .any(|&r| mailbox.first_visit(r) && prims.intersect(&sheared, r).is_some());
             if found { Flow::Stop } else { Flow::Continue }
         });
         found
@@ -225,23 +245,20 @@ fn clip(b: &Aabb, ray: &Ray, inv: Vec3) -> Option<(f32, f32)> {
     (lo <= hi).then_some((lo, hi))
 }
 
-struct Closest<'t> {
-    triangles: &'t [Triangle],
+struct Closest<'p, I: Intersector> {
+    prims: &'p mut I,
     sheared: ShearedRay,
     best: Option<Hit>,
     mailbox: Mailbox,
 }
 
-impl Closest<'_> {
+impl<I: Intersector> Closest<'_, I> {
     #[inline]
     fn test(&mut self, r: u32) {
         if !self.mailbox.first_visit(r) {
             return;
         }
-        let Some(tri) = self.triangles.get(r as usize) else {
-            return;
-        };
-        if let Some(hit) = self.sheared.intersect(tri, r) {
+        if let Some(hit) = self.prims.intersect(&self.sheared, r) {
             if self.best.is_none_or(|b| hit.is_closer_than(&b)) {
                 self.best = Some(hit);
                 self.sheared = self.sheared.with_tmax(crate::brute::next_up(hit.t));

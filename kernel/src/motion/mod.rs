@@ -1,0 +1,360 @@
+//! Motion blur of deforming triangles.
+//!
+//! A moving triangle (an *MB triangle*, [`MotionTriangle`]) holds `K >= 2` vertex keys spread
+//! evenly over the frame, time 0 to 1 ([`spline`]: linear for two keys, Catmull-Rom for more). A
+//! ray carries its time; the triangle at that time is built by interpolating the keys
+//! ([`Motion::triangle_at`]) and met by the same watertight test as a static triangle. Before that,
+//! two cheap spheres ([`bound`]) reject most rays:
+//!
+//! 1. the whole-motion sphere, which holds the triangle at every time of the frame;
+//! 2. the sphere of the ray's segment interpolated at the ray's time (centre along the chord
+//!    between the key centroids, radius interpolated too), which holds the triangle at that time;
+//! 3. the triangle built at the ray's time.
+//!
+//! [`MotionStats`] counts what each stage rejected; [`Stages`] turns the sphere stages off, for
+//! the ablation in `docs/performance.md` and as the oracle that proves them conservative (with
+//! or without them, every hit is bit-identical). The grid lists an MB triangle in every cell that
+//! its motion's swept prisms reach ([`sweep`]).
+//!
+//! Storage is the caller's: the MB triangles, their keys (`K` consecutive [`Triangle`]s each),
+//! optional key normals beside the keys, and the segment bounds ([`SegmentBound`], `K - 1` each,
+//! written by [`bound_motion`]).
+
+pub mod bound;
+pub mod spline;
+pub mod sweep;
+
+pub use bound::{SegmentBound, Sphere, bound_motion};
+
+use crate::aabb::Aabb;
+use crate::ray::Ray;
+use crate::triangle::{Hit, ShearedRay, Triangle};
+use glam::Vec3;
+
+/// The most keys one MB triangle may have.
+pub const MAX_KEYS: u32 = 256;
+
+/// One moving triangle: where its keys and segment bounds are, and its whole-motion sphere.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionTriangle {
+    /// The index of its first key in [`Motion`]'s key slice.
+    pub first_key: u32,
+    /// Its number of keys, at least 2.
+    pub keys: u32,
+    /// The index of its first segment bound; it has `keys - 1`.
+    pub first_segment: u32,
+    /// The sphere that holds it at every time.
+    pub bound: Sphere,
+    /// Its material, an index into the scene's materials.
+    pub material: u32,
+    /// Whether the key normals are interpolated for shading.
+    pub smooth: bool,
+}
+
+/// Why moving geometry was refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum MotionError {
+    /// MB triangle `0` has fewer than 2 or more than [`MAX_KEYS`] keys, or keys or segments
+    /// outside their slices.
+    Range(u32),
+    /// MB triangle `0` has a non-finite key, key normal or bound.
+    NonFinite(u32),
+    /// The key normals are neither absent nor one per key.
+    NormalsLength,
+    /// More MB triangles than `u32` can index.
+    TooMany,
+}
+
+/// Which sphere stages run before the triangle test.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stages {
+    /// The whole-motion sphere.
+    pub whole: bool,
+    /// The sphere interpolated at the ray's time.
+    pub at_time: bool,
+}
+
+impl Stages {
+    /// Both spheres: the default.
+    pub const ALL: Self = Self {
+        whole: true,
+        at_time: true,
+    };
+    /// No sphere: every test builds the triangle.
+    pub const NONE: Self = Self {
+        whole: false,
+        at_time: false,
+    };
+}
+
+impl Default for Stages {
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
+/// What the MB triangle tests of a render did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MotionStats {
+    /// Ray–MB-triangle tests.
+    pub tests: u64,
+    /// Tests the whole-motion sphere rejected.
+    pub rejected_whole: u64,
+    /// Tests the interpolated sphere rejected.
+    pub rejected_at_time: u64,
+    /// Tests that built the triangle at the ray's time and missed it.
+    pub missed: u64,
+}
+
+impl MotionStats {
+    /// Tests that hit.
+    pub fn hits(&self) -> u64 {
+        self.tests
+            - self.rejected_whole.min(self.tests)
+            - self.rejected_at_time.min(self.tests)
+            - self.missed.min(self.tests)
+    }
+}
+
+impl core::ops::Add for MotionStats {
+    type Output = Self;
+
+    fn add(self, o: Self) -> Self {
+        Self {
+            tests: self.tests + o.tests,
+            rejected_whole: self.rejected_whole + o.rejected_whole,
+            rejected_at_time: self.rejected_at_time + o.rejected_at_time,
+            missed: self.missed + o.missed,
+        }
+    }
+}
+
+/// Validated moving geometry over caller-owned slices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion<'a> {
+    triangles: &'a [MotionTriangle],
+    keys: &'a [Triangle],
+    normals: &'a [[Vec3; 3]],
+    segments: &'a [SegmentBound],
+}
+
+impl<'a> Motion<'a> {
+    /// No moving geometry.
+    pub const EMPTY: Motion<'static> = Motion {
+        triangles: &[],
+        keys: &[],
+        normals: &[],
+        segments: &[],
+    };
+
+    /// Checks every range and number once, so that queries never index out of range. `normals`
+    /// is empty or holds one entry (three vertex normals) per key.
+    pub fn new(
+        triangles: &'a [MotionTriangle],
+        keys: &'a [Triangle],
+        normals: &'a [[Vec3; 3]],
+        segments: &'a [SegmentBound],
+    ) -> Result<Self, MotionError> {
+        if u32::try_from(triangles.len()).is_err() {
+            return Err(MotionError::TooMany);
+        }
+        if !normals.is_empty() && normals.len() != keys.len() {
+            return Err(MotionError::NormalsLength);
+        }
+        for (m, i) in triangles.iter().zip(0u32..) {
+            let k = m.first_key as usize;
+            let s = m.first_segment as usize;
+            let n = m.keys as usize;
+            let in_range = (2..=MAX_KEYS).contains(&m.keys)
+                && k.checked_add(n).is_some_and(|e| e <= keys.len())
+                && s.checked_add(n - 1).is_some_and(|e| e <= segments.len());
+            if !in_range {
+                return Err(MotionError::Range(i));
+            }
+            let finite = keys[k..k + n].iter().all(Triangle::is_finite)
+                && normals
+                    .get(k..k + n)
+                    .is_none_or(|ns| ns.iter().flatten().all(|v| v.is_finite()))
+                && segments[s..s + n - 1].iter().all(|b| {
+                    b.centre.iter().all(|c| c.is_finite())
+                        && b.radius.iter().all(|r| r.is_finite() && *r >= 0.0)
+                        && b.pad.is_finite()
+                })
+                && m.bound.centre.is_finite()
+                && m.bound.radius.is_finite();
+            if !finite {
+                return Err(MotionError::NonFinite(i));
+            }
+        }
+        Ok(Self {
+            triangles,
+            keys,
+            normals,
+            segments,
+        })
+    }
+
+    /// The MB triangles.
+    pub fn triangles(&self) -> &'a [MotionTriangle] {
+        self.triangles
+    }
+
+    /// The number of MB triangles.
+    pub fn len(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.triangles.is_empty()
+    }
+
+    /// Bytes of storage: MB triangles, keys, key normals and segment bounds.
+    pub fn bytes(&self) -> usize {
+        core::mem::size_of_val(self.triangles)
+            + core::mem::size_of_val(self.keys)
+            + core::mem::size_of_val(self.normals)
+            + core::mem::size_of_val(self.segments)
+    }
+
+    fn parts(&self, i: u32) -> Option<(&'a MotionTriangle, &'a [Triangle], &'a [SegmentBound])> {
+        let m = self.triangles.get(i as usize)?;
+        let k = m.first_key as usize;
+        let s = m.first_segment as usize;
+        let n = m.keys as usize;
+        Some((
+            m,
+            self.keys.get(k..k + n)?,
+            self.segments.get(s..s + n.checked_sub(1)?)?,
+        ))
+    }
+
+    /// The keys of MB triangle `i`.
+    pub fn keys(&self, i: u32) -> Option<&'a [Triangle]> {
+        self.parts(i).map(|(_, k, _)| k)
+    }
+
+    /// The segment bounds of MB triangle `i`.
+    pub fn segments(&self, i: u32) -> Option<&'a [SegmentBound]> {
+        self.parts(i).map(|(_, _, s)| s)
+    }
+
+    /// MB triangle `i` at frame time `time`: its keys interpolated.
+    pub fn triangle_at(&self, i: u32, time: f32) -> Option<Triangle> {
+        let (_, keys, _) = self.parts(i)?;
+        let (s, w) = spline::segment_at(time, keys.len() as u32);
+        Some(Triangle {
+            v: interpolate(keys.len(), s as usize, w, |k| keys[k].v),
+        })
+    }
+
+    /// The vertex normals of MB triangle `i` at `time`, interpolated like its vertices (not
+    /// normalized), or `None` without key normals.
+    pub fn normals_at(&self, i: u32, time: f32) -> Option<[Vec3; 3]> {
+        let m = self.triangles.get(i as usize)?;
+        let k = m.first_key as usize;
+        let normals = self.normals.get(k..k + m.keys as usize)?;
+        let (s, w) = spline::segment_at(time, m.keys);
+        Some(interpolate(normals.len(), s as usize, w, |k| normals[k]))
+    }
+
+    /// The box that holds MB triangle `i` at every time: the prisms of its segments grown by
+    /// their pads.
+    pub fn bounds(&self, i: u32) -> Option<Aabb> {
+        let (_, keys, segments) = self.parts(i)?;
+        let mut b = Aabb::EMPTY;
+        for (s, seg) in segments.iter().enumerate() {
+            let pad = Vec3::splat(seg.pad);
+            for t in &keys[s..s + 2] {
+                for v in t.v {
+                    b = b.grow(v - pad).grow(v + pad);
+                }
+            }
+        }
+        (!b.is_empty()).then_some(b)
+    }
+
+    /// Whether MB triangle `i` may meet the box `centre ± half` at some time of the frame: one of
+    /// its segments' prisms meets the box grown by the segment's pad ([`sweep::prism_box`]).
+    pub fn may_overlap(&self, i: u32, centre: Vec3, half: Vec3) -> bool {
+        let Some((_, keys, segments)) = self.parts(i) else {
+            return false;
+        };
+        segments.iter().enumerate().any(|(s, seg)| {
+            sweep::prism_box(
+                &keys[s].v,
+                &keys[s + 1].v,
+                centre,
+                half + Vec3::splat(seg.pad),
+            )
+        })
+    }
+
+    /// The hit of the prepared ray with MB triangle `i` at the ray's time, tagged `tag`, after the
+    /// sphere `stages`; `stats` counts what each stage did.
+    #[inline]
+    pub fn intersect(
+        &self,
+        ray: &ShearedRay,
+        i: u32,
+        tag: u32,
+        stages: Stages,
+        stats: &mut MotionStats,
+    ) -> Option<Hit> {
+        let (m, keys, segments) = self.parts(i)?;
+        stats.tests += 1;
+        let (o, d, tmin, tmax) = (ray.origin(), ray.dir(), ray.tmin(), ray.tmax());
+        if stages.whole && !bound::may_meet(m.bound.centre, m.bound.radius, o, d, tmin, tmax) {
+            stats.rejected_whole += 1;
+            return None;
+        }
+        let (s, w) = spline::segment_at(ray.time(), m.keys);
+        if stages.at_time {
+            let sphere = segments.get(s as usize)?.at(w);
+            if !bound::may_meet(sphere.centre, sphere.radius, o, d, tmin, tmax) {
+                stats.rejected_at_time += 1;
+                return None;
+            }
+        }
+        let tri = Triangle {
+            v: interpolate(keys.len(), s as usize, w, |k| keys[k].v),
+        };
+        let hit = ray.intersect(&tri, tag);
+        if hit.is_none() {
+            stats.missed += 1;
+        }
+        hit
+    }
+
+    /// The closest hit among all MB triangles at the ray's time by building every triangle, no
+    /// sphere and no grid: the oracle. Hits are tagged `base + i`.
+    pub fn brute_closest(&self, ray: &Ray, base: u32) -> Option<Hit> {
+        let mut sheared = ShearedRay::new(ray);
+        let mut best: Option<Hit> = None;
+        for i in 0..self.triangles.len() as u32 {
+            let Some(tri) = self.triangle_at(i, ray.time) else {
+                continue;
+            };
+            if let Some(hit) = sheared.intersect(&tri, base.wrapping_add(i)) {
+                if best.is_none_or(|b| hit.is_closer_than(&b)) {
+                    best = Some(hit);
+                    sheared = sheared.with_tmax(crate::brute::next_up(hit.t));
+                }
+            }
+        }
+        best
+    }
+}
+
+/// The three vertices at parameter `w` of segment `s` of `n` keys given by `key`: a lerp for two
+/// keys, the Catmull-Rom segment's Bézier form otherwise.
+#[inline]
+fn interpolate(n: usize, s: usize, w: f32, key: impl Fn(usize) -> [Vec3; 3]) -> [Vec3; 3] {
+    if n <= 2 {
+        let (a, b) = (key(0), key(n.saturating_sub(1)));
+        return [0, 1, 2].map(|i| spline::lerp(a[i], b[i], w));
+    }
+    [0, 1, 2]
+        .map(|i| spline::controls(n, s, |k| key(k)[i]).map_or(key(s)[i], |c| spline::bezier(&c, w)))
+}

@@ -1,0 +1,112 @@
+//! What an accelerator needs of the primitives it holds: boxes and cell overlap to be built
+//! ([`Listing`]), a hit test to be walked ([`Intersector`]).
+//!
+//! Static triangles and moving (MB) triangles both implement them, so one grid build and one
+//! walk serve both, each monomorphized: the static path is exactly the code it was before
+//! motion blur existed, and pays nothing for it.
+
+use crate::aabb::Aabb;
+use crate::motion::{Motion, MotionStats, Stages};
+use crate::triangle::{Hit, ShearedRay, Triangle};
+use glam::Vec3;
+
+/// Primitives a spatial index can list in its cells.
+pub trait Listing {
+    /// How many there are.
+    fn count(&self) -> usize;
+    /// The box of primitive `i`, or `None` if no ray can ever hit it (it is then listed nowhere).
+    fn bounds(&self, i: u32) -> Option<Aabb>;
+    /// Whether primitive `i` may meet the closed box `centre ± half`; `true` must hold whenever
+    /// it does.
+    fn overlaps(&self, i: u32, centre: Vec3, half: Vec3) -> bool;
+}
+
+/// The hit test a walk runs on the primitives it finds.
+pub trait Intersector {
+    /// The hit of the prepared ray with primitive `i`.
+    fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit>;
+    /// How many there are (for a brute-force loop).
+    fn count(&self) -> usize;
+}
+
+/// Whether a triangle can ever be hit: finite, with a non-zero normal (see
+/// [`ShearedRay::intersect`]).
+fn hittable(tri: &Triangle) -> bool {
+    tri.is_finite() && tri.normal() != Vec3::ZERO
+}
+
+impl Listing for [Triangle] {
+    fn count(&self) -> usize {
+        self.len()
+    }
+
+    #[inline]
+    fn bounds(&self, i: u32) -> Option<Aabb> {
+        let tri = self.get(i as usize).filter(|t| hittable(t))?;
+        Some(Aabb::new(
+            tri.v[0].min(tri.v[1]).min(tri.v[2]),
+            tri.v[0].max(tri.v[1]).max(tri.v[2]),
+        ))
+    }
+
+    #[inline]
+    fn overlaps(&self, i: u32, centre: Vec3, half: Vec3) -> bool {
+        self.get(i as usize)
+            .is_some_and(|t| crate::overlap::triangle_box(&t.v, centre, half))
+    }
+}
+
+/// Static triangles as an [`Intersector`]: hits are tagged with their index.
+#[derive(Clone, Copy, Debug)]
+pub struct Triangles<'a>(pub &'a [Triangle]);
+
+impl Intersector for Triangles<'_> {
+    #[inline(always)]
+    fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit> {
+        ray.intersect(self.0.get(i as usize)?, i)
+    }
+
+    fn count(&self) -> usize {
+        self.0.len()
+    }
+}
+
+impl Listing for Motion<'_> {
+    fn count(&self) -> usize {
+        self.len()
+    }
+
+    fn bounds(&self, i: u32) -> Option<Aabb> {
+        Motion::bounds(self, i)
+    }
+
+    fn overlaps(&self, i: u32, centre: Vec3, half: Vec3) -> bool {
+        self.may_overlap(i, centre, half)
+    }
+}
+
+/// MB triangles as an [`Intersector`] at each ray's time: hits are tagged `base + i`, so that
+/// they follow the static triangles in the scene's order.
+#[derive(Debug)]
+pub struct MotionQuery<'m, 's> {
+    /// The moving geometry.
+    pub motion: &'m Motion<'m>,
+    /// The index of the first MB triangle in the scene.
+    pub base: u32,
+    /// The sphere stages to run.
+    pub stages: Stages,
+    /// Where the stages' counts go.
+    pub stats: &'s mut MotionStats,
+}
+
+impl Intersector for MotionQuery<'_, '_> {
+    #[inline]
+    fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit> {
+        self.motion
+            .intersect(ray, i, self.base.wrapping_add(i), self.stages, self.stats)
+    }
+
+    fn count(&self) -> usize {
+        self.motion.len()
+    }
+}
