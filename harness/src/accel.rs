@@ -1,8 +1,12 @@
 //! Building the Fuji grid in harness-owned storage: the kernel's counting pass sizes three
 //! vectors, its fill pass writes them.
 
+use crate::build::Built;
 use crate::error::{Error, Result};
+use fuji_kernel::accel::Accel;
 use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan};
+use fuji_kernel::primitives::Listing;
+use fuji_kernel::scene::Scene;
 use fuji_kernel::triangle::Triangle;
 use serde::Serialize;
 use std::time::Instant;
@@ -45,6 +49,11 @@ pub struct GridStats {
 impl BuiltGrid {
     /// Counts, allocates and fills a grid over `triangles`.
     pub fn build(triangles: &[Triangle], params: &GridParams) -> Result<Self> {
+        Self::build_over(triangles, params)
+    }
+
+    /// Counts, allocates and fills a grid over any primitives (static or moving triangles).
+    pub fn build_over<P: Listing + ?Sized>(triangles: &P, params: &GridParams) -> Result<Self> {
         let fail = |e| Error::Render(format!("grid build: {e:?}"));
         let start = Instant::now();
         let plan = GridPlan::new(triangles, params).map_err(fail)?;
@@ -113,5 +122,40 @@ impl BuiltGrid {
             build_ms: self.count_ms + self.fill_ms,
             count_ms: self.count_ms,
         }
+    }
+}
+
+/// The accelerators of a scene: one for its static triangles, one for its moving ones (none
+/// when nothing moves); `None` means brute force.
+#[derive(Clone, Debug, Default)]
+pub struct Accels {
+    /// The grid over the static triangles.
+    pub static_grid: Option<BuiltGrid>,
+    /// The grid over the MB triangles.
+    pub motion_grid: Option<BuiltGrid>,
+}
+
+impl Accels {
+    /// Grids over the static and the moving triangles of `built` (`grid`), or brute force.
+    pub fn build(built: &Built, grid: bool) -> Result<Self> {
+        if !grid {
+            return Ok(Self::default());
+        }
+        let motion = built.motion.motion()?;
+        Ok(Self {
+            static_grid: Some(BuiltGrid::build(&built.triangles, &built.grid)?),
+            motion_grid: if motion.is_empty() {
+                None
+            } else {
+                Some(BuiltGrid::build_over(&motion, &built.grid)?)
+            },
+        })
+    }
+
+    /// The kernel's scene of `built` traced with these accelerators.
+    pub fn scene<'a>(&'a self, built: &'a Built) -> Result<Scene<'a>> {
+        let of =
+            |g: &'a Option<BuiltGrid>| g.as_ref().map_or(Accel::Brute, |g| Accel::Grid(g.grid()));
+        built.scene_with(of(&self.static_grid), of(&self.motion_grid))
     }
 }

@@ -9,6 +9,7 @@
 use crate::error::{Error, Location, Result};
 use crate::format::{
     self, CausticsDef, DiscSamplingDef, FresnelDef, MAX_SIDE, ObjectDef, SceneFile, Shape,
+    TransformDef,
 };
 use crate::mesh::{self, Mesh};
 use fuji_kernel::Vec3;
@@ -17,10 +18,13 @@ use fuji_kernel::camera::{Camera, CameraError};
 use fuji_kernel::grid::GridParams;
 use fuji_kernel::light::{DiscSampling, Light};
 use fuji_kernel::material::{Caustics, Material};
+use fuji_kernel::motion::{
+    MAX_KEYS, Motion, MotionTriangle, Segment, Sphere, Stages, bound_motion,
+};
 use fuji_kernel::normals::vertex_normals;
 use fuji_kernel::scene::{MAX_SPP, Scene, Settings, Shading};
 use fuji_kernel::shapes;
-use fuji_kernel::transform::Transform;
+use fuji_kernel::transform::{self as tf, Transform};
 use fuji_kernel::triangle::Triangle;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -110,6 +114,29 @@ pub struct Overrides {
     pub seed: Option<u64>,
     /// `--grid-density`.
     pub grid_density: Option<f32>,
+    /// `--motion-stages`.
+    pub motion_stages: Option<Stages>,
+}
+
+/// The moving triangles of a scene, in the slices the kernel's [`Motion`] borrows.
+#[derive(Clone, Debug, Default)]
+pub struct MotionParts {
+    /// One per MB triangle.
+    pub triangles: Vec<MotionTriangle>,
+    /// The key triangles, each MB triangle's consecutive.
+    pub keys: Vec<Triangle>,
+    /// Vertex normals per key (zero for flat triangles).
+    pub normals: Vec<[Vec3; 3]>,
+    /// Segment bounds, each MB triangle's consecutive.
+    pub segments: Vec<Segment>,
+}
+
+impl MotionParts {
+    /// The kernel's view.
+    pub fn motion(&self) -> Result<Motion<'_>> {
+        Motion::new(&self.triangles, &self.keys, &self.normals, &self.segments)
+            .map_err(|e| Error::Render(format!("{e:?}")))
+    }
 }
 
 /// A scene ready for the kernel: it owns the arrays the kernel's [`Scene`] borrows.
@@ -129,11 +156,25 @@ pub struct Built {
     pub settings: Settings,
     /// How finely the grid divides space.
     pub grid: GridParams,
+    /// Moving triangles; scene triangle `triangles.len() + i` is MB triangle `i`.
+    pub motion: MotionParts,
 }
 
 impl Built {
-    /// The kernel's view of this scene.
+    /// The kernel's view of this scene, static triangles traced with `accel`, moving ones by
+    /// brute force.
     pub fn scene<'a>(&'a self, accel: Accel<'a>) -> Result<Scene<'a>> {
+        self.scene_with(accel, Accel::Brute)
+    }
+
+    /// The kernel's view of this scene, static triangles traced with `accel`, moving ones with
+    /// `motion_accel` (built over [`Built::motion`]).
+    pub fn scene_with<'a>(
+        &'a self,
+        accel: Accel<'a>,
+        motion_accel: Accel<'a>,
+    ) -> Result<Scene<'a>> {
+        let fail = |e| Error::Render(format!("{e:?}"));
         Scene::new(
             &self.triangles,
             &self.shading,
@@ -143,7 +184,38 @@ impl Built {
             self.settings,
             accel,
         )
-        .map_err(|e| Error::Render(format!("{e:?}")))
+        .and_then(|s| {
+            let motion = Motion::new(
+                &self.motion.triangles,
+                &self.motion.keys,
+                &self.motion.normals,
+                &self.motion.segments,
+            )
+            .map_err(|_| fuji_kernel::scene::SceneError::TooManyMoving)?;
+            s.with_motion(motion, motion_accel)
+        })
+        .map_err(fail)
+    }
+
+    /// The same scene frozen at frame time `time`: every MB triangle built at that time and
+    /// appended, static, after the static triangles (so it keeps its scene index).
+    pub fn posed(&self, time: f32) -> Result<Built> {
+        let motion = self.motion.motion()?;
+        let mut out = self.clone();
+        out.motion = MotionParts::default();
+        for (m, i) in motion.triangles().iter().zip(0u32..) {
+            let tri = motion
+                .triangle_at(i, time)
+                .ok_or_else(|| Error::Render(format!("MB triangle {i} has no keys")))?;
+            let normals = m.smooth.then(|| motion.normals_at(i, time)).flatten();
+            out.triangles.push(tri);
+            out.shading.push(Shading {
+                normals: normals.unwrap_or([Vec3::ZERO; 3]),
+                smooth: normals.is_some(),
+                material: m.material,
+            });
+        }
+        Ok(out)
     }
 }
 
@@ -202,7 +274,7 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
             DiscSamplingDef::Table => DiscSampling::Table,
             DiscSamplingDef::Random => DiscSampling::Random,
         },
-        ..Settings::DEFAULT
+        motion_stages: overrides.motion_stages.unwrap_or(Stages::ALL),
     };
 
     let c = &file.camera;
@@ -313,18 +385,39 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
         camera,
         settings,
         grid: GridParams::scaled(overrides.grid_density.unwrap_or(file.grid.density.0)),
+        motion: geometry.motion,
     })
+}
+
+/// One pose of an object: its transform, mesh file and twist at one key (or for good).
+struct Pose<'o> {
+    transform: &'o TransformDef,
+    mesh: Option<&'o toml::Spanned<String>>,
+    twist: Option<f32>,
 }
 
 #[derive(Default)]
 struct Geometry {
     triangles: Vec<Triangle>,
     shading: Vec<Shading>,
+    motion: MotionParts,
+    /// The twist of the pose being added, radians per unit of height.
+    twist: Option<f32>,
 }
+
+static IDENTITY: TransformDef = TransformDef {
+    translate: format::Point([0.0; 3]),
+    rotate: format::Point([0.0; 3]),
+    scale: format::Scale([1.0; 3]),
+};
 
 impl Geometry {
     fn reserve(&mut self, count: usize, src: &Source, span: Range<usize>) -> Result<()> {
-        let total = self.triangles.len().saturating_add(count);
+        let total = self
+            .triangles
+            .len()
+            .saturating_add(self.motion.keys.len())
+            .saturating_add(count);
         if total > MAX_TRIANGLES {
             return Err(src.at(
                 span,
@@ -339,6 +432,13 @@ impl Geometry {
     }
 
     fn push(&mut self, t: &Transform, v: [Vec3; 3], n: Option<[Vec3; 3]>, material: u32) {
+        let (v, n) = match self.twist {
+            Some(rate) => (
+                v.map(|p| tf::twist(p, rate)),
+                n.map(|n| [0, 1, 2].map(|i| tf::twist_normal(n[i], v[i].y, rate))),
+            ),
+            None => (v, n),
+        };
         let v = v.map(|p| t.point(p));
         let n = n.map(|n| n.map(|x| t.normal(x)));
         self.push_world(v, n, t.flips_winding(), material);
@@ -371,6 +471,151 @@ impl Geometry {
     }
 
     fn add(&mut self, object: &ObjectDef, material: u32, src: &Source) -> Result<()> {
+        let transform = object.transform.as_ref().map_or(&IDENTITY, |t| t.get_ref());
+        let Some(motion) = &object.motion else {
+            let pose = Pose {
+                transform,
+                mesh: object.path.as_ref(),
+                twist: None,
+            };
+            return self.add_pose(object, &pose, material, src);
+        };
+        let span = motion.span();
+        let m = motion.get_ref();
+        let lists = [
+            m.transforms.is_some(),
+            m.meshes.is_some(),
+            m.twist.is_some(),
+        ];
+        if lists.iter().filter(|&&l| l).count() != 1 {
+            return Err(src.at(
+                span,
+                "`motion` takes exactly one of `transforms`, `meshes` and `twist`",
+            ));
+        }
+        let mut poses = Vec::new();
+        let list_span;
+        if let Some(ts) = &m.transforms {
+            if let Some(t) = &object.transform {
+                return Err(src.at(
+                    t.span(),
+                    "an object with `motion.transforms` takes its transform from its keys",
+                ));
+            }
+            list_span = ts.span();
+            for t in ts.get_ref() {
+                poses.push(Pose {
+                    transform: t,
+                    mesh: object.path.as_ref(),
+                    twist: None,
+                });
+            }
+        } else if let Some(ms) = &m.meshes {
+            if object.path.is_some() || *object.shape.get_ref() != Shape::Mesh {
+                return Err(src.at(
+                    ms.span(),
+                    "`motion.meshes` belongs to meshes without `path`: it gives the OBJ at each key",
+                ));
+            }
+            list_span = ms.span();
+            for path in ms.get_ref() {
+                poses.push(Pose {
+                    transform,
+                    mesh: Some(path),
+                    twist: None,
+                });
+            }
+        } else if let Some(tw) = &m.twist {
+            list_span = tw.span();
+            for a in tw.get_ref() {
+                poses.push(Pose {
+                    transform,
+                    mesh: object.path.as_ref(),
+                    twist: Some(a.0.to_radians()),
+                });
+            }
+        } else {
+            return Err(src.at(span, "`motion` needs keys"));
+        }
+        if poses.len() < 2 || poses.len() > MAX_KEYS as usize {
+            return Err(src.at(
+                list_span,
+                format!(
+                    "motion needs from 2 to {MAX_KEYS} keys, found {}",
+                    poses.len()
+                ),
+            ));
+        }
+        let mut keys = Vec::with_capacity(poses.len());
+        for pose in &poses {
+            let mut g = Geometry {
+                twist: pose.twist,
+                ..Geometry::default()
+            };
+            g.add_pose(object, pose, material, src)?;
+            if keys
+                .first()
+                .is_some_and(|k: &Geometry| k.triangles.len() != g.triangles.len())
+            {
+                return Err(src.at(
+                    list_span,
+                    "every key must have the same triangles (the same faces in every OBJ)",
+                ));
+            }
+            keys.push(g);
+        }
+        // An object whose keys are all equal does not move: it is stored as a static object.
+        let first = &keys[0];
+        if keys
+            .iter()
+            .all(|k| k.triangles == first.triangles && k.shading == first.shading)
+        {
+            self.reserve(first.triangles.len(), src, list_span)?;
+            self.triangles.extend_from_slice(&first.triangles);
+            self.shading.extend_from_slice(&first.shading);
+            return Ok(());
+        }
+        self.reserve(first.triangles.len() * keys.len(), src, list_span)?;
+        self.add_moving(&keys)
+    }
+
+    /// Appends one MB triangle per triangle of `keys` (the object's geometry at each key).
+    fn add_moving(&mut self, keys: &[Geometry]) -> Result<()> {
+        let n = keys.len();
+        let mp = &mut self.motion;
+        let too_many = |_| Error::Render("too many moving triangles".to_string());
+        let placeholder = Segment::ZERO;
+        for (j, sh) in keys[0].shading.iter().enumerate() {
+            let first_key = u32::try_from(mp.keys.len()).map_err(too_many)?;
+            let first_segment = u32::try_from(mp.segments.len()).map_err(too_many)?;
+            for k in keys {
+                mp.keys.push(k.triangles[j]);
+                mp.normals.push(k.shading[j].normals);
+            }
+            mp.segments.resize(mp.segments.len() + n - 1, placeholder);
+            let key_slice = &mp.keys[first_key as usize..];
+            let seg_slice = &mut mp.segments[first_segment as usize..];
+            let bound: Sphere = bound_motion(key_slice, seg_slice)
+                .ok_or_else(|| Error::Render(format!("cannot bound moving triangle {j}")))?;
+            mp.triangles.push(MotionTriangle {
+                first_key,
+                keys: n as u32,
+                first_segment,
+                bound,
+                material: sh.material,
+                smooth: sh.smooth,
+            });
+        }
+        Ok(())
+    }
+
+    fn add_pose(
+        &mut self,
+        object: &ObjectDef,
+        pose: &Pose,
+        material: u32,
+        src: &Source,
+    ) -> Result<()> {
         let shape = *object.shape.get_ref();
         let shape_span = object.shape.span();
         if let (Some(path), false) = (&object.path, shape == Shape::Mesh) {
@@ -387,7 +632,7 @@ impl Geometry {
             ));
         }
         let smooth = object.smooth.unwrap_or(!flat_shape);
-        let tf = &object.transform;
+        let tf = pose.transform;
         let t = Transform::from_srt(vec3(tf.scale.0), vec3(tf.rotate.0), vec3(tf.translate.0))
             .map_err(|e| src.at(shape_span.clone(), format!("bad transform: {e:?}")))?;
         match shape {
@@ -419,7 +664,7 @@ impl Geometry {
                 }
             }
             Shape::Mesh => {
-                let Some(rel) = &object.path else {
+                let Some(rel) = pose.mesh else {
                     return Err(src.at(shape_span, "a mesh needs `path`, the OBJ file"));
                 };
                 let path = src.dir.join(rel.get_ref());
@@ -449,10 +694,21 @@ impl Geometry {
             mesh: path.to_path_buf(),
             message,
         };
-        let world: Vec<Vec3> = mesh.positions.iter().map(|&p| t.point(p)).collect();
+        let twist = |p: Vec3| self.twist.map_or(p, |rate| tf::twist(p, rate));
+        let world: Vec<Vec3> = mesh.positions.iter().map(|&p| t.point(twist(p))).collect();
         let normals: Option<Vec<Vec3>> = match (smooth, mesh.normals.is_empty()) {
             (false, _) => None,
-            (true, false) => Some(mesh.normals.iter().map(|&n| t.normal(n)).collect()),
+            // OBJ normals turn with the twist at their vertex's height (normals are per vertex
+            // in tobj's single-index layout).
+            (true, false) => Some(
+                mesh.normals
+                    .iter()
+                    .zip(&mesh.positions)
+                    .map(|(&n, p)| {
+                        t.normal(self.twist.map_or(n, |rate| tf::twist_normal(n, p.y, rate)))
+                    })
+                    .collect(),
+            ),
             (true, true) => {
                 let mut faces = mesh.faces.clone();
                 if t.flips_winding() {

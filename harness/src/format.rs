@@ -122,7 +122,8 @@ pub struct CameraDef {
     /// Vertical field of view, degrees, strictly between 0 and 180.
     #[serde(default = "default_fov")]
     pub fov: Spanned<Num>,
-    /// Shutter `[open, close]`.
+    /// Shutter `[open, close]` in frame time (motion keys span 0 to 1); by default the whole
+    /// frame.
     #[serde(default = "default_shutter")]
     pub shutter: Spanned<[Num; 2]>,
     /// The lens radius; 0 (the default) is a pinhole.
@@ -139,7 +140,7 @@ fn default_up() -> Point {
 }
 
 fn default_shutter() -> Spanned<[Num; 2]> {
-    Spanned::new(0..0, [Num(0.0); 2])
+    Spanned::new(0..0, [Num(0.0), Num(1.0)])
 }
 
 fn default_fov() -> Spanned<Num> {
@@ -304,7 +305,28 @@ pub struct ObjectDef {
     pub material: Option<Spanned<String>>,
     /// Placement.
     #[serde(default)]
-    pub transform: TransformDef,
+    pub transform: Option<Spanned<TransformDef>>,
+    /// Keyframes over the frame, for motion blur.
+    #[serde(default)]
+    pub motion: Option<Spanned<MotionDef>>,
+}
+
+/// `motion = { ... }`: keys spread evenly over the frame, time 0 to 1 (the camera's shutter picks
+/// the part of the frame an image integrates). Exactly one kind of key list; two keys interpolate
+/// linearly, three or more follow a Catmull-Rom spline.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionDef {
+    /// The object's whole transform at each key, instead of `transform`.
+    #[serde(default)]
+    pub transforms: Option<Spanned<Vec<TransformDef>>>,
+    /// A mesh's OBJ file at each key, instead of `path`: the same faces, moved vertices.
+    #[serde(default)]
+    pub meshes: Option<Spanned<Vec<Spanned<String>>>>,
+    /// A twist about the object's own y axis at each key, degrees per unit of height, applied
+    /// before `transform`.
+    #[serde(default)]
+    pub twist: Option<Spanned<Vec<Num>>>,
 }
 
 /// `transform = { ... }`: scale, then rotate about x, y, z (degrees), then translate.

@@ -1,13 +1,13 @@
 //! `fuji`: render scenes, print the default scene, compare images.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use fuji_harness::accel::BuiltGrid;
+use fuji_harness::accel::Accels;
 use fuji_harness::build::{self, Overrides};
 use fuji_harness::error::{Error, Result};
 use fuji_harness::render::{self, Options};
-use fuji_harness::stats::{Rays, Report, Times};
+use fuji_harness::stats::{MotionReport, Rays, Report, Times};
 use fuji_harness::{DEFAULT_SCENE, compare, image};
-use fuji_kernel::accel::Accel;
+use fuji_kernel::motion::Stages;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -40,6 +40,16 @@ enum AccelArg {
     Grid,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum MotionStagesArg {
+    /// The whole-motion sphere, then the sphere at the ray's time, then the triangle.
+    All,
+    /// The whole-motion sphere, then the triangle.
+    Whole,
+    /// The triangle at the ray's time alone.
+    None,
+}
+
 #[derive(Args, Debug, Clone)]
 struct RenderArgs {
     /// The scene file (TOML); the built-in scene if omitted.
@@ -68,6 +78,10 @@ struct RenderArgs {
     /// A factor on the grid's cell densities, replacing the scene's `[grid] density`.
     #[arg(long, value_name = "FACTOR")]
     grid_density: Option<f32>,
+    /// Which bounding spheres moving triangles test before the triangle; all give the same
+    /// image, bit for bit.
+    #[arg(long, value_enum, default_value_t = MotionStagesArg::All)]
+    motion_stages: MotionStagesArg,
     /// Write statistics (rays by kind, triangles, time per phase) as JSON to this file.
     #[arg(long, value_name = "FILE.json")]
     stats: Option<PathBuf>,
@@ -97,20 +111,22 @@ fn run_render(args: &RenderArgs) -> Result<()> {
         spp: args.spp,
         seed: args.seed,
         grid_density: args.grid_density,
+        motion_stages: Some(match args.motion_stages {
+            MotionStagesArg::All => Stages::ALL,
+            MotionStagesArg::Whole => Stages {
+                whole: true,
+                at_time: false,
+            },
+            MotionStagesArg::None => Stages::NONE,
+        }),
     };
     let start = Instant::now();
     let built = build::load(args.scene.as_deref(), &overrides)?;
     let load_ms = ms(start);
 
     let start = Instant::now();
-    let grid = match args.accel {
-        AccelArg::Brute => None,
-        AccelArg::Grid => Some(BuiltGrid::build(&built.triangles, &built.grid)?),
-    };
-    let accel = grid
-        .as_ref()
-        .map_or(Accel::Brute, |g| Accel::Grid(g.grid()));
-    let scene = built.scene(accel)?;
+    let accels = Accels::build(&built, args.accel == AccelArg::Grid)?;
+    let scene = accels.scene(&built)?;
     let accel_ms = ms(start);
 
     let threads = args
@@ -141,7 +157,7 @@ fn run_render(args: &RenderArgs) -> Result<()> {
         s.width,
         s.height,
         s.spp,
-        built.triangles.len(),
+        built.triangles.len() + built.motion.triangles.len(),
         args.output.display(),
         render_ms / 1e3
     );
@@ -155,9 +171,18 @@ fn run_render(args: &RenderArgs) -> Result<()> {
             seed: s.seed,
             threads,
             accel: format!("{:?}", args.accel).to_lowercase(),
-            triangles: built.triangles.len(),
+            triangles: built.triangles.len() + built.motion.triangles.len(),
+            static_triangles: built.triangles.len(),
             lights: built.lights.len(),
-            grid: grid.as_ref().map(|g| g.stats(built.triangles.len())),
+            grid: accels
+                .static_grid
+                .as_ref()
+                .map(|g| g.stats(built.triangles.len())),
+            motion: MotionReport::new(
+                scene.motion(),
+                accels.motion_grid.as_ref(),
+                ray_stats.motion,
+            ),
             rays: Rays::from(ray_stats),
             non_finite_samples: ray_stats.non_finite_samples,
             mrays_per_second: ray_stats.total_rays() as f64 / (render_ms * 1e3).max(1e-9),

@@ -71,6 +71,18 @@ impl Transform {
     }
 }
 
+/// `p` twisted about the y axis by `rate` radians per unit of height: turned by `rate * p.y`.
+pub fn twist(p: Vec3, rate: f32) -> Vec3 {
+    let (sin, cos) = (libm::sinf(rate * p.y), libm::cosf(rate * p.y));
+    Vec3::new(cos * p.x + sin * p.z, p.y, cos * p.z - sin * p.x)
+}
+
+/// The normal `n` at height `y` of a twisted surface, turned with it (the shear of the twist is
+/// neglected: exact for normals along y, close for gentle twists).
+pub fn twist_normal(n: Vec3, y: f32, rate: f32) -> Vec3 {
+    twist(Vec3::new(n.x, y, n.z), rate).with_y(n.y)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -9,11 +9,10 @@
 //! To re-bless after an intended change: `INSTA_UPDATE=always cargo test -p fuji-tests --test
 //! golden`, then look at the new PNGs and say in the commit why they changed.
 
-use fuji_harness::accel::BuiltGrid;
+use fuji_harness::accel::Accels;
 use fuji_harness::build::{self, Overrides, Source};
 use fuji_harness::render::{self, Frame, Options};
 use fuji_harness::{compare, image};
-use fuji_kernel::accel::Accel;
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
@@ -36,6 +35,7 @@ const DEFAULT_GOLDEN: Overrides = Overrides {
     spp: Some(4),
     seed: None,
     grid_density: None,
+    motion_stages: None,
 };
 
 /// Renders golden scene `name` with the grid (the default accelerator).
@@ -54,11 +54,8 @@ fn render_with(name: &str, grid: bool, default_size: &Overrides) -> Frame {
     };
     let file = src.parse().unwrap();
     let built = build::build(&file, &src, &overrides).unwrap();
-    let storage = grid.then(|| BuiltGrid::build(&built.triangles, &built.grid).unwrap());
-    let accel = storage
-        .as_ref()
-        .map_or(Accel::Brute, |g| Accel::Grid(g.grid()));
-    let scene = built.scene(accel).unwrap();
+    let accels = Accels::build(&built, grid).unwrap();
+    let scene = accels.scene(&built).unwrap();
     render::render(&scene, &Options::default()).unwrap().0
 }
 

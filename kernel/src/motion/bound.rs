@@ -41,10 +41,15 @@ pub struct Sphere {
     pub radius: f32,
 }
 
-/// The interpolated sphere of one motion segment, given at its two ends, and the margin by which
-/// the segment's path leaves the straight prism between its key triangles.
+/// One motion segment between two keys: the inner Bézier control points of its vertices' paths,
+/// its interpolated sphere given at its two ends, and the margin by which its path leaves the
+/// straight prism between its key triangles.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SegmentBound {
+pub struct Segment {
+    /// The second and third Bézier control points of each vertex's path (with the two keys, the
+    /// segment's cubic), precomputed so that building the triangle at a time reads two keys and
+    /// this; unused by linear (two-key) motion.
+    pub inner: [[Vec3; 3]; 2],
     /// Centres at the segment's start and end.
     pub centre: [Vec3; 2],
     /// Radii at the segment's start and end.
@@ -54,7 +59,15 @@ pub struct SegmentBound {
     pub pad: f32,
 }
 
-impl SegmentBound {
+impl Segment {
+    /// A segment at rest at the origin (to fill storage before [`bound_motion`] writes it).
+    pub const ZERO: Self = Self {
+        inner: [[Vec3::ZERO; 3]; 2],
+        centre: [Vec3::ZERO; 2],
+        radius: [0.0; 2],
+        pad: 0.0,
+    };
+
     /// The interpolated sphere at parameter `w` of the segment.
     #[inline]
     pub fn at(&self, w: f32) -> Sphere {
@@ -96,8 +109,7 @@ fn round_centre(c: [f64; 3]) -> (Vec3, f64) {
     (f, dist(c, f64s(f)))
 }
 
-/// The Bézier control points of vertex `i` on segment `s` of `keys`, exactly as
-/// [`triangle_at`](super::triangle_at) computes them.
+/// The Bézier control points of vertex `i` on segment `s` of `keys`.
 pub(crate) fn vertex_controls(keys: &[Triangle], s: usize, i: usize) -> Option<[Vec3; 4]> {
     spline::controls(keys.len(), s, |k| keys[k].v[i])
 }
@@ -105,7 +117,7 @@ pub(crate) fn vertex_controls(keys: &[Triangle], s: usize, i: usize) -> Option<[
 /// Writes the bound of every segment of the motion through `keys` (at least two key triangles,
 /// all finite) into `segments` (one per segment) and returns the whole-motion sphere; `None` if
 /// the keys are too few, not finite, or `segments` has the wrong length.
-pub fn bound_motion(keys: &[Triangle], segments: &mut [SegmentBound]) -> Option<Sphere> {
+pub fn bound_motion(keys: &[Triangle], segments: &mut [Segment]) -> Option<Sphere> {
     if keys.len() < 2 || segments.len() != keys.len() - 1 || !keys.iter().all(Triangle::is_finite) {
         return None;
     }
@@ -115,10 +127,15 @@ pub fn bound_motion(keys: &[Triangle], segments: &mut [SegmentBound]) -> Option<
         let ends = [&keys[s], &keys[s + 1]];
         let mut delta = 0.0f64;
         let mut magnitude = 0.0f64;
-        for i in 0..3 {
+        let controls = [0, 1, 2].map(|i| vertex_controls(keys, s, i));
+        let [Some(c0), Some(c1), Some(c2)] = controls else {
+            return None;
+        };
+        let controls = [c0, c1, c2];
+        let inner = [controls.map(|c| c[1]), controls.map(|c| c[2])];
+        for (i, c) in controls.iter().enumerate() {
             if keys.len() > 2 {
-                let c = vertex_controls(keys, s, i)?;
-                delta = delta.max(spline::deviation(&c));
+                delta = delta.max(spline::deviation(c));
                 magnitude = c.iter().fold(magnitude, |m, &p| m.max(max_abs(p)));
             } else {
                 magnitude = magnitude
@@ -142,7 +159,8 @@ pub fn bound_motion(keys: &[Triangle], segments: &mut [SegmentBound]) -> Option<
                 hi[a] = hi[a].max(cf[a] + f64::from(radius[k]));
             }
         }
-        *out = SegmentBound {
+        *out = Segment {
+            inner,
             centre,
             radius,
             pad: round_up(pad),
@@ -231,11 +249,7 @@ mod tests {
     #[test]
     fn static_keys_bound_the_triangle_tightly() {
         let t = Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y);
-        let mut seg = [SegmentBound {
-            centre: [Vec3::ZERO; 2],
-            radius: [0.0; 2],
-            pad: 0.0,
-        }];
+        let mut seg = [Segment::ZERO];
         let whole = bound_motion(&[t, t], &mut seg).unwrap();
         let c = Vec3::new(1.0 / 3.0, 1.0 / 3.0, 0.0);
         assert!((seg[0].centre[0] - c).length() < 1e-6);

@@ -17,14 +17,14 @@
 //! its motion's swept prisms reach ([`sweep`]).
 //!
 //! Storage is the caller's: the MB triangles, their keys (`K` consecutive [`Triangle`]s each),
-//! optional key normals beside the keys, and the segment bounds ([`SegmentBound`], `K - 1` each,
+//! optional key normals beside the keys, and the segment bounds ([`Segment`], `K - 1` each,
 //! written by [`bound_motion`]).
 
 pub mod bound;
 pub mod spline;
 pub mod sweep;
 
-pub use bound::{SegmentBound, Sphere, bound_motion};
+pub use bound::{Segment, Sphere, bound_motion};
 
 use crate::aabb::Aabb;
 use crate::ray::Ray;
@@ -136,7 +136,7 @@ pub struct Motion<'a> {
     triangles: &'a [MotionTriangle],
     keys: &'a [Triangle],
     normals: &'a [[Vec3; 3]],
-    segments: &'a [SegmentBound],
+    segments: &'a [Segment],
 }
 
 impl<'a> Motion<'a> {
@@ -154,7 +154,7 @@ impl<'a> Motion<'a> {
         triangles: &'a [MotionTriangle],
         keys: &'a [Triangle],
         normals: &'a [[Vec3; 3]],
-        segments: &'a [SegmentBound],
+        segments: &'a [Segment],
     ) -> Result<Self, MotionError> {
         if u32::try_from(triangles.len()).is_err() {
             return Err(MotionError::TooMany);
@@ -177,7 +177,8 @@ impl<'a> Motion<'a> {
                     .get(k..k + n)
                     .is_none_or(|ns| ns.iter().flatten().all(|v| v.is_finite()))
                 && segments[s..s + n - 1].iter().all(|b| {
-                    b.centre.iter().all(|c| c.is_finite())
+                    b.inner.iter().flatten().all(|c| c.is_finite())
+                        && b.centre.iter().all(|c| c.is_finite())
                         && b.radius.iter().all(|r| r.is_finite() && *r >= 0.0)
                         && b.pad.is_finite()
                 })
@@ -218,7 +219,7 @@ impl<'a> Motion<'a> {
             + core::mem::size_of_val(self.segments)
     }
 
-    fn parts(&self, i: u32) -> Option<(&'a MotionTriangle, &'a [Triangle], &'a [SegmentBound])> {
+    fn parts(&self, i: u32) -> Option<(&'a MotionTriangle, &'a [Triangle], &'a [Segment])> {
         let m = self.triangles.get(i as usize)?;
         let k = m.first_key as usize;
         let s = m.first_segment as usize;
@@ -236,17 +237,15 @@ impl<'a> Motion<'a> {
     }
 
     /// The segment bounds of MB triangle `i`.
-    pub fn segments(&self, i: u32) -> Option<&'a [SegmentBound]> {
+    pub fn segments(&self, i: u32) -> Option<&'a [Segment]> {
         self.parts(i).map(|(_, _, s)| s)
     }
 
     /// MB triangle `i` at frame time `time`: its keys interpolated.
     pub fn triangle_at(&self, i: u32, time: f32) -> Option<Triangle> {
-        let (_, keys, _) = self.parts(i)?;
+        let (_, keys, segments) = self.parts(i)?;
         let (s, w) = spline::segment_at(time, keys.len() as u32);
-        Some(Triangle {
-            v: interpolate(keys.len(), s as usize, w, |k| keys[k].v),
-        })
+        at(keys, segments, s as usize, w)
     }
 
     /// The vertex normals of MB triangle `i` at `time`, interpolated like its vertices (not
@@ -256,7 +255,15 @@ impl<'a> Motion<'a> {
         let k = m.first_key as usize;
         let normals = self.normals.get(k..k + m.keys as usize)?;
         let (s, w) = spline::segment_at(time, m.keys);
-        Some(interpolate(normals.len(), s as usize, w, |k| normals[k]))
+        let s = s as usize;
+        if normals.len() <= 2 {
+            let (a, b) = (normals.first()?, normals.last()?);
+            return Some([0, 1, 2].map(|v| spline::lerp(a[v], b[v], w)));
+        }
+        Some([0, 1, 2].map(|v| {
+            spline::controls(normals.len(), s, |k| normals[k][v])
+                .map_or(normals[s][v], |c| spline::bezier(&c, w))
+        }))
     }
 
     /// The box that holds MB triangle `i` at every time: the prisms of its segments grown by
@@ -282,12 +289,19 @@ impl<'a> Motion<'a> {
             return false;
         };
         segments.iter().enumerate().any(|(s, seg)| {
-            sweep::prism_box(
-                &keys[s].v,
-                &keys[s + 1].v,
-                centre,
-                half + Vec3::splat(seg.pad),
-            )
+            let (a, b) = (&keys[s].v, &keys[s + 1].v);
+            let grown = half + Vec3::splat(seg.pad);
+            // A path short against the box: the triangle at the segment's start against the box
+            // grown by the path's extent, the static test (see `sweep`).
+            let extent = (b[0] - a[0])
+                .abs()
+                .max((b[1] - a[1]).abs())
+                .max((b[2] - a[2]).abs());
+            if extent.cmple(half * 0.25).all() {
+                crate::overlap::triangle_box(a, centre, grown + extent)
+            } else {
+                sweep::prism_box(a, b, centre, grown)
+            }
         })
     }
 
@@ -317,9 +331,7 @@ impl<'a> Motion<'a> {
                 return None;
             }
         }
-        let tri = Triangle {
-            v: interpolate(keys.len(), s as usize, w, |k| keys[k].v),
-        };
+        let tri = at(keys, segments, s as usize, w)?;
         let hit = ray.intersect(&tri, tag);
         if hit.is_none() {
             stats.missed += 1;
@@ -347,14 +359,18 @@ impl<'a> Motion<'a> {
     }
 }
 
-/// The three vertices at parameter `w` of segment `s` of `n` keys given by `key`: a lerp for two
-/// keys, the Catmull-Rom segment's Bézier form otherwise.
-#[inline]
-fn interpolate(n: usize, s: usize, w: f32, key: impl Fn(usize) -> [Vec3; 3]) -> [Vec3; 3] {
-    if n <= 2 {
-        let (a, b) = (key(0), key(n.saturating_sub(1)));
-        return [0, 1, 2].map(|i| spline::lerp(a[i], b[i], w));
+/// The triangle at parameter `w` of segment `s`: a lerp of the two keys for linear motion, the
+/// segment's cubic Bézier (keys and precomputed inner control points) otherwise.
+#[inline(always)]
+fn at(keys: &[Triangle], segments: &[Segment], s: usize, w: f32) -> Option<Triangle> {
+    let (a, b) = (keys.get(s)?, keys.get(s + 1)?);
+    if keys.len() == 2 {
+        return Some(Triangle {
+            v: [0, 1, 2].map(|i| spline::lerp(a.v[i], b.v[i], w)),
+        });
     }
-    [0, 1, 2]
-        .map(|i| spline::controls(n, s, |k| key(k)[i]).map_or(key(s)[i], |c| spline::bezier(&c, w)))
+    let inner = &segments.get(s)?.inner;
+    Some(Triangle {
+        v: [0, 1, 2].map(|i| spline::bezier(&[a.v[i], inner[0][i], inner[1][i], b.v[i]], w)),
+    })
 }

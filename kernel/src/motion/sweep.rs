@@ -4,7 +4,7 @@
 //! Between two keys the chord motion `lerp(a_i, b_i, w)` moves each point of the triangle along a
 //! straight line, so the swept solid lies in the convex hull of the six vertices `a_0..a_2`,
 //! `b_0..b_2` (a triangular prism, twisted when the motion is not a translation). A segment of a
-//! spline stays within [`SegmentBound::pad`](super::SegmentBound::pad) of that solid, so a cell
+//! spline stays within [`Segment::pad`](super::Segment::pad) of that solid, so a cell
 //! grown by the pad that misses the hull cannot meet the triangle at any time of the segment.
 //!
 //! The test is a separating-axis test of the hull against the box. Any axis on which the
@@ -14,6 +14,13 @@
 //! key triangles and of the lateral faces of a translating prism, and the cross products of the box
 //! axes with every edge of both triangles and every vertex path — for a motionless segment exactly
 //! the 13 axes of the static triangle–box test.
+//!
+//! A short path has a cheaper bound. A point of the triangle moves from `sum b_i a_i` to
+//! `sum b_i a_i + w sum b_i m_i` with `m_i = b_i - a_i`, and `sum b_i m_i` lies in the box
+//! `[-e, e]` of the largest path extents `e` per axis; so the swept solid lies in the start
+//! triangle grown by `[-e, e]`, and the static triangle–box test against the box grown by `e` is
+//! conservative too. [`Motion::may_overlap`](super::Motion::may_overlap) uses it when the
+//! paths are short against the cell.
 
 use glam::Vec3;
 

@@ -1,0 +1,168 @@
+//! What motion blur costs: the Stanford bunny moving over a floor, rendered with its motion and
+//! frozen at mid-frame (the same scene, static), for small and large motion, rigid and deforming,
+//! with both bounding spheres, the whole-motion sphere alone, and neither (the ablation). Prints a
+//! Markdown table of median render times (each variant timed in turn, round after round, so that
+//! the machine's drift hits all alike) and the MB test counters.
+//!
+//! `cargo run --release -p fuji-harness --example motion_study [ROUNDS [CASE]]` (CASE: a part of
+//! a case's name, to run that case alone)
+
+use fuji_harness::accel::Accels;
+use fuji_harness::build::{self, Built, Source};
+use fuji_harness::render::{self, Options};
+use fuji_kernel::motion::{MotionStats, Stages};
+use std::path::PathBuf;
+use std::time::Instant;
+
+fn scene(motion: &str) -> String {
+    let bunny =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/models/stanford-bunny.obj");
+    format!(
+        r#"
+[render]
+width = 320
+height = 240
+spp = 8
+seed = 5
+max_depth = 1
+background = [0.25, 0.3, 0.38]
+
+[camera]
+position = [0.0, 1.05, 2.6]
+look_at = [0.0, 0.8, 0.0]
+fov = 38
+shutter = [0.0, 1.0]
+
+[materials.clay]
+diffuse = [0.8, 0.68, 0.55]
+
+[[lights]]
+position = [2.0, 4.0, 3.0]
+intensity = 45.0
+
+[[objects]]
+shape = "quad"
+transform = {{ scale = 8.0, translate = [0.0, 0.13, 0.0] }}
+
+[[objects]]
+shape = "mesh"
+path = "{}"
+material = "clay"
+{motion}
+"#,
+        bunny.display()
+    )
+}
+
+fn translate(dx: f32) -> String {
+    format!(
+        "motion = {{ transforms = [ {{ scale = 10.0, translate = [{}, -0.2, 0.0] }}, {{ scale = 10.0, translate = [{}, -0.2, 0.0] }} ] }}",
+        0.17 - dx / 2.0,
+        0.17 + dx / 2.0
+    )
+}
+
+fn spin(degrees: f32) -> String {
+    let keys: Vec<String> = (0..5)
+        .map(|k| {
+            let a = degrees * (k as f32 / 4.0 - 0.5);
+            format!("{{ scale = 10.0, rotate = [0.0, {a}, 0.0], translate = [0.17, -0.2, 0.0] }}")
+        })
+        .collect();
+    format!("motion = {{ transforms = [ {} ] }}", keys.join(", "))
+}
+
+fn twist(degrees_per_unit: f32) -> String {
+    format!(
+        "transform = {{ scale = 10.0, translate = [0.17, -0.2, 0.0] }}\nmotion = {{ twist = [0.0, {}, {}] }}",
+        degrees_per_unit / 2.0,
+        degrees_per_unit
+    )
+}
+
+fn load(text: String) -> Built {
+    let src = Source {
+        path: PathBuf::from("<motion study>"),
+        dir: PathBuf::from("."),
+        text,
+    };
+    build::build(&src.parse().expect("parse"), &src, &Default::default()).expect("build")
+}
+
+fn time(built: &Built, stages: Stages) -> (f64, MotionStats) {
+    let mut built = built.clone();
+    built.settings.motion_stages = stages;
+    let accels = Accels::build(&built, true).expect("grid");
+    let scene = accels.scene(&built).expect("scene");
+    let start = Instant::now();
+    let (_, stats) = render::render(&scene, &Options::default()).expect("render");
+    (start.elapsed().as_secs_f64(), stats.motion)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let rounds: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(5);
+    let only = std::env::args().nth(2).unwrap_or_default();
+    let whole_only = Stages {
+        whole: true,
+        at_time: false,
+    };
+    let cases = [
+        ("translate 0.02 (small)", translate(0.02)),
+        ("translate 0.3 (large)", translate(0.3)),
+        ("spin 1.5 degrees (small)", spin(1.5)),
+        ("spin 20 degrees (large)", spin(20.0)),
+        ("twist 20 deg/unit (small)", twist(20.0)),
+        ("twist 200 deg/unit (large)", twist(200.0)),
+    ];
+    println!(
+        "| motion | static (s) | both spheres | whole sphere only | no sphere | tests per camera ray | rejected by whole / at time / missed |"
+    );
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: |");
+    for (name, motion) in cases.into_iter().filter(|(n, _)| n.contains(&only)) {
+        let moving = load(scene(&motion));
+        let frozen = moving.posed(0.5).expect("posed");
+        let variants: [(&Built, Stages); 4] = [
+            (&frozen, Stages::ALL),
+            (&moving, Stages::ALL),
+            (&moving, whole_only),
+            (&moving, Stages::NONE),
+        ];
+        let mut times = vec![Vec::new(); variants.len()];
+        let mut stats = MotionStats::default();
+        for _ in 0..rounds {
+            for (i, (b, st)) in variants.iter().enumerate() {
+                let (t, s) = time(b, *st);
+                times[i].push(t);
+                if i == 1 {
+                    stats = s;
+                }
+            }
+        }
+        let t: Vec<f64> = times.into_iter().map(median).collect();
+        let camera =
+            f64::from(moving.settings.width * moving.settings.height * moving.settings.spp);
+        let pct = |x: u64| 100.0 * x as f64 / stats.tests.max(1) as f64;
+        println!(
+            "| {name} | {:.3} | {:.3} ({:.2}x) | {:.3} ({:.2}x) | {:.3} ({:.2}x) | {:.1} | {:.1} % / {:.1} % / {:.1} % |",
+            t[0],
+            t[1],
+            t[1] / t[0],
+            t[2],
+            t[2] / t[0],
+            t[3],
+            t[3] / t[0],
+            stats.tests as f64 / camera,
+            pct(stats.rejected_whole),
+            pct(stats.rejected_at_time),
+            pct(stats.missed),
+        );
+    }
+}

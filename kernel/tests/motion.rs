@@ -1,0 +1,434 @@
+//! MB triangles: the triangle at a time, the spheres that bound it, the grid cells that list it.
+
+use fuji_kernel::accel::Accel;
+use fuji_kernel::grid::{Cell, GridLevel, GridParams, GridPlan, build::build_into};
+use fuji_kernel::motion::{Motion, MotionStats, MotionTriangle, Segment, Stages, bound_motion};
+use fuji_kernel::overlap::triangle_box;
+use fuji_kernel::primitives::MotionQuery;
+use fuji_kernel::ray::Ray;
+use fuji_kernel::rng::Stream;
+use fuji_kernel::shapes::icosphere_triangle;
+use fuji_kernel::triangle::{ShearedRay, Triangle};
+use glam::{Mat3, Vec3};
+use proptest::prelude::*;
+
+/// Owned storage for a [`Motion`].
+#[derive(Debug, Default)]
+struct Store {
+    triangles: Vec<MotionTriangle>,
+    keys: Vec<Triangle>,
+    segments: Vec<Segment>,
+}
+
+impl Store {
+    fn of(key_lists: &[Vec<Triangle>]) -> Self {
+        let mut s = Store::default();
+        for keys in key_lists {
+            let first_key = s.keys.len() as u32;
+            let first_segment = s.segments.len() as u32;
+            s.keys.extend_from_slice(keys);
+            s.segments
+                .resize(s.segments.len() + keys.len() - 1, Segment::ZERO);
+            let bound = bound_motion(
+                &s.keys[first_key as usize..],
+                &mut s.segments[first_segment as usize..],
+            )
+            .expect("finite keys");
+            s.triangles.push(MotionTriangle {
+                first_key,
+                keys: keys.len() as u32,
+                first_segment,
+                bound,
+                material: 0,
+                smooth: false,
+            });
+        }
+        s
+    }
+
+    fn motion(&self) -> Motion<'_> {
+        Motion::new(&self.triangles, &self.keys, &[], &self.segments).expect("valid")
+    }
+}
+
+fn v3(r: f32) -> impl Strategy<Value = Vec3> {
+    (-r..r, -r..r, -r..r).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+/// Keys of one triangle: deforming (every vertex anywhere near its previous place, so splines
+/// overshoot), or rigid (a triangle turned and moved per key: curved paths).
+fn keys() -> impl Strategy<Value = Vec<Triangle>> {
+    let deforming = (
+        v3(2.0),
+        v3(2.0),
+        v3(2.0),
+        prop::collection::vec((v3(1.0), v3(1.0), v3(1.0)), 1..6),
+    )
+        .prop_map(|(a, b, c, steps)| {
+            let mut t = Triangle::new(a, b, c);
+            let mut out = vec![t];
+            for (da, db, dc) in steps {
+                t = Triangle::new(t.v[0] + da, t.v[1] + db, t.v[2] + dc);
+                out.push(t);
+            }
+            out
+        });
+    let rigid = (
+        v3(1.0),
+        v3(1.0),
+        v3(1.0),
+        v3(3.0),
+        v3(1.0),
+        -3.0f32..3.0,
+        2usize..7,
+    )
+        .prop_map(|(a, b, c, axis, step, turn, n)| {
+            let axis = axis.try_normalize().unwrap_or(Vec3::Y);
+            (0..n)
+                .map(|k| {
+                    let r = Mat3::from_axis_angle(axis, turn * k as f32 / n as f32);
+                    let d = step * k as f32;
+                    Triangle::new(r * a + d, r * b + d, r * c + d)
+                })
+                .collect()
+        });
+    prop_oneof![deforming, rigid]
+}
+
+/// [`keys`] at the extremes too: far from the origin (1e6) and tiny (1e-6).
+fn placed_keys() -> impl Strategy<Value = (Vec<Triangle>, f32, Vec3)> {
+    let placement = prop_oneof![
+        Just((1.0f32, Vec3::ZERO)),
+        Just((1.0, Vec3::new(1e6, -3e6, 2e6))),
+        Just((1e-6, Vec3::ZERO)),
+        Just((1e-6, Vec3::new(1.0, 2.0, -1.0))),
+    ];
+    (keys(), placement).prop_map(|(k, (scale, offset))| {
+        let k = k
+            .into_iter()
+            .map(|t| Triangle {
+                v: t.v.map(|p| p * scale + offset),
+            })
+            .collect();
+        (k, scale, offset)
+    })
+}
+
+fn dist(a: Vec3, b: Vec3) -> f64 {
+    let d = [a.x, a.y, a.z]
+        .iter()
+        .zip([b.x, b.y, b.z])
+        .map(|(p, q)| f64::from(*p) - f64::from(q))
+        .map(|d| d * d)
+        .sum::<f64>();
+    d.sqrt()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// Both spheres hold the triangle built at any time, overshooting splines included.
+    #[test]
+    fn spheres_hold_the_triangle_at_every_time((keys, _, _) in placed_keys(), times in prop::collection::vec(-0.1f32..1.1, 16)) {
+        let store = Store::of(&[keys.clone()]);
+        let motion = store.motion();
+        let m = motion.triangles()[0];
+        let segments = motion.segments(0).unwrap();
+        for &t in times.iter().chain(&[0.0, 1.0, 0.5]) {
+            let tri = motion.triangle_at(0, t).unwrap();
+            let (s, w) = fuji_kernel::motion::spline::segment_at(t, m.keys);
+            let sphere = segments[s as usize].at(w);
+            for v in tri.v {
+                prop_assert!(dist(v, m.bound.centre) <= f64::from(m.bound.radius),
+                    "whole sphere: t {t}, {v} at {} > {}", dist(v, m.bound.centre), m.bound.radius);
+                prop_assert!(dist(v, sphere.centre) <= f64::from(sphere.radius),
+                    "sphere at t {t}: {v} at {} > {}", dist(v, sphere.centre), sphere.radius);
+            }
+        }
+    }
+
+    /// The staged test of an MB triangle is the watertight test of the triangle built at the
+    /// ray's time, bit for bit, hit or miss.
+    #[test]
+    fn mb_hit_equals_the_static_hit_at_that_time(
+        (keys, scale, offset) in placed_keys(),
+        t in 0.0f32..1.0,
+        origin in v3(6.0),
+        b in (0.0f32..1.0, 0.0f32..1.0),
+        aim in any::<bool>(),
+        dir in v3(1.0),
+    ) {
+        let store = Store::of(&[keys]);
+        let motion = store.motion();
+        let tri = motion.triangle_at(0, t).unwrap();
+        // Half the rays aim at a point of the triangle at that time; the others go anywhere.
+        let (u, v) = if b.0 + b.1 > 1.0 { (1.0 - b.0, 1.0 - b.1) } else { b };
+        let target = tri.point([1.0 - u - v, u, v]);
+        let origin = origin * scale + offset;
+        let d = if aim { target - origin } else { dir };
+        let ray = Ray::new(origin, d).at_time(t);
+        let sheared = ShearedRay::new(&ray);
+        let expected = sheared.intersect(&tri, 7);
+        for stages in [Stages::ALL, Stages::NONE, Stages { whole: true, at_time: false }] {
+            let mut stats = MotionStats::default();
+            let got = motion.intersect(&sheared, 0, 7, stages, &mut stats);
+            prop_assert_eq!(got, expected);
+            prop_assert_eq!(stats.tests, 1);
+        }
+    }
+
+    /// A ray through a point on a sphere's surface (as `f32` computes it) is never rejected, at
+    /// any magnitude: the test's margin covers its own rounding.
+    #[test]
+    fn ray_through_the_surface_meets_the_sphere(
+        centre in v3(1.0),
+        far in prop_oneof![Just(1.0f32), Just(1e3), Just(1e6), Just(1e7)],
+        radius in prop_oneof![1e-4f32..1e-2, 0.1f32..10.0],
+        u in v3(1.0),
+        origin in v3(1.0),
+        reach in prop_oneof![Just(1.0f32), Just(100.0)],
+    ) {
+        let centre = centre * far;
+        let p = centre + u.try_normalize().unwrap_or(Vec3::X) * radius;
+        let origin = p + origin * reach;
+        let dir = p - origin;
+        prop_assert!(fuji_kernel::motion::bound::may_meet(centre, radius, origin, dir, 0.0, f32::INFINITY));
+        // And a ray whose segment ends at the point.
+        prop_assert!(fuji_kernel::motion::bound::may_meet(centre, radius, origin, dir, 0.0, 1.0));
+    }
+
+    /// Keys that are all equal are the static triangle at every time, bit for bit.
+    #[test]
+    fn equal_keys_are_the_static_triangle(a in v3(1e3), b in v3(1e3), c in v3(1e3), n in 2usize..6, t in -1.0f32..2.0) {
+        let tri = Triangle::new(a, b, c);
+        let store = Store::of(&[vec![tri; n]]);
+        prop_assert_eq!(store.motion().triangle_at(0, t), Some(tri));
+    }
+}
+
+/// Builds a grid over `motion` in fresh vectors.
+fn grid_storage(motion: &Motion) -> (Vec<GridLevel>, Vec<Cell>, Vec<u32>, GridPlan) {
+    let plan = GridPlan::new(motion, &GridParams::DEFAULT).unwrap();
+    let mut scratch = vec![0u32; plan.count_scratch_len(motion)];
+    let sizes = plan.count(motion, &mut scratch).unwrap();
+    (
+        vec![GridLevel::EMPTY; sizes.levels],
+        vec![Cell::default(); sizes.cells],
+        vec![0u32; sizes.refs],
+        plan,
+    )
+}
+
+/// Every leaf cell (of any level) that meets triangle `tri` must list MB triangle `i`; returns
+/// (cells that meet it, cells that list it) over the leaves.
+fn check_cells(
+    levels: &[GridLevel],
+    cells: &[Cell],
+    refs: &[u32],
+    i: u32,
+    tri: &Triangle,
+) -> Result<(), String> {
+    for level in levels {
+        for z in 0..level.res[2] {
+            for y in 0..level.res[1] {
+                for x in 0..level.res[0] {
+                    let cell = cells[level.cell_index([x, y, z])];
+                    if cell.nested().is_some() {
+                        continue;
+                    }
+                    let b = level.cell_box([x, y, z]);
+                    let meets = triangle_box(&tri.v, (b.min + b.max) * 0.5, (b.max - b.min) * 0.5);
+                    let run = &refs[cell.first as usize..(cell.first + cell.count) as usize];
+                    if meets && !run.contains(&i) {
+                        return Err(format!(
+                            "cell {x},{y},{z} of level at {:?} misses MB triangle {i}",
+                            level.bounds
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A cell that a nested grid replaced must not hide a miss: a point of the triangle in a nested
+/// cell's region is checked in the nested level's own cells above.
+#[test]
+fn grid_lists_every_mb_triangle_in_every_cell_it_meets() {
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
+        failure_persistence: None,
+        ..ProptestConfig::with_cases(64)
+    });
+    let listed = std::cell::Cell::new(0u64);
+    let needed = std::cell::Cell::new(0u64);
+    runner
+        .run(
+            &(
+                prop::collection::vec(keys(), 1..40),
+                prop::collection::vec(0.0f32..=1.0, 8),
+            ),
+            |(lists, times)| {
+                let store = Store::of(&lists);
+                let motion = store.motion();
+                let (mut levels, mut cells, mut refs, plan) = grid_storage(&motion);
+                let grid = build_into(&plan, &motion, &mut levels, &mut cells, &mut refs).unwrap();
+                let (levels, cells, refs) = (grid.levels(), grid.cells(), grid.refs());
+                for i in 0..motion.len() as u32 {
+                    let mut seen = std::collections::BTreeSet::new();
+                    for &t in times.iter().chain(&[0.0, 1.0]) {
+                        let tri = motion.triangle_at(i, t).unwrap();
+                        check_cells(levels, cells, refs, i, &tri)
+                            .map_err(proptest::test_runner::TestCaseError::fail)?;
+                        for (li, level) in levels.iter().enumerate() {
+                            for z in 0..level.res[2] {
+                                for y in 0..level.res[1] {
+                                    for x in 0..level.res[0] {
+                                        let c = level.cell_index([x, y, z]);
+                                        let b = level.cell_box([x, y, z]);
+                                        if cells[c].nested().is_none()
+                                            && triangle_box(
+                                                &tri.v,
+                                                (b.min + b.max) * 0.5,
+                                                (b.max - b.min) * 0.5,
+                                            )
+                                        {
+                                            seen.insert((li, c));
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    needed.set(needed.get() + seen.len() as u64);
+                }
+                listed.set(listed.get() + refs.len() as u64);
+                Ok(())
+            },
+        )
+        .unwrap();
+    // The padding's cost: references against the cells the sampled triangles actually meet.
+    let (listed, needed) = (listed.get(), needed.get());
+    println!(
+        "MB grid: {listed} references for {needed} cells met at 10 sampled times ({:.2}x)",
+        listed as f64 / needed.max(1) as f64
+    );
+    assert!(listed >= needed);
+}
+
+/// A closed icosphere (1,280 triangles) turning, moving and breathing: rays from its centre at
+/// their own times never leak out, through the grid with both spheres.
+#[test]
+fn moving_closed_mesh_is_watertight() {
+    let base: Vec<Triangle> = (0..1280)
+        .map(|k| icosphere_triangle(3, k).unwrap())
+        .collect();
+    let keys_at = |k: usize| -> Vec<Triangle> {
+        let r = Mat3::from_axis_angle(Vec3::new(0.3, 1.0, 0.2).normalize(), 0.4 * k as f32);
+        let centre = Vec3::new(0.7 * k as f32, 0.2 * (k * k) as f32, -0.3 * k as f32);
+        // A per-vertex deformation that depends on the position alone keeps shared vertices shared.
+        let breathe = |p: Vec3| p * (1.0 + 0.15 * (p.x * 3.0 + k as f32).sin());
+        base.iter()
+            .map(|t| Triangle {
+                v: t.v.map(|p| r * breathe(p) + centre),
+            })
+            .collect()
+    };
+    let per_key: Vec<Vec<Triangle>> = (0..4).map(keys_at).collect();
+    let lists: Vec<Vec<Triangle>> = (0..base.len())
+        .map(|j| per_key.iter().map(|k| k[j]).collect())
+        .collect();
+    let store = Store::of(&lists);
+    let motion = store.motion();
+    let (mut levels, mut cells, mut refs, plan) = grid_storage(&motion);
+    let grid = build_into(&plan, &motion, &mut levels, &mut cells, &mut refs).unwrap();
+    let accel = Accel::Grid(grid);
+    let mut stats = MotionStats::default();
+    let mut leaks = 0;
+    for n in 0..100_000u32 {
+        let s = Stream::new(9, n, 0);
+        let t = s.uniform(0);
+        // The centre of the sphere at time t: the mean of the spline-interpolated vertices is
+        // inside a convex-ish closed mesh; use the interpolated centroid of one triangle's ring.
+        let centre = (0..base.len() as u32)
+            .step_by(97)
+            .map(|i| {
+                let tri = motion.triangle_at(i, t).unwrap();
+                (tri.v[0] + tri.v[1] + tri.v[2]) / 3.0
+            })
+            .fold(Vec3::ZERO, |a, p| a + p)
+            / 14.0;
+        let d = Vec3::new(s.uniform(1) - 0.5, s.uniform(2) - 0.5, s.uniform(3) - 0.5);
+        let ray = Ray::new(centre, d).at_time(t);
+        let mut q = MotionQuery {
+            motion: &motion,
+            base: 0,
+            stages: Stages::ALL,
+            stats: &mut stats,
+        };
+        if accel.closest_with(&mut q, &ray, None).is_none() {
+            leaks += 1;
+        }
+    }
+    assert_eq!(leaks, 0, "{leaks} of 100,000 rays leaked");
+    assert_eq!(
+        stats.tests - stats.rejected_whole - stats.rejected_at_time - stats.missed,
+        stats.hits()
+    );
+    assert!(stats.rejected_at_time > 0 && stats.missed > 0);
+}
+
+/// Grid and brute force over MB triangles, with and without spheres, against the oracle that
+/// builds every triangle: the same hit, bit for bit.
+#[test]
+fn grid_and_spheres_equal_the_oracle() {
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
+        failure_persistence: None,
+        ..ProptestConfig::with_cases(48)
+    });
+    runner
+        .run(&prop::collection::vec(keys(), 1..60), |lists| {
+            let store = Store::of(&lists);
+            let motion = store.motion();
+            let (mut levels, mut cells, mut refs, plan) = grid_storage(&motion);
+            let grid = build_into(&plan, &motion, &mut levels, &mut cells, &mut refs).unwrap();
+            for n in 0..400u32 {
+                let s = Stream::new(4, n, 0);
+                let p =
+                    |d| Vec3::new(s.uniform(d), s.uniform(d + 1), s.uniform(d + 2)) * 12.0 - 6.0;
+                let ray = Ray::new(p(0), p(3) - p(0)).at_time(s.uniform(6));
+                let expected = motion.brute_closest(&ray, 0);
+                for accel in [Accel::Grid(grid), Accel::Brute] {
+                    for stages in [Stages::ALL, Stages::NONE] {
+                        let mut stats = MotionStats::default();
+                        let mut q = MotionQuery {
+                            motion: &motion,
+                            base: 0,
+                            stages,
+                            stats: &mut stats,
+                        };
+                        prop_assert_eq!(accel.closest_with(&mut q, &ray, None), expected);
+                        prop_assert_eq!(accel.any_with(&mut q, &ray), expected.is_some());
+                    }
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+#[test]
+fn bad_motion_is_refused() {
+    let t = Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y);
+    let store = Store::of(&[vec![t, t]]);
+    let mut m = store.triangles[0];
+    m.keys = 1;
+    assert!(Motion::new(&[m], &store.keys, &[], &store.segments).is_err());
+    m.keys = 3;
+    assert!(Motion::new(&[m], &store.keys, &[], &store.segments).is_err());
+    let bad = [Triangle::new(Vec3::NAN, Vec3::X, Vec3::Y), t];
+    let m = store.triangles[0];
+    assert!(Motion::new(&[m], &bad, &[], &store.segments).is_err());
+    assert!(Motion::new(&[m], &store.keys, &[[Vec3::ZERO; 3]], &store.segments).is_err());
+    assert!(bound_motion(&bad, &mut [Segment::ZERO]).is_none());
+}
