@@ -130,7 +130,7 @@ proptest! {
     /// Both spheres hold the triangle built at any time, overshooting splines included.
     #[test]
     fn spheres_hold_the_triangle_at_every_time((keys, _, _) in placed_keys(), times in prop::collection::vec(-0.1f32..1.1, 16)) {
-        let store = Store::of(&[keys.clone()]);
+        let store = Store::of(std::slice::from_ref(&keys));
         let motion = store.motion();
         let m = motion.triangles()[0];
         let segments = motion.segments(0).unwrap();
