@@ -89,14 +89,25 @@ fn load(text: String) -> Built {
     build::build(&src.parse().expect("parse"), &src, &Default::default()).expect("build")
 }
 
-fn time(built: &Built, stages: Stages) -> (f64, MotionStats) {
+/// References per MB triangle in the grid over the moving triangles.
+fn refs_per_triangle(built: &Built) -> f64 {
+    let accels = Accels::build(built, true).expect("grid");
+    accels.motion_grid.map_or(0.0, |g| {
+        g.stats(built.motion.triangles.len()).refs_per_triangle
+    })
+}
+
+/// Seconds to build the grids, seconds to render, and the MB counters.
+fn time(built: &Built, stages: Stages) -> (f64, f64, MotionStats) {
     let mut built = built.clone();
     built.settings.motion_stages = stages;
+    let start = Instant::now();
     let accels = Accels::build(&built, true).expect("grid");
+    let build = start.elapsed().as_secs_f64();
     let scene = accels.scene(&built).expect("scene");
     let start = Instant::now();
     let (_, stats) = render::render(&scene, &Options::default()).expect("render");
-    (start.elapsed().as_secs_f64(), stats.motion)
+    (build, start.elapsed().as_secs_f64(), stats.motion)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -123,9 +134,9 @@ fn main() {
         ("twist 200 deg/unit (large)", twist(200.0)),
     ];
     println!(
-        "| motion | static (s) | both spheres | whole sphere only | no sphere | tests per camera ray | rejected by whole / at time / missed |"
+        "| motion | static render (s) | both spheres | whole sphere only | no sphere | grid build static / moving (s) | refs per MB triangle | MB tests per camera ray | rejected by whole / at time / missed |"
     );
-    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     for (name, motion) in cases.into_iter().filter(|(n, _)| n.contains(&only)) {
         let moving = load(scene(&motion));
         let frozen = moving.posed(0.5).expect("posed");
@@ -136,22 +147,27 @@ fn main() {
             (&moving, Stages::NONE),
         ];
         let mut times = vec![Vec::new(); variants.len()];
+        let mut builds = vec![Vec::new(); 2];
         let mut stats = MotionStats::default();
         for _ in 0..rounds {
             for (i, (b, st)) in variants.iter().enumerate() {
-                let (t, s) = time(b, *st);
+                let (build, t, s) = time(b, *st);
                 times[i].push(t);
+                if i < 2 {
+                    builds[i].push(build);
+                }
                 if i == 1 {
                     stats = s;
                 }
             }
         }
         let t: Vec<f64> = times.into_iter().map(median).collect();
+        let b: Vec<f64> = builds.into_iter().map(median).collect();
         let camera =
             f64::from(moving.settings.width * moving.settings.height * moving.settings.spp);
         let pct = |x: u64| 100.0 * x as f64 / stats.tests.max(1) as f64;
         println!(
-            "| {name} | {:.3} | {:.3} ({:.2}x) | {:.3} ({:.2}x) | {:.3} ({:.2}x) | {:.1} | {:.1} % / {:.1} % / {:.1} % |",
+            "| {name} | {:.3} | {:.3} ({:.2}x) | {:.3} ({:.2}x) | {:.3} ({:.2}x) | {:.3} / {:.3} | {:.1} | {:.1} | {:.1} % / {:.1} % / {:.1} % |",
             t[0],
             t[1],
             t[1] / t[0],
@@ -159,6 +175,9 @@ fn main() {
             t[2] / t[0],
             t[3],
             t[3] / t[0],
+            b[0],
+            b[1],
+            refs_per_triangle(&moving),
             stats.tests as f64 / camera,
             pct(stats.rejected_whole),
             pct(stats.rejected_at_time),

@@ -19,7 +19,7 @@ use fuji_kernel::grid::GridParams;
 use fuji_kernel::light::{DiscSampling, Light};
 use fuji_kernel::material::{Caustics, Material};
 use fuji_kernel::motion::{
-    MAX_KEYS, Motion, MotionTriangle, Segment, Sphere, Stages, bound_motion,
+    MAX_KEYS, Motion, MotionTriangle, Segment, Span, Sphere, Stages, bound_motion, spans_for,
 };
 use fuji_kernel::normals::vertex_normals;
 use fuji_kernel::scene::{MAX_SPP, Scene, Settings, Shading};
@@ -127,15 +127,23 @@ pub struct MotionParts {
     pub keys: Vec<Triangle>,
     /// Vertex normals per key (zero for flat triangles).
     pub normals: Vec<[Vec3; 3]>,
-    /// Segment bounds, each MB triangle's consecutive.
+    /// Segments (inner control points), each MB triangle's consecutive.
     pub segments: Vec<Segment>,
+    /// Span bounds, each MB triangle's consecutive.
+    pub spans: Vec<Span>,
 }
 
 impl MotionParts {
     /// The kernel's view.
     pub fn motion(&self) -> Result<Motion<'_>> {
-        Motion::new(&self.triangles, &self.keys, &self.normals, &self.segments)
-            .map_err(|e| Error::Render(format!("{e:?}")))
+        Motion::new(
+            &self.triangles,
+            &self.keys,
+            &self.normals,
+            &self.segments,
+            &self.spans,
+        )
+        .map_err(|e| Error::Render(format!("{e:?}")))
     }
 }
 
@@ -185,13 +193,9 @@ impl Built {
             accel,
         )
         .and_then(|s| {
-            let motion = Motion::new(
-                &self.motion.triangles,
-                &self.motion.keys,
-                &self.motion.normals,
-                &self.motion.segments,
-            )
-            .map_err(|_| fuji_kernel::scene::SceneError::TooManyMoving)?;
+            let m = &self.motion;
+            let motion = Motion::new(&m.triangles, &m.keys, &m.normals, &m.segments, &m.spans)
+                .map_err(|_| fuji_kernel::scene::SceneError::TooManyMoving)?;
             s.with_motion(motion, motion_accel)
         })
         .map_err(fail)
@@ -432,10 +436,11 @@ impl Geometry {
     }
 
     fn push(&mut self, t: &Transform, v: [Vec3; 3], n: Option<[Vec3; 3]>, material: u32) {
+        // Built-in shapes are centred on the origin: they twist about the y axis.
         let (v, n) = match self.twist {
             Some(rate) => (
-                v.map(|p| tf::twist(p, rate)),
-                n.map(|n| [0, 1, 2].map(|i| tf::twist_normal(n[i], v[i].y, rate))),
+                v.map(|p| tf::twist(p, Vec3::ZERO, rate)),
+                n.map(|n| [0, 1, 2].map(|i| tf::twist_normal(n[i], v[i], Vec3::ZERO, rate))),
             ),
             None => (v, n),
         };
@@ -584,23 +589,32 @@ impl Geometry {
         let n = keys.len();
         let mp = &mut self.motion;
         let too_many = |_| Error::Render("too many moving triangles".to_string());
-        let placeholder = Segment::ZERO;
         for (j, sh) in keys[0].shading.iter().enumerate() {
             let first_key = u32::try_from(mp.keys.len()).map_err(too_many)?;
             let first_segment = u32::try_from(mp.segments.len()).map_err(too_many)?;
+            let first_span = u32::try_from(mp.spans.len()).map_err(too_many)?;
             for k in keys {
                 mp.keys.push(k.triangles[j]);
                 mp.normals.push(k.shading[j].normals);
             }
-            mp.segments.resize(mp.segments.len() + n - 1, placeholder);
             let key_slice = &mp.keys[first_key as usize..];
-            let seg_slice = &mut mp.segments[first_segment as usize..];
-            let bound: Sphere = bound_motion(key_slice, seg_slice)
-                .ok_or_else(|| Error::Render(format!("cannot bound moving triangle {j}")))?;
+            let per = spans_for(key_slice);
+            mp.segments.resize(mp.segments.len() + n - 1, Segment::ZERO);
+            mp.spans
+                .resize(mp.spans.len() + (n - 1) * per as usize, Span::ZERO);
+            let bound: Sphere = bound_motion(
+                key_slice,
+                per,
+                &mut mp.segments[first_segment as usize..],
+                &mut mp.spans[first_span as usize..],
+            )
+            .ok_or_else(|| Error::Render(format!("cannot bound moving triangle {j}")))?;
             mp.triangles.push(MotionTriangle {
                 first_key,
                 keys: n as u32,
                 first_segment,
+                first_span,
+                spans: per,
                 bound,
                 material: sh.material,
                 smooth: sh.smooth,
@@ -694,7 +708,13 @@ impl Geometry {
             mesh: path.to_path_buf(),
             message,
         };
-        let twist = |p: Vec3| self.twist.map_or(p, |rate| tf::twist(p, rate));
+        // A mesh twists about the vertical through the centre of its bounds.
+        let (lo, hi) = mesh.positions.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), &p| (lo.min(p), hi.max(p)),
+        );
+        let centre = (lo + hi) * 0.5;
+        let twist = |p: Vec3| self.twist.map_or(p, |rate| tf::twist(p, centre, rate));
         let world: Vec<Vec3> = mesh.positions.iter().map(|&p| t.point(twist(p))).collect();
         let normals: Option<Vec<Vec3>> = match (smooth, mesh.normals.is_empty()) {
             (false, _) => None,
@@ -705,7 +725,10 @@ impl Geometry {
                     .iter()
                     .zip(&mesh.positions)
                     .map(|(&n, p)| {
-                        t.normal(self.twist.map_or(n, |rate| tf::twist_normal(n, p.y, rate)))
+                        t.normal(
+                            self.twist
+                                .map_or(n, |rate| tf::twist_normal(n, *p, centre, rate)),
+                        )
                     })
                     .collect(),
             ),

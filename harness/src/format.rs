@@ -323,8 +323,8 @@ pub struct MotionDef {
     /// A mesh's OBJ file at each key, instead of `path`: the same faces, moved vertices.
     #[serde(default)]
     pub meshes: Option<Spanned<Vec<Spanned<String>>>>,
-    /// A twist about the object's own y axis at each key, degrees per unit of height, applied
-    /// before `transform`.
+    /// A twist about the vertical through the object's centre (a mesh's bounds' centre) at each
+    /// key, degrees per unit of height, applied before `transform`.
     #[serde(default)]
     pub twist: Option<Spanned<Vec<Num>>>,
 }

@@ -71,16 +71,23 @@ impl Transform {
     }
 }
 
-/// `p` twisted about the y axis by `rate` radians per unit of height: turned by `rate * p.y`.
-pub fn twist(p: Vec3, rate: f32) -> Vec3 {
-    let (sin, cos) = (libm::sinf(rate * p.y), libm::cosf(rate * p.y));
-    Vec3::new(cos * p.x + sin * p.z, p.y, cos * p.z - sin * p.x)
+/// `p` twisted about the vertical line through `centre` by `rate` radians per unit of height:
+/// turned by `rate * (p.y - centre.y)`.
+pub fn twist(p: Vec3, centre: Vec3, rate: f32) -> Vec3 {
+    let q = p - centre;
+    let (sin, cos) = (libm::sinf(rate * q.y), libm::cosf(rate * q.y));
+    Vec3::new(cos * q.x + sin * q.z, q.y, cos * q.z - sin * q.x) + centre
 }
 
-/// The normal `n` at height `y` of a twisted surface, turned with it (the shear of the twist is
+/// The normal `n` of a twisted surface at `p`, turned with it (the shear of the twist is
 /// neglected: exact for normals along y, close for gentle twists).
-pub fn twist_normal(n: Vec3, y: f32, rate: f32) -> Vec3 {
-    twist(Vec3::new(n.x, y, n.z), rate).with_y(n.y)
+pub fn twist_normal(n: Vec3, p: Vec3, centre: Vec3, rate: f32) -> Vec3 {
+    twist(
+        Vec3::new(n.x, p.y, n.z),
+        Vec3::new(0.0, centre.y, 0.0),
+        rate,
+    )
+    .with_y(n.y)
 }
 
 #[cfg(test)]

@@ -2,7 +2,9 @@
 
 use fuji_kernel::accel::Accel;
 use fuji_kernel::grid::{Cell, GridLevel, GridParams, GridPlan, build::build_into};
-use fuji_kernel::motion::{Motion, MotionStats, MotionTriangle, Segment, Stages, bound_motion};
+use fuji_kernel::motion::{
+    Motion, MotionStats, MotionTriangle, Segment, Span, Stages, bound_motion, spans_for,
+};
 use fuji_kernel::overlap::triangle_box;
 use fuji_kernel::primitives::MotionQuery;
 use fuji_kernel::ray::Ray;
@@ -18,6 +20,7 @@ struct Store {
     triangles: Vec<MotionTriangle>,
     keys: Vec<Triangle>,
     segments: Vec<Segment>,
+    spans: Vec<Span>,
 }
 
 impl Store {
@@ -26,18 +29,26 @@ impl Store {
         for keys in key_lists {
             let first_key = s.keys.len() as u32;
             let first_segment = s.segments.len() as u32;
+            let first_span = s.spans.len() as u32;
+            let per = spans_for(keys);
             s.keys.extend_from_slice(keys);
             s.segments
                 .resize(s.segments.len() + keys.len() - 1, Segment::ZERO);
+            s.spans
+                .resize(s.spans.len() + (keys.len() - 1) * per as usize, Span::ZERO);
             let bound = bound_motion(
                 &s.keys[first_key as usize..],
+                per,
                 &mut s.segments[first_segment as usize..],
+                &mut s.spans[first_span as usize..],
             )
             .expect("finite keys");
             s.triangles.push(MotionTriangle {
                 first_key,
                 keys: keys.len() as u32,
                 first_segment,
+                first_span,
+                spans: per,
                 bound,
                 material: 0,
                 smooth: false,
@@ -47,7 +58,14 @@ impl Store {
     }
 
     fn motion(&self) -> Motion<'_> {
-        Motion::new(&self.triangles, &self.keys, &[], &self.segments).expect("valid")
+        Motion::new(
+            &self.triangles,
+            &self.keys,
+            &[],
+            &self.segments,
+            &self.spans,
+        )
+        .expect("valid")
     }
 }
 
@@ -133,11 +151,10 @@ proptest! {
         let store = Store::of(std::slice::from_ref(&keys));
         let motion = store.motion();
         let m = motion.triangles()[0];
-        let segments = motion.segments(0).unwrap();
         for &t in times.iter().chain(&[0.0, 1.0, 0.5]) {
             let tri = motion.triangle_at(0, t).unwrap();
-            let (s, w) = fuji_kernel::motion::spline::segment_at(t, m.keys);
-            let sphere = segments[s as usize].at(w);
+            let (span, w) = motion.span_at(0, t).unwrap();
+            let sphere = span.at(w);
             for v in tri.v {
                 prop_assert!(dist(v, m.bound.centre) <= f64::from(m.bound.radius),
                     "whole sphere: t {t}, {v} at {} > {}", dist(v, m.bound.centre), m.bound.radius);
@@ -421,14 +438,26 @@ fn grid_and_spheres_equal_the_oracle() {
 fn bad_motion_is_refused() {
     let t = Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y);
     let store = Store::of(&[vec![t, t]]);
-    let mut m = store.triangles[0];
-    m.keys = 1;
-    assert!(Motion::new(&[m], &store.keys, &[], &store.segments).is_err());
-    m.keys = 3;
-    assert!(Motion::new(&[m], &store.keys, &[], &store.segments).is_err());
-    let bad = [Triangle::new(Vec3::NAN, Vec3::X, Vec3::Y), t];
+    let new = |m: MotionTriangle, keys: &[Triangle]| {
+        Motion::new(&[m], keys, &[], &store.segments, &store.spans).map(|_| ())
+    };
     let m = store.triangles[0];
-    assert!(Motion::new(&[m], &bad, &[], &store.segments).is_err());
-    assert!(Motion::new(&[m], &store.keys, &[[Vec3::ZERO; 3]], &store.segments).is_err());
-    assert!(bound_motion(&bad, &mut [Segment::ZERO]).is_none());
+    assert!(new(m, &store.keys).is_ok());
+    assert!(new(MotionTriangle { keys: 1, ..m }, &store.keys).is_err());
+    assert!(new(MotionTriangle { keys: 3, ..m }, &store.keys).is_err());
+    assert!(new(MotionTriangle { spans: 0, ..m }, &store.keys).is_err());
+    assert!(new(MotionTriangle { spans: 2, ..m }, &store.keys).is_err());
+    let bad = [Triangle::new(Vec3::NAN, Vec3::X, Vec3::Y), t];
+    assert!(new(m, &bad).is_err());
+    assert!(
+        Motion::new(
+            &[m],
+            &store.keys,
+            &[[Vec3::ZERO; 3]],
+            &store.segments,
+            &store.spans
+        )
+        .is_err()
+    );
+    assert!(bound_motion(&bad, 1, &mut [Segment::ZERO], &mut [Span::ZERO]).is_none());
 }

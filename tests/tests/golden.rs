@@ -231,6 +231,26 @@ fn caustics() {
     golden("caustics");
 }
 
+#[test]
+fn motion_translate() {
+    golden("motion_translate");
+}
+
+#[test]
+fn motion_spin() {
+    golden("motion_spin");
+}
+
+#[test]
+fn motion_deform() {
+    golden("motion_deform");
+}
+
+#[test]
+fn motion_mixed() {
+    golden("motion_mixed");
+}
+
 /// The grid and the brute-force oracle render every golden scene to the same bits.
 #[test]
 fn grid_equals_brute_force_on_every_golden_scene() {
@@ -248,6 +268,10 @@ fn grid_equals_brute_force_on_every_golden_scene() {
         "shadows",
         "primitives",
         "soft_shadows",
+        "motion_translate",
+        "motion_spin",
+        "motion_deform",
+        "motion_mixed",
     ] {
         let grid = render_with(name, true, &small);
         let brute = render_with(name, false, &small);
@@ -275,6 +299,10 @@ fn every_golden_scene_has_a_test() {
             "glass",
             "glossy",
             "mirrors",
+            "motion_deform",
+            "motion_mixed",
+            "motion_spin",
+            "motion_translate",
             "primitives",
             "shadows",
             "soft_shadows"

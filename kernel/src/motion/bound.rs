@@ -41,34 +41,45 @@ pub struct Sphere {
     pub radius: f32,
 }
 
-/// One motion segment between two keys: the inner Bézier control points of its vertices' paths,
-/// its interpolated sphere given at its two ends, and the margin by which its path leaves the
-/// straight prism between its key triangles.
+/// One motion segment between two keys: the inner Bézier control points of its vertices' paths
+/// (with the two keys, the segment's cubic), precomputed so that building the triangle at a time
+/// reads two keys and this. Unused by linear (two-key) motion.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Segment {
-    /// The second and third Bézier control points of each vertex's path (with the two keys, the
-    /// segment's cubic), precomputed so that building the triangle at a time reads two keys and
-    /// this; unused by linear (two-key) motion.
+    /// The second and third control points of each vertex's path.
     pub inner: [[Vec3; 3]; 2],
-    /// Centres at the segment's start and end.
-    pub centre: [Vec3; 2],
-    /// Radii at the segment's start and end.
-    pub radius: [f32; 2],
-    /// How far the triangle can be from the prism swept by linear interpolation between the key
-    /// triangles (the spline's overshoot plus rounding); the grid pads cells by it.
-    pub pad: f32,
 }
 
 impl Segment {
     /// A segment at rest at the origin (to fill storage before [`bound_motion`] writes it).
     pub const ZERO: Self = Self {
         inner: [[Vec3::ZERO; 3]; 2],
+    };
+}
+
+/// One span of a segment (segments are cut into equal spans, so that a curved path is close to
+/// the chords of its spans): the interpolated sphere given at the span's two ends, and the margin
+/// by which the triangle leaves the straight prism between the span's end triangles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Span {
+    /// Centres at the span's start and end.
+    pub centre: [Vec3; 2],
+    /// Radii at the span's start and end.
+    pub radius: [f32; 2],
+    /// How far the triangle can be from the prism between the span's end triangles (the
+    /// spline's deviation from the span's chords plus rounding); the grid pads cells by it.
+    pub pad: f32,
+}
+
+impl Span {
+    /// A span at rest at the origin (to fill storage before [`bound_motion`] writes it).
+    pub const ZERO: Self = Self {
         centre: [Vec3::ZERO; 2],
         radius: [0.0; 2],
         pad: 0.0,
     };
 
-    /// The interpolated sphere at parameter `w` of the segment.
+    /// The interpolated sphere at parameter `w` of the span.
     #[inline]
     pub fn at(&self, w: f32) -> Sphere {
         Sphere {
@@ -78,14 +89,19 @@ impl Segment {
     }
 }
 
+/// The most spans per segment.
+pub const MAX_SPANS: u32 = 16;
+
 /// Relative margin for rounding (see the module documentation).
 const MARGIN: f64 = 1.0 / 65_536.0;
 
-fn f64s(v: Vec3) -> [f64; 3] {
+type P64 = [f64; 3];
+
+fn f64s(v: Vec3) -> P64 {
     [f64::from(v.x), f64::from(v.y), f64::from(v.z)]
 }
 
-fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+fn dist(a: P64, b: P64) -> f64 {
     let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     libm::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 }
@@ -104,9 +120,8 @@ fn round_up(x: f64) -> f32 {
     }
 }
 
-fn round_centre(c: [f64; 3]) -> (Vec3, f64) {
-    let f = Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32);
-    (f, dist(c, f64s(f)))
+fn round_centre(c: P64) -> Vec3 {
+    Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32)
 }
 
 /// The Bézier control points of vertex `i` on segment `s` of `keys`.
@@ -114,71 +129,165 @@ pub(crate) fn vertex_controls(keys: &[Triangle], s: usize, i: usize) -> Option<[
     spline::controls(keys.len(), s, |k| keys[k].v[i])
 }
 
-/// Writes the bound of every segment of the motion through `keys` (at least two key triangles,
-/// all finite) into `segments` (one per segment) and returns the whole-motion sphere; `None` if
-/// the keys are too few, not finite, or `segments` has the wrong length.
-pub fn bound_motion(keys: &[Triangle], segments: &mut [Segment]) -> Option<Sphere> {
-    if keys.len() < 2 || segments.len() != keys.len() - 1 || !keys.iter().all(Triangle::is_finite) {
+/// The blossom (polar form) `P(u0, u1, u2)` of the cubic Bézier `c`: de Casteljau's construction
+/// with a different parameter at each level. The sub-curve over `[a, b]` has control points
+/// `P(a,a,a), P(a,a,b), P(a,b,b), P(b,b,b)`.
+fn blossom(c: &[P64; 4], u: [f64; 3]) -> P64 {
+    let lerp = |p: P64, q: P64, w: f64| [0, 1, 2].map(|k| p[k] + (q[k] - p[k]) * w);
+    let l1 = [
+        lerp(c[0], c[1], u[0]),
+        lerp(c[1], c[2], u[0]),
+        lerp(c[2], c[3], u[0]),
+    ];
+    let l2 = [lerp(l1[0], l1[1], u[1]), lerp(l1[1], l1[2], u[1])];
+    lerp(l2[0], l2[1], u[2])
+}
+
+/// The control points of the sub-curve of `c` over `[a, b]`.
+fn sub_curve(c: &[P64; 4], a: f64, b: f64) -> [P64; 4] {
+    [
+        blossom(c, [a, a, a]),
+        blossom(c, [a, a, b]),
+        blossom(c, [a, b, b]),
+        blossom(c, [b, b, b]),
+    ]
+}
+
+/// Every vertex's path on every segment of `keys` as a cubic in `f64`: the segment's control
+/// points, or for two keys the straight line (its thirds).
+fn curves(keys: &[Triangle]) -> Option<impl Iterator<Item = [[P64; 4]; 3]> + '_> {
+    let n = keys.len();
+    for s in 0..n - 1 {
+        for i in 0..3 {
+            vertex_controls(keys, s, i)?;
+        }
+    }
+    Some((0..n - 1).map(move |s| {
+        [0, 1, 2].map(|i| {
+            let c = vertex_controls(keys, s, i).unwrap_or([keys[s].v[i]; 4]);
+            if n == 2 {
+                let (p, q) = (f64s(c[0]), f64s(c[3]));
+                let third = |w: f64| [0, 1, 2].map(|k| p[k] + (q[k] - p[k]) * w);
+                [p, third(1.0 / 3.0), third(2.0 / 3.0), q]
+            } else {
+                c.map(f64s)
+            }
+        })
+    }))
+}
+
+/// The spans per segment [`bound_motion`] uses for `keys`: the fewest (a power of two up to
+/// [`MAX_SPANS`]) for which the spline leaves the chords of its spans by at most a quarter of the
+/// triangle's own size. Two keys (straight paths) need one.
+pub fn spans_for(keys: &[Triangle]) -> u32 {
+    if keys.len() <= 2 || !keys.iter().all(Triangle::is_finite) {
+        return 1;
+    }
+    let size = keys
+        .iter()
+        .map(|t| {
+            let c = [0, 1, 2].map(|a| (f64s(t.v[0])[a] + f64s(t.v[1])[a] + f64s(t.v[2])[a]) / 3.0);
+            t.v.iter().map(|&v| dist(f64s(v), c)).fold(0.0, f64::max)
+        })
+        .fold(f64::INFINITY, f64::min);
+    if curves(keys).is_none() {
+        return 1;
+    }
+    let mut spans = 1;
+    while spans < MAX_SPANS {
+        let h = 1.0 / f64::from(spans);
+        let worst = curves(keys)
+            .into_iter()
+            .flatten()
+            .flat_map(|seg| seg.into_iter())
+            .flat_map(|c| {
+                (0..spans).map(move |j| {
+                    let (a, b) = (f64::from(j) * h, f64::from(j + 1) * h);
+                    spline::deviation64(&sub_curve(&c, a, b))
+                })
+            })
+            .fold(0.0, f64::max);
+        if worst <= 0.25 * size {
+            break;
+        }
+        spans *= 2;
+    }
+    spans
+}
+/// Writes the inner control points of every segment of the motion through `keys` (at least two
+/// key triangles, all finite) into `segments` (one per segment), the bound of every span into
+/// `spans` (`spans_per_segment` per segment, segment by segment), and returns the whole-motion
+/// sphere; `None` if the keys are too few or not finite, or a slice has the wrong length.
+pub fn bound_motion(
+    keys: &[Triangle],
+    spans_per_segment: u32,
+    segments: &mut [Segment],
+    spans: &mut [Span],
+) -> Option<Sphere> {
+    let n = keys.len();
+    let per = spans_per_segment as usize;
+    if n < 2
+        || !(1..=MAX_SPANS).contains(&spans_per_segment)
+        || segments.len() != n - 1
+        || spans.len() != (n - 1) * per
+        || !keys.iter().all(Triangle::is_finite)
+    {
         return None;
+    }
+    for (s, out) in segments.iter_mut().enumerate() {
+        let c = [0, 1, 2].map(|i| vertex_controls(keys, s, i));
+        let [Some(c0), Some(c1), Some(c2)] = c else {
+            return None;
+        };
+        out.inner = [[c0[1], c1[1], c2[1]], [c0[2], c1[2], c2[2]]];
     }
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
-    for (s, out) in segments.iter_mut().enumerate() {
-        let ends = [&keys[s], &keys[s + 1]];
-        let mut delta = 0.0f64;
-        let mut magnitude = 0.0f64;
-        let controls = [0, 1, 2].map(|i| vertex_controls(keys, s, i));
-        let [Some(c0), Some(c1), Some(c2)] = controls else {
-            return None;
-        };
-        let controls = [c0, c1, c2];
-        let inner = [controls.map(|c| c[1]), controls.map(|c| c[2])];
-        for (i, c) in controls.iter().enumerate() {
-            if keys.len() > 2 {
-                delta = delta.max(spline::deviation(c));
-                magnitude = c.iter().fold(magnitude, |m, &p| m.max(max_abs(p)));
-            } else {
-                magnitude = magnitude
-                    .max(max_abs(ends[0].v[i]))
-                    .max(max_abs(ends[1].v[i]));
+    let h = 1.0 / f64::from(spans_per_segment);
+    for (s, paths) in curves(keys)?.enumerate() {
+        // The largest coordinate among the control points: the scale of the rounding.
+        let magnitude = paths
+            .iter()
+            .flatten()
+            .flatten()
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        for j in 0..per {
+            let (a, b) = (j as f64 * h, (j + 1) as f64 * h);
+            let sub = paths.map(|c| sub_curve(&c, a, b));
+            let delta = sub.iter().map(spline::deviation64).fold(0.0f64, f64::max);
+            let pad = delta + magnitude * MARGIN;
+            let mut centre = [Vec3::ZERO; 2];
+            let mut radius = [0.0f32; 2];
+            for (k, end) in [0, 3].into_iter().enumerate() {
+                let v = [sub[0][end], sub[1][end], sub[2][end]];
+                let exact = [0, 1, 2].map(|a| (v[0][a] + v[1][a] + v[2][a]) / 3.0);
+                centre[k] = round_centre(exact);
+                let cf = f64s(centre[k]);
+                let r = v.iter().map(|&p| dist(p, cf)).fold(0.0, f64::max) + pad;
+                radius[k] = round_up(r);
+                for a in 0..3 {
+                    lo[a] = lo[a].min(cf[a] - f64::from(radius[k]));
+                    hi[a] = hi[a].max(cf[a] + f64::from(radius[k]));
+                }
             }
+            *spans.get_mut(s * per + j)? = Span {
+                centre,
+                radius,
+                pad: round_up(pad),
+            };
         }
-        let pad = delta + magnitude * MARGIN;
-        let mut centre = [Vec3::ZERO; 2];
-        let mut radius = [0.0f32; 2];
-        for k in 0..2 {
-            let v = ends[k].v.map(f64s);
-            let exact = [0, 1, 2].map(|a| (v[0][a] + v[1][a] + v[2][a]) / 3.0);
-            let (c, _) = round_centre(exact);
-            let cf = f64s(c);
-            let r = v.iter().map(|&p| dist(p, cf)).fold(0.0, f64::max) + pad;
-            centre[k] = c;
-            radius[k] = round_up(r);
-            for a in 0..3 {
-                lo[a] = lo[a].min(cf[a] - f64::from(radius[k]));
-                hi[a] = hi[a].max(cf[a] + f64::from(radius[k]));
-            }
-        }
-        *out = Segment {
-            inner,
-            centre,
-            radius,
-            pad: round_up(pad),
-        };
     }
-    let exact = [0, 1, 2].map(|a| (lo[a] + hi[a]) * 0.5);
-    let (c, _) = round_centre(exact);
-    let cf = f64s(c);
+    let centre = round_centre([0, 1, 2].map(|a| (lo[a] + hi[a]) * 0.5));
+    let cf = f64s(centre);
     let mut r = 0.0f64;
-    for seg in segments.iter() {
+    for span in spans.iter() {
         for k in 0..2 {
-            r = r.max(dist(f64s(seg.centre[k]), cf) + f64::from(seg.radius[k]));
+            r = r.max(dist(f64s(span.centre[k]), cf) + f64::from(span.radius[k]));
         }
     }
-    let r = r + max_abs(c) * MARGIN;
     let sphere = Sphere {
-        centre: c,
-        radius: round_up(r),
+        centre,
+        radius: round_up(r + max_abs(centre) * MARGIN),
     };
     (sphere.centre.is_finite() && sphere.radius.is_finite()).then_some(sphere)
 }
@@ -250,13 +359,39 @@ mod tests {
     fn static_keys_bound_the_triangle_tightly() {
         let t = Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y);
         let mut seg = [Segment::ZERO];
-        let whole = bound_motion(&[t, t], &mut seg).unwrap();
+        let mut span = [Span::ZERO];
+        let whole = bound_motion(&[t, t], 1, &mut seg, &mut span).unwrap();
         let c = Vec3::new(1.0 / 3.0, 1.0 / 3.0, 0.0);
-        assert!((seg[0].centre[0] - c).length() < 1e-6);
+        assert!((span[0].centre[0] - c).length() < 1e-6);
         let r = (Vec3::X - c).length();
-        assert!(seg[0].radius[0] >= r && seg[0].radius[0] < r * 1.001);
+        assert!(span[0].radius[0] >= r && span[0].radius[0] < r * 1.001);
         assert!(whole.radius >= r && whole.radius < r * 1.001);
-        assert!(bound_motion(&[t], &mut []).is_none());
-        assert!(bound_motion(&[t, t], &mut []).is_none());
+        assert!(bound_motion(&[t], 1, &mut [], &mut []).is_none());
+        assert!(bound_motion(&[t, t], 1, &mut [], &mut span).is_none());
+        assert!(bound_motion(&[t, t], 2, &mut seg, &mut span).is_none());
+        assert_eq!(spans_for(&[t, t, t]), 1);
+    }
+
+    #[test]
+    fn curved_paths_get_more_spans() {
+        let t = Triangle::new(Vec3::ZERO, Vec3::X * 0.01, Vec3::Y * 0.01);
+        let moved = |p: Vec3| Triangle {
+            v: t.v.map(|v| v + p),
+        };
+        // A sharp turn, far against the triangle's size.
+        let keys = [
+            moved(Vec3::ZERO),
+            moved(Vec3::X),
+            moved(Vec3::new(1.0, 1.0, 0.0)),
+        ];
+        let n = spans_for(&keys);
+        assert_eq!(n, MAX_SPANS);
+        let mut seg = [Segment::ZERO; 2];
+        let mut spans = [Span::ZERO; 2 * MAX_SPANS as usize];
+        bound_motion(&keys, n, &mut seg, &mut spans).unwrap();
+        let mut one = [Span::ZERO; 2];
+        bound_motion(&keys, 1, &mut seg, &mut one).unwrap();
+        // Sixteen spans leave the chords 256 times less.
+        assert!(spans.iter().all(|s| s.pad < one[0].pad / 100.0));
     }
 }

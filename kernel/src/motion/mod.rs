@@ -24,7 +24,7 @@ pub mod bound;
 pub mod spline;
 pub mod sweep;
 
-pub use bound::{Segment, Sphere, bound_motion};
+pub use bound::{MAX_SPANS, Segment, Span, Sphere, bound_motion, spans_for};
 
 use crate::aabb::Aabb;
 use crate::ray::Ray;
@@ -34,15 +34,19 @@ use glam::Vec3;
 /// The most keys one MB triangle may have.
 pub const MAX_KEYS: u32 = 256;
 
-/// One moving triangle: where its keys and segment bounds are, and its whole-motion sphere.
+/// One moving triangle: where its keys, segments and spans are, and its whole-motion sphere.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotionTriangle {
     /// The index of its first key in [`Motion`]'s key slice.
     pub first_key: u32,
     /// Its number of keys, at least 2.
     pub keys: u32,
-    /// The index of its first segment bound; it has `keys - 1`.
+    /// The index of its first segment; it has `keys - 1`.
     pub first_segment: u32,
+    /// The index of its first span; it has `spans` per segment.
+    pub first_span: u32,
+    /// Spans per segment, 1 to [`MAX_SPANS`] ([`spans_for`]).
+    pub spans: u32,
     /// The sphere that holds it at every time.
     pub bound: Sphere,
     /// Its material, an index into the scene's materials.
@@ -137,6 +141,38 @@ pub struct Motion<'a> {
     keys: &'a [Triangle],
     normals: &'a [[Vec3; 3]],
     segments: &'a [Segment],
+    spans: &'a [Span],
+}
+
+/// One MB triangle's slices.
+#[derive(Clone, Copy)]
+struct Parts<'a> {
+    m: &'a MotionTriangle,
+    keys: &'a [Triangle],
+    segments: &'a [Segment],
+    spans: &'a [Span],
+}
+
+impl<'a> Parts<'a> {
+    /// The span and the parameter within it of segment `s` at parameter `w`.
+    #[inline]
+    fn span(&self, s: u32, w: f32) -> Option<(&'a Span, f32)> {
+        let per = self.m.spans;
+        let x = w * per as f32;
+        let j = (x as u32).min(per - 1);
+        let span = self.spans.get((s * per + j) as usize)?;
+        Some((span, (x - j as f32).clamp(0.0, 1.0)))
+    }
+
+    /// Span `k` (of all the triangle's spans) with its end triangles.
+    fn span_ends(&self, k: usize) -> Option<(&'a Span, Triangle, Triangle)> {
+        let per = self.m.spans as usize;
+        let (s, j) = (k / per, k % per);
+        let h = 1.0 / per as f32;
+        let a = at(self.keys, self.segments, s, j as f32 * h)?;
+        let b = at(self.keys, self.segments, s, (j + 1) as f32 * h)?;
+        Some((self.spans.get(k)?, a, b))
+    }
 }
 
 impl<'a> Motion<'a> {
@@ -146,6 +182,7 @@ impl<'a> Motion<'a> {
         keys: &[],
         normals: &[],
         segments: &[],
+        spans: &[],
     };
 
     /// Checks every range and number once, so that queries never index out of range. `normals`
@@ -155,6 +192,7 @@ impl<'a> Motion<'a> {
         keys: &'a [Triangle],
         normals: &'a [[Vec3; 3]],
         segments: &'a [Segment],
+        spans: &'a [Span],
     ) -> Result<Self, MotionError> {
         if u32::try_from(triangles.len()).is_err() {
             return Err(MotionError::TooMany);
@@ -166,19 +204,26 @@ impl<'a> Motion<'a> {
             let k = m.first_key as usize;
             let s = m.first_segment as usize;
             let n = m.keys as usize;
+            let p = m.first_span as usize;
             let in_range = (2..=MAX_KEYS).contains(&m.keys)
+                && (1..=MAX_SPANS).contains(&m.spans)
                 && k.checked_add(n).is_some_and(|e| e <= keys.len())
-                && s.checked_add(n - 1).is_some_and(|e| e <= segments.len());
+                && s.checked_add(n - 1).is_some_and(|e| e <= segments.len())
+                && p.checked_add((n - 1) * m.spans as usize)
+                    .is_some_and(|e| e <= spans.len());
             if !in_range {
                 return Err(MotionError::Range(i));
             }
+            let per = m.spans as usize;
             let finite = keys[k..k + n].iter().all(Triangle::is_finite)
                 && normals
                     .get(k..k + n)
                     .is_none_or(|ns| ns.iter().flatten().all(|v| v.is_finite()))
-                && segments[s..s + n - 1].iter().all(|b| {
-                    b.inner.iter().flatten().all(|c| c.is_finite())
-                        && b.centre.iter().all(|c| c.is_finite())
+                && segments[s..s + n - 1]
+                    .iter()
+                    .all(|b| b.inner.iter().flatten().all(|c| c.is_finite()))
+                && spans[p..p + (n - 1) * per].iter().all(|b| {
+                    b.centre.iter().all(|c| c.is_finite())
                         && b.radius.iter().all(|r| r.is_finite() && *r >= 0.0)
                         && b.pad.is_finite()
                 })
@@ -193,6 +238,7 @@ impl<'a> Motion<'a> {
             keys,
             normals,
             segments,
+            spans,
         })
     }
 
@@ -217,35 +263,46 @@ impl<'a> Motion<'a> {
             + core::mem::size_of_val(self.keys)
             + core::mem::size_of_val(self.normals)
             + core::mem::size_of_val(self.segments)
+            + core::mem::size_of_val(self.spans)
     }
 
-    fn parts(&self, i: u32) -> Option<(&'a MotionTriangle, &'a [Triangle], &'a [Segment])> {
+    #[inline]
+    fn parts(&self, i: u32) -> Option<Parts<'a>> {
         let m = self.triangles.get(i as usize)?;
         let k = m.first_key as usize;
         let s = m.first_segment as usize;
-        let n = m.keys as usize;
-        Some((
+        let p = m.first_span as usize;
+        let n = (m.keys as usize).checked_sub(1)?;
+        Some(Parts {
             m,
-            self.keys.get(k..k + n)?,
-            self.segments.get(s..s + n.checked_sub(1)?)?,
-        ))
+            keys: self.keys.get(k..k + n + 1)?,
+            segments: self.segments.get(s..s + n)?,
+            spans: self.spans.get(p..p + n * m.spans as usize)?,
+        })
     }
 
     /// The keys of MB triangle `i`.
     pub fn keys(&self, i: u32) -> Option<&'a [Triangle]> {
-        self.parts(i).map(|(_, k, _)| k)
+        self.parts(i).map(|p| p.keys)
     }
 
-    /// The segment bounds of MB triangle `i`.
-    pub fn segments(&self, i: u32) -> Option<&'a [Segment]> {
-        self.parts(i).map(|(_, _, s)| s)
+    /// The spans of MB triangle `i`, segment by segment.
+    pub fn spans(&self, i: u32) -> Option<&'a [Span]> {
+        self.parts(i).map(|p| p.spans)
+    }
+
+    /// The span of MB triangle `i` at frame time `time`, and the parameter within it.
+    pub fn span_at(&self, i: u32, time: f32) -> Option<(&'a Span, f32)> {
+        let p = self.parts(i)?;
+        let (s, w) = spline::segment_at(time, p.m.keys);
+        p.span(s, w)
     }
 
     /// MB triangle `i` at frame time `time`: its keys interpolated.
     pub fn triangle_at(&self, i: u32, time: f32) -> Option<Triangle> {
-        let (_, keys, segments) = self.parts(i)?;
-        let (s, w) = spline::segment_at(time, keys.len() as u32);
-        at(keys, segments, s as usize, w)
+        let p = self.parts(i)?;
+        let (s, w) = spline::segment_at(time, p.m.keys);
+        at(p.keys, p.segments, s as usize, w)
     }
 
     /// The vertex normals of MB triangle `i` at `time`, interpolated like its vertices (not
@@ -266,42 +323,59 @@ impl<'a> Motion<'a> {
         }))
     }
 
-    /// The box that holds MB triangle `i` at every time: the prisms of its segments grown by
-    /// their pads.
+    /// The box that holds MB triangle `i` at every time: the prisms of its spans grown by their
+    /// pads.
     pub fn bounds(&self, i: u32) -> Option<Aabb> {
-        let (_, keys, segments) = self.parts(i)?;
+        let p = self.parts(i)?;
         let mut b = Aabb::EMPTY;
-        for (s, seg) in segments.iter().enumerate() {
-            let pad = Vec3::splat(seg.pad);
-            for t in &keys[s..s + 2] {
-                for v in t.v {
-                    b = b.grow(v - pad).grow(v + pad);
-                }
+        for k in 0..p.spans.len() {
+            let (span, start, end) = p.span_ends(k)?;
+            let pad = Vec3::splat(span.pad);
+            for v in start.v.iter().chain(&end.v) {
+                b = b.grow(*v - pad).grow(*v + pad);
             }
         }
         (!b.is_empty()).then_some(b)
     }
 
     /// Whether MB triangle `i` may meet the box `centre ± half` at some time of the frame: one of
-    /// its segments' prisms meets the box grown by the segment's pad ([`sweep::prism_box`]).
+    /// its spans' prisms meets the box grown by the span's pad ([`sweep`]).
     pub fn may_overlap(&self, i: u32, centre: Vec3, half: Vec3) -> bool {
-        let Some((_, keys, segments)) = self.parts(i) else {
+        let Some(p) = self.parts(i) else {
             return false;
         };
-        segments.iter().enumerate().any(|(s, seg)| {
-            let (a, b) = (&keys[s].v, &keys[s + 1].v);
-            let grown = half + Vec3::splat(seg.pad);
-            // A path short against the box: the triangle at the segment's start against the box
-            // grown by the path's extent, the static test (see `sweep`).
+        (0..p.spans.len()).any(|k| {
+            // The span's spheres hold it: their box, against the cell, rejects most spans
+            // before their end triangles are built.
+            if let Some(span) = p.spans.get(k) {
+                let r = Vec3::new(span.radius[0], span.radius[0], span.radius[0]);
+                let q = Vec3::splat(span.radius[1]);
+                let lo = (span.centre[0] - r).min(span.centre[1] - q);
+                let hi = (span.centre[0] + r).max(span.centre[1] + q);
+                if (lo - centre).cmpgt(half).any() || (hi - centre).cmplt(-half).any() {
+                    return false;
+                }
+            }
+            let Some((span, start, end)) = p.span_ends(k) else {
+                return true;
+            };
+            let (a, b) = (&start.v, &end.v);
+            let grown = half + Vec3::splat(span.pad);
+            // The triangle at the span's start against the box grown by the path's extent (see
+            // `sweep`): conservative, and tight enough alone when the path is short against
+            // the box.
             let extent = (b[0] - a[0])
                 .abs()
                 .max((b[1] - a[1]).abs())
                 .max((b[2] - a[2]).abs());
-            if extent.cmple(half * 0.25).all() {
-                crate::overlap::triangle_box(a, centre, grown + extent)
-            } else {
-                sweep::prism_box(a, b, centre, grown)
+            let near = crate::overlap::triangle_box(a, centre, grown + extent);
+            if !near || extent.cmple(half * 0.25).all() {
+                return near;
             }
+            // A key triangle inside the box settles it: the sweep holds both end triangles.
+            crate::overlap::triangle_box(a, centre, grown)
+                || crate::overlap::triangle_box(b, centre, grown)
+                || sweep::prism_box(a, b, centre, grown)
         })
     }
 
@@ -316,22 +390,24 @@ impl<'a> Motion<'a> {
         stages: Stages,
         stats: &mut MotionStats,
     ) -> Option<Hit> {
-        let (m, keys, segments) = self.parts(i)?;
+        let p = self.parts(i)?;
         stats.tests += 1;
         let (o, d, tmin, tmax) = (ray.origin(), ray.dir(), ray.tmin(), ray.tmax());
-        if stages.whole && !bound::may_meet(m.bound.centre, m.bound.radius, o, d, tmin, tmax) {
+        let whole = &p.m.bound;
+        if stages.whole && !bound::may_meet(whole.centre, whole.radius, o, d, tmin, tmax) {
             stats.rejected_whole += 1;
             return None;
         }
-        let (s, w) = spline::segment_at(ray.time(), m.keys);
+        let (s, w) = spline::segment_at(ray.time(), p.m.keys);
         if stages.at_time {
-            let sphere = segments.get(s as usize)?.at(w);
+            let (span, u) = p.span(s, w)?;
+            let sphere = span.at(u);
             if !bound::may_meet(sphere.centre, sphere.radius, o, d, tmin, tmax) {
                 stats.rejected_at_time += 1;
                 return None;
             }
         }
-        let tri = at(keys, segments, s as usize, w)?;
+        let tri = at(p.keys, p.segments, s as usize, w)?;
         let hit = ray.intersect(&tri, tag);
         if hit.is_none() {
             stats.missed += 1;

@@ -93,7 +93,12 @@ pub fn bezier(c: &[Vec3; 4], w: f32) -> Vec3 {
 /// `b_1 + b_2 = 3 w (1 - w) <= 3/4`.
 pub fn deviation(c: &[Vec3; 4]) -> f64 {
     let p = |v: Vec3| [f64::from(v.x), f64::from(v.y), f64::from(v.z)];
-    let (c0, c1, c2, c3) = (p(c[0]), p(c[1]), p(c[2]), p(c[3]));
+    deviation64(&c.map(p))
+}
+
+/// [`deviation`] for control points in `f64`.
+pub fn deviation64(c: &[[f64; 3]; 4]) -> f64 {
+    let (c0, c1, c2, c3) = (c[0], c[1], c[2], c[3]);
     let mut d1 = 0.0f64;
     let mut d2 = 0.0f64;
     for a in 0..3 {

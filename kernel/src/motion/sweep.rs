@@ -12,8 +12,10 @@
 //! a subset of the hull's possible separating axes is conservative: it can list a cell that the
 //! motion misses, never miss one it meets. The axes tried are the box normals, the normals of both
 //! key triangles and of the lateral faces of a translating prism, and the cross products of the box
-//! axes with every edge of both triangles and every vertex path — for a motionless segment exactly
-//! the 13 axes of the static triangle–box test.
+//! axes with the vertex paths. The cross products with the triangles' own edges are left out: the
+//! start triangle's are already tried by the cheaper test below, which runs first, and on the
+//! bunny moving by a third of its size they removed 0.5 % of the references for twice the build
+//! time.
 //!
 //! A short path has a cheaper bound. A point of the triangle moves from `sum b_i a_i` to
 //! `sum b_i a_i + w sum b_i m_i` with `m_i = b_i - a_i`, and `sum b_i m_i` lies in the box
@@ -66,7 +68,7 @@ pub fn prism_box(a: &[Vec3; 3], b: &[Vec3; 3], centre: Vec3, half: Vec3) -> bool
             return false;
         }
     }
-    for e in ea.iter().chain(eb.iter()).chain(paths.iter()) {
+    for e in paths.iter() {
         for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
             if separates(axis.cross(*e)) {
                 return false;
@@ -101,21 +103,25 @@ mod tests {
     }
 
     #[test]
-    fn motionless_is_the_static_test() {
+    fn motionless_is_conservative_against_the_static_test() {
         let t = [
             Vec3::new(0.2, 0.1, 0.3),
             Vec3::new(1.7, 0.4, -0.2),
             Vec3::new(0.5, 1.9, 0.8),
         ];
-        let mut differ = 0;
-        for i in 0..2000u32 {
+        let (mut met, mut extra) = (0, 0);
+        for i in 0..20_000u32 {
             let f = |k: u32| ((i.wrapping_mul(2654435761).wrapping_add(k * 40503)) % 1000) as f32;
             let c = Vec3::new(f(1), f(2), f(3)) / 400.0 - Vec3::splat(0.5);
             let h = Vec3::splat(0.05 + f(4) / 4000.0);
-            if prism_box(&t, &t, c, h) != crate::overlap::triangle_box(&t, c, h) {
-                differ += 1;
-            }
+            let exact = crate::overlap::triangle_box(&t, c, h);
+            let prism = prism_box(&t, &t, c, h);
+            assert!(prism || !exact, "box {c} {h} missed");
+            met += u32::from(exact);
+            extra += u32::from(prism && !exact);
         }
-        assert_eq!(differ, 0);
+        assert!(met > 1000);
+        // Without the edge axes a few boxes off the triangle pass.
+        assert!(extra < met / 10, "{extra} extra for {met}");
     }
 }
