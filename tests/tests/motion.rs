@@ -1,0 +1,298 @@
+//! Motion blur end to end: scene keys, the limit cases that must equal a static render bit for
+//! bit, and the scene errors.
+
+use fuji_harness::accel::Accels;
+use fuji_harness::build::{self, Built, MotionParts, Overrides, Source};
+use fuji_harness::render::{self, Frame, Options};
+use fuji_kernel::Vec3;
+use fuji_kernel::motion::{MotionTriangle, Segment, Span, bound_motion, spans_for};
+use std::path::{Path, PathBuf};
+
+fn golden(name: &str) -> Source {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../golden/{name}.toml"));
+    Source::read(&path).unwrap()
+}
+
+fn with_text(src: &Source, text: String) -> Source {
+    Source {
+        text,
+        ..src.clone()
+    }
+}
+
+/// A small render keeps these tests quick.
+const SMALL: Overrides = Overrides {
+    width: Some(48),
+    height: Some(32),
+    spp: Some(4),
+    seed: None,
+    grid_density: None,
+    motion_stages: None,
+};
+
+fn build(src: &Source) -> fuji_harness::Result<Built> {
+    build::build(&src.parse()?, src, &SMALL)
+}
+
+fn render_built(built: &Built, threads: Option<usize>) -> Frame {
+    let accels = Accels::build(built, true).unwrap();
+    let scene = accels.scene(built).unwrap();
+    let options = Options {
+        threads,
+        ..Options::default()
+    };
+    render::render(&scene, &options).unwrap().0
+}
+
+fn bits(frame: &Frame) -> Vec<u32> {
+    frame.rgb.iter().map(|v| v.to_bits()).collect()
+}
+
+/// The scene with its shutter line replaced by `[t, t]`.
+fn frozen_at(src: &Source, t: f32) -> Source {
+    let line = src
+        .text
+        .lines()
+        .find(|l| l.starts_with("shutter ="))
+        .expect("the golden motion scenes give their shutter")
+        .to_string();
+    with_text(
+        src,
+        src.text
+            .replace(&line, &format!("shutter = [{t:?}, {t:?}]")),
+    )
+}
+
+const MOTION_SCENES: [&str; 4] = [
+    "motion_translate",
+    "motion_spin",
+    "motion_deform",
+    "motion_mixed",
+];
+
+/// A shutter of zero length renders the frame at that instant: bit for bit the static scene of
+/// every MB triangle built at that time (at the frame's ends, at a key and between keys).
+#[test]
+fn zero_length_shutter_is_the_static_pose() {
+    for name in MOTION_SCENES {
+        let src = golden(name);
+        let mut frames = Vec::new();
+        // Between keys, and at the frame's end (a key).
+        for t in [0.3f32, 1.0] {
+            let moving = build(&frozen_at(&src, t)).unwrap();
+            assert!(!moving.motion.triangles.is_empty(), "{name}");
+            let posed = moving.posed(t).unwrap();
+            assert!(posed.motion.triangles.is_empty());
+            let (a, b) = (render_built(&moving, None), render_built(&posed, None));
+            assert!(
+                bits(&a) == bits(&b),
+                "{name} at {t}: the zero-length shutter differs from the static pose"
+            );
+            frames.push(bits(&a));
+        }
+        // And the frozen frames do differ over time: the test sees motion.
+        assert!(frames[0] != frames[1], "{name} does not move");
+    }
+}
+
+/// Equal keys are no motion. The scene loader stores such an object as a static one; and the
+/// kernel's MB path, fed equal keys anyway, renders the very same bits.
+#[test]
+fn equal_keys_render_as_the_static_object() {
+    let src = golden("motion_translate");
+    let line = "    { scale = 0.35, translate = [0.6, 0.35, 0.5] },";
+    assert!(src.text.contains(line));
+    let still = with_text(
+        &src,
+        src.text
+            .replace(line, "    { scale = 0.35, translate = [-1.2, 0.35, 0.5] },"),
+    );
+    let static_text = src.text.replace(
+        "motion = { transforms = [\n    { scale = 0.35, translate = [-1.2, 0.35, 0.5] },\n    { scale = 0.35, translate = [0.6, 0.35, 0.5] },\n] }",
+        "transform = { scale = 0.35, translate = [-1.2, 0.35, 0.5] }",
+    );
+    assert!(static_text != src.text);
+    let still = build(&still).unwrap();
+    let fixed = build(&with_text(&src, static_text)).unwrap();
+    assert!(still.motion.triangles.is_empty(), "equal keys stay static");
+    assert_eq!(still.triangles, fixed.triangles);
+    let reference = bits(&render_built(&fixed, None));
+    assert!(bits(&render_built(&still, None)) == reference);
+
+    // Move the ball's triangles (the last 1,280 before the blue ball's) into MB triangles with
+    // three equal keys each, at the same scene indices: the MB path must change no bit.
+    let mut forced = fixed.clone();
+    let first = 2; // the floor's two triangles come first
+    let ball = 1280;
+    let tail_t = forced.triangles.split_off(first + ball);
+    let tail_s = forced.shading.split_off(first + ball);
+    let ball_t = forced.triangles.split_off(first);
+    let ball_s = forced.shading.split_off(first);
+    // Keep indices: the static blue ball goes before the MB ball, as the loader orders them.
+    forced.triangles.extend(tail_t);
+    forced.shading.extend(tail_s);
+    let mut parts = MotionParts::default();
+    for (tri, sh) in ball_t.iter().zip(&ball_s) {
+        let keys = [*tri; 3];
+        let first_key = parts.keys.len() as u32;
+        let first_segment = parts.segments.len() as u32;
+        let first_span = parts.spans.len() as u32;
+        let per = spans_for(&keys);
+        parts.keys.extend(keys);
+        parts.normals.extend([sh.normals; 3]);
+        parts.segments.extend([Segment::ZERO; 2]);
+        parts.spans.extend(vec![Span::ZERO; 2 * per as usize]);
+        let bound = bound_motion(
+            &keys,
+            per,
+            &mut parts.segments[first_segment as usize..],
+            &mut parts.spans[first_span as usize..],
+        )
+        .unwrap();
+        parts.triangles.push(MotionTriangle {
+            first_key,
+            keys: 3,
+            first_segment,
+            first_span,
+            spans: per,
+            bound,
+            material: sh.material,
+            smooth: sh.smooth,
+        });
+    }
+    forced.motion = parts;
+    // The reference with the same order: the blue ball, then the red ball, all static.
+    let mut reordered = forced.posed(0.37).unwrap();
+    assert_eq!(reordered.triangles.len(), fixed.triangles.len());
+    reordered.settings = fixed.settings;
+    let expected = bits(&render_built(&reordered, None));
+    assert!(bits(&render_built(&forced, None)) == expected);
+    assert!(forced.posed(0.9).unwrap().triangles == reordered.triangles);
+}
+
+/// Motion blur changes nothing about determinism: 1 and 3 threads give the same bits.
+#[test]
+fn motion_renders_do_not_depend_on_threads() {
+    let built = build(&golden("motion_mixed")).unwrap();
+    assert!(bits(&render_built(&built, Some(1))) == bits(&render_built(&built, Some(3))));
+}
+
+/// A scene without motion reserves nothing for it and tests no MB triangle.
+#[test]
+fn static_scenes_pay_nothing_for_motion() {
+    let built = build(&golden("shadows")).unwrap();
+    let accels = Accels::build(&built, true).unwrap();
+    assert!(built.motion.triangles.is_empty() && built.motion.keys.is_empty());
+    assert!(accels.motion_grid.is_none());
+    let scene = accels.scene(&built).unwrap();
+    assert_eq!(scene.motion().bytes(), 0);
+    let (_, stats) = render::render(&scene, &Options::default()).unwrap();
+    assert_eq!(stats.motion, Default::default());
+    // A moving scene counts its tests.
+    let built = build(&golden("motion_translate")).unwrap();
+    let accels = Accels::build(&built, true).unwrap();
+    let (_, stats) = render::render(&accels.scene(&built).unwrap(), &Options::default()).unwrap();
+    let m = stats.motion;
+    assert!(m.tests > 0 && m.rejected_whole > 0 && m.rejected_at_time > 0 && m.missed > 0);
+    assert!(m.hits() > 0);
+    assert_eq!(
+        m.rejected_whole + m.rejected_at_time + m.missed + m.hits(),
+        m.tests
+    );
+}
+
+fn scratch_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn obj(z: f32) -> String {
+    format!(
+        "v 0 0 {z}\nv 1 0 {z}\nv 1 1 {z}\nv 0 1 {}\nf 1 2 3\nf 1 3 4\n",
+        z * 2.0
+    )
+}
+
+fn scene_with(dir: &Path, object: &str) -> Source {
+    let text = format!(
+        "[camera]\nposition = [0.5, 0.5, 5.0]\nlook_at = [0.5, 0.5, 0.0]\n\n[[objects]]\n{object}\n"
+    );
+    Source {
+        path: dir.join("scene.toml"),
+        dir: dir.to_path_buf(),
+        text,
+    }
+}
+
+/// Per-vertex keys from OBJ files of the same faces.
+#[test]
+fn obj_keys_give_per_vertex_motion() {
+    let dir = scratch_dir("obj_keys");
+    for (k, z) in [0.0f32, 0.5, 1.0].iter().enumerate() {
+        std::fs::write(dir.join(format!("k{k}.obj")), obj(*z)).unwrap();
+    }
+    std::fs::write(
+        dir.join("other.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let src = scene_with(
+        &dir,
+        "shape = \"mesh\"\nmotion = { meshes = [\"k0.obj\", \"k1.obj\", \"k2.obj\"] }",
+    );
+    let built = build(&src).unwrap();
+    assert_eq!(built.motion.triangles.len(), 2);
+    assert!(built.triangles.is_empty());
+    let motion = built.motion.motion().unwrap();
+    // Vertex 4 (the fourth of face 2) moves twice as far as the others.
+    let at = |t: f32| motion.triangle_at(1, t).unwrap();
+    assert_eq!(at(0.0).v[2], Vec3::new(0.0, 1.0, 0.0));
+    assert!((at(1.0).v[2] - Vec3::new(0.0, 1.0, 2.0)).length() < 1e-6);
+    assert!((at(0.5).v[1] - Vec3::new(1.0, 1.0, 0.5)).length() < 1e-6);
+
+    let src = scene_with(
+        &dir,
+        "shape = \"mesh\"\nmotion = { meshes = [\"k0.obj\", \"other.obj\"] }",
+    );
+    let err = build(&src).unwrap_err().to_string();
+    assert!(err.contains("same triangles"), "{err}");
+}
+
+/// Motion errors name the line and column of the value at fault.
+#[test]
+fn motion_errors_say_where() {
+    let dir = scratch_dir("motion_errors");
+    let cases = [
+        (
+            "shape = \"cube\"\nmotion = { twist = [10.0] }",
+            "from 2 to 256 keys",
+            "7:20",
+        ),
+        (
+            "shape = \"cube\"\nmotion = { twist = [0, 1], transforms = [{}, {}] }",
+            "exactly one of",
+            "7:10",
+        ),
+        (
+            "shape = \"cube\"\ntransform = { scale = 2.0 }\nmotion = { transforms = [{}, {}] }",
+            "takes its transform from its keys",
+            "7:13",
+        ),
+        (
+            "shape = \"cube\"\nmotion = { meshes = [\"a.obj\", \"b.obj\"] }",
+            "belongs to meshes without `path`",
+            "7:21",
+        ),
+        (
+            "shape = \"cube\"\nmotion = { spin = [1, 2] }",
+            "unknown field",
+            "7:12",
+        ),
+    ];
+    for (object, message, at) in cases {
+        let err = build(&scene_with(&dir, object)).unwrap_err().to_string();
+        assert!(err.contains(message), "{object}: {err}");
+        assert!(err.contains(&format!("scene.toml:{at}")), "{object}: {err}");
+    }
+}
