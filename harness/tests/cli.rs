@@ -536,3 +536,55 @@ fn documented_example_parses() {
     );
     assert!(out.status.success(), "{}", stderr(&out));
 }
+
+/// `--stats` reports moving triangles and what each sphere stage rejected; every
+/// `--motion-stages` gives the same image, and turning a stage off moves its work to the next.
+#[test]
+fn stats_report_motion_stages() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../golden/motion_translate.toml");
+    let scene = scene.to_str().unwrap();
+    let mut images = Vec::new();
+    let mut tests = Vec::new();
+    for stages in ["all", "whole", "none"] {
+        let (png, json) = (format!("{stages}.png"), format!("{stages}.json"));
+        let out = fuji(
+            dir.path(),
+            &[
+                "render", scene, "-o", &png, "--width", "24", "--height", "16", "--spp", "2",
+                "--motion-stages", stages, "--stats", &json,
+            ],
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join(&json)).unwrap())
+                .unwrap();
+        let m = &report["motion"];
+        assert_eq!(m["triangles"], 1280, "{report}");
+        assert_eq!(report["static_triangles"], 1282, "{report}");
+        assert!(m["bytes"].as_u64().unwrap() > 0 && m["grid"]["refs"].as_u64().unwrap() > 0);
+        let n = |k: &str| m[k].as_u64().unwrap();
+        assert_eq!(
+            n("rejected_by_whole_sphere")
+                + n("rejected_by_sphere_at_time")
+                + n("missed_triangle")
+                + n("hits"),
+            n("tests")
+        );
+        match stages {
+            "all" => assert!(n("rejected_by_sphere_at_time") > 0),
+            "whole" => assert_eq!(n("rejected_by_sphere_at_time"), 0),
+            _ => assert_eq!(n("rejected_by_whole_sphere") + n("rejected_by_sphere_at_time"), 0),
+        }
+        tests.push(n("tests"));
+        images.push(std::fs::read(dir.path().join(&png)).unwrap());
+    }
+    assert!(images.iter().all(|i| *i == images[0]));
+    assert!(tests.iter().all(|t| *t == tests[0]), "{tests:?}");
+    // A static scene has no motion entry.
+    let out = fuji(dir.path(), &["render", "--width", "8", "--height", "8", "--stats", "s.json"]);
+    assert!(out.status.success());
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
+    assert!(report["motion"].is_null(), "{report}");
+}

@@ -218,6 +218,45 @@ impl PixelSampler {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Space and time are sampled jointly: per pixel, the times of its samples fill the strata
+    /// of the shutter one each, like its subpixel and lens samples fill theirs; across pixels,
+    /// time is uncorrelated with the subpixel and the lens position (each dimension has its own
+    /// permutation), so motion blur does not line up with the pixel pattern.
+    #[test]
+    fn time_is_stratified_and_decorrelated_from_pixel_and_lens() {
+        let spp = 16;
+        let mut sums = [0.0f64; 5];
+        let mut products = [0.0f64; 4];
+        let mut squares = [0.0f64; 5];
+        let mut n = 0.0f64;
+        for pixel in 0..4096u32 {
+            let mut strata = [0u32; 16];
+            for s in 0..spp {
+                let p = PixelSampler::new(7, pixel, s, spp);
+                let t = p.stratified_1d(DIM_TIME);
+                let [x, y] = p.stratified_2d(DIM_PIXEL);
+                let [lu, lv] = p.disc_point(DIM_LENS);
+                strata[(t * spp as f32) as usize] += 1;
+                let v = [f64::from(t), f64::from(x), f64::from(y), f64::from(lu), f64::from(lv)];
+                for k in 0..5 {
+                    sums[k] += v[k];
+                    squares[k] += v[k] * v[k];
+                }
+                for k in 0..4 {
+                    products[k] += v[0] * v[k + 1];
+                }
+                n += 1.0;
+            }
+            assert!(strata.iter().all(|&c| c == 1), "pixel {pixel}: {strata:?}");
+        }
+        for k in 0..4 {
+            let cov = products[k] / n - sums[0] / n * sums[k + 1] / n;
+            let var = |i: usize| squares[i] / n - (sums[i] / n) * (sums[i] / n);
+            let rho = cov / libm::sqrt(var(0) * var(k + 1));
+            assert!(rho.abs() < 0.02, "time against dimension {k}: correlation {rho}");
+        }
+    }
     use proptest::prelude::*;
 
     proptest! {
