@@ -22,6 +22,10 @@
 //! - [`rng`], [`sampler`]: counter-based random numbers and stratified, jittered sample patterns.
 //! - [`ray`], [`aabb`], [`basis`], [`offset`]: geometric building blocks.
 //! - [`triangle`], [`brute`], [`accel`]: watertight intersection and the closest/any-hit queries.
+//! - [`grid`], [`overlap`], [`primitives`]: the Fuji grid, the cell tests it is filled by, and
+//!   what it needs of the (static or moving) triangles it holds.
+//! - [`motion`]: motion blur of deforming triangles — keys, splines, bounding spheres, swept
+//!   prisms.
 //! - [`camera`], [`material`], [`light`], [`scene`], [`shade`], [`render`]: the renderer.
 //! - [`shapes`], [`transform`], [`normals`]: built-in primitives, object transforms and vertex
 //!   normals, so that geometry is produced by the same bits everywhere.

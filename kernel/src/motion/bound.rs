@@ -1,27 +1,35 @@
 //! Bounding spheres of a moving triangle, built so that they provably contain it, and the
 //! conservative ray–sphere test that lets a ray skip it.
 //!
-//! ## The spheres
-//! Segment `s` of the motion (between keys `s` and `s + 1`) gets a sphere at each end: centres
-//! `c_0`, `c_1` at the key triangles' centroids, radii `r_0`, `r_1`. At parameter `w` of the
-//! segment the *interpolated sphere* has centre `lerp(c_0, c_1, w)` and radius `lerp(r_0, r_1, w)`.
-//! It holds the triangle at `w`:
+//! ## Spans
+//! Each segment of the motion (between keys `s` and `s + 1`, parameter `w` in `[0, 1]`) is cut
+//! into `S` equal *spans* ([`spans_for`]: the fewest, a power of two up to [`MAX_SPANS`], for
+//! which the spline strays from the chords of its spans by at most a quarter of the triangle's
+//! size). On span `[a, b]` each vertex path is the cubic of control points
+//! `P(a,a,a), P(a,a,b), P(a,b,b), P(b,b,b)` (the segment cubic's blossom), ending at the
+//! vertex's places `E_{0,i}`, `E_{1,i}` at the span's ends. A curved path of few keys is thus
+//! followed by short chords, and its spheres and prisms stay tight.
 //!
-//! - the triangle's vertex `V_i(w)` lies within `delta` of the chord point
-//!   `L_i(w) = lerp(P_{s,i}, P_{s+1,i}, w)` ([`deviation`](super::spline::deviation), 0 for linear
-//!   motion);
-//! - `|L_i(w) - c(w)| = |(1 - w)(P_{s,i} - c_0) + w (P_{s+1,i} - c_1)|
-//!   <= (1 - w) |P_{s,i} - c_0| + w |P_{s+1,i} - c_1|` by the triangle inequality;
-//! - so with `r_k = max_i |P_{s+k,i} - c_k| + delta` every vertex, and therefore the whole
-//!   triangle (a sphere is convex), lies in the sphere at `w`.
+//! ## The spheres
+//! A span gets a sphere at each end: centres `c_0`, `c_1` at the end triangles' centroids, radii
+//! `r_0`, `r_1`. At parameter `u` of the span the *interpolated sphere* has centre
+//! `lerp(c_0, c_1, u)` and radius `lerp(r_0, r_1, u)`. It holds the triangle at `u`:
+//!
+//! - the triangle's vertex `V_i(u)` lies within `delta` of the chord point
+//!   `L_i(u) = lerp(E_{0,i}, E_{1,i}, u)` ([`deviation`](super::spline::deviation) of the span's
+//!   cubic, 0 for linear motion);
+//! - `|L_i(u) - c(u)| = |(1 - u)(E_{0,i} - c_0) + u (E_{1,i} - c_1)|
+//!   <= (1 - u) |E_{0,i} - c_0| + u |E_{1,i} - c_1|` by the triangle inequality;
+//! - so with `r_k = max_i |E_{k,i} - c_k| + delta` every vertex, and therefore the whole
+//!   triangle (a sphere is convex), lies in the sphere at `u`.
 //!
 //! The *whole-motion sphere* has its centre `C` at the middle of the box of all end spheres and
-//! radius `R = max over all ends (|c_k - C| + r_k)`: the interpolated sphere at `w` lies within
-//! `|c(w) - C| + r(w) <= (1 - w)(|c_0 - C| + r_0) + w (|c_1 - C| + r_1) <= R` of `C`.
+//! radius `R = max over all ends (|c_k - C| + r_k)`: the interpolated sphere at `u` lies within
+//! `|c(u) - C| + r(u) <= (1 - u)(|c_0 - C| + r_0) + u (|c_1 - C| + r_1) <= R` of `C`.
 //!
 //! ## Rounding
-//! The bounds are computed in `f64` from the very `f32` keys and control points that the
-//! triangle at a time is built from. Each radius is then widened by `2^-16` of the largest
+//! The bounds are computed in `f64` (the spans' control points too) from the very `f32` keys and
+//! control points that the triangle at a time is built from. Each radius is then widened by `2^-16` of the largest
 //! coordinate in play (the `f32` evaluation of the curve errs by a few units in the last place of
 //! that, at most about `2^-20` relative) and rounded up to the next `f32`; centres are rounded to
 //! `f32` first and the radii measured from the rounded centres. The ray test adds its own margin

@@ -7,18 +7,31 @@
 //! two cheap spheres ([`bound`]) reject most rays:
 //!
 //! 1. the whole-motion sphere, which holds the triangle at every time of the frame;
-//! 2. the sphere of the ray's segment interpolated at the ray's time (centre along the chord
-//!    between the key centroids, radius interpolated too), which holds the triangle at that time;
+//! 2. the sphere interpolated at the ray's time (centre along a chord of the path, radius
+//!    interpolated too), which holds the triangle at that time;
 //! 3. the triangle built at the ray's time.
 //!
 //! [`MotionStats`] counts what each stage rejected; [`Stages`] turns the sphere stages off, for
 //! the ablation in `docs/performance.md` and as the oracle that proves them conservative (with
 //! or without them, every hit is bit-identical). The grid lists an MB triangle in every cell that
-//! its motion's swept prisms reach ([`sweep`]).
+//! the prisms swept by its spans reach ([`sweep`]).
 //!
-//! Storage is the caller's: the MB triangles, their keys (`K` consecutive [`Triangle`]s each),
-//! optional key normals beside the keys, and the segment bounds ([`Segment`], `K - 1` each,
-//! written by [`bound_motion`]).
+//! Storage is the caller's, four slices written once ([`bound_motion`]): the MB triangles; their
+//! keys (`K` consecutive [`Triangle`]s each) with optional key normals beside them; their
+//! segments ([`Segment`], `K - 1` each: the inner Bézier control points, so that the triangle at a
+//! time reads two keys and one segment); and their spans ([`Span`], `S` per segment: the
+//! interpolated spheres and the prisms' pads).
+//!
+//! Scene fragment (keys over the frame; the camera's `shutter` picks the part an image sees):
+//! ```toml
+//! [[objects]]
+//! shape = "cube"
+//! motion = { transforms = [
+//!     { scale = 0.4, rotate = [0, 0, 0], translate = [0, 0.2, 0] },
+//!     { scale = 0.4, rotate = [0, 60, 0], translate = [0, 0.6, 0] },
+//!     { scale = 0.4, rotate = [0, 120, 0], translate = [0, 1.0, 0] },
+//! ] }
+//! ```
 
 pub mod bound;
 pub mod spline;

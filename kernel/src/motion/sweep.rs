@@ -1,11 +1,13 @@
 //! Which grid cells a moving triangle must be listed in: the cells that meet the prism its
-//! motion sweeps, segment by segment.
+//! motion sweeps, span by span.
 //!
-//! Between two keys the chord motion `lerp(a_i, b_i, w)` moves each point of the triangle along a
-//! straight line, so the swept solid lies in the convex hull of the six vertices `a_0..a_2`,
-//! `b_0..b_2` (a triangular prism, twisted when the motion is not a translation). A segment of a
-//! spline stays within [`Segment::pad`](super::Segment::pad) of that solid, so a cell
-//! grown by the pad that misses the hull cannot meet the triangle at any time of the segment.
+//! Between the end triangles `a` and `b` of a span the chord motion `lerp(a_i, b_i, u)` moves each
+//! point of the triangle along a straight line, so the swept solid lies in the convex hull of the
+//! six vertices `a_0..a_2`, `b_0..b_2` (a triangular prism, twisted when the motion is not a
+//! translation). The spline stays within [`Span::pad`](super::Span::pad) of that solid, so a cell
+//! grown by the pad that misses the hull cannot meet the triangle at any time of the span. A
+//! cheaper pre-check runs first: the span's two spheres hold it, so a cell outside their box is
+//! missed ([`Motion::may_overlap`](super::Motion::may_overlap)).
 //!
 //! The test is a separating-axis test of the hull against the box. Any axis on which the
 //! projections of the six vertices and of the box are disjoint proves the two disjoint, so testing
