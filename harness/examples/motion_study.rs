@@ -2,7 +2,8 @@
 //! frozen at mid-frame (the same scene, static), for small and large motion, rigid and deforming,
 //! with both bounding spheres, the whole-motion sphere alone, and neither (the ablation). Prints a
 //! Markdown table of median render times (each variant timed in turn, round after round, so that
-//! the machine's drift hits all alike) and the MB test counters.
+//! the machine's drift hits all alike), the grid build times (one build each) and the MB test
+//! counters.
 //!
 //! `cargo run --release -p fuji-harness --example motion_study [ROUNDS [CASE]]` (CASE: a part of
 //! a case's name, to run that case alone)
@@ -11,6 +12,7 @@ use fuji_harness::accel::Accels;
 use fuji_harness::build::{self, Built, Source};
 use fuji_harness::render::{self, Options};
 use fuji_kernel::motion::{MotionStats, Stages};
+use fuji_kernel::scene::{Scene, Settings};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -89,25 +91,23 @@ fn load(text: String) -> Built {
     build::build(&src.parse().expect("parse"), &src, &Default::default()).expect("build")
 }
 
-/// References per MB triangle in the grid over the moving triangles.
-fn refs_per_triangle(built: &Built) -> f64 {
-    let accels = Accels::build(built, true).expect("grid");
-    accels.motion_grid.map_or(0.0, |g| {
-        g.stats(built.motion.triangles.len()).refs_per_triangle
-    })
-}
-
-/// Seconds to build the grids, seconds to render, and the MB counters.
-fn time(built: &Built, stages: Stages) -> (f64, f64, MotionStats) {
-    let mut built = built.clone();
-    built.settings.motion_stages = stages;
-    let start = Instant::now();
-    let accels = Accels::build(&built, true).expect("grid");
-    let build = start.elapsed().as_secs_f64();
-    let scene = accels.scene(&built).expect("scene");
+/// Seconds to render `scene` with sphere stages `stages`, and the MB counters.
+fn time(scene: &Scene, stages: Stages) -> (f64, MotionStats) {
+    let settings = Settings {
+        motion_stages: stages,
+        ..*scene.settings()
+    };
+    let scene = scene.with_settings(settings).expect("settings");
     let start = Instant::now();
     let (_, stats) = render::render(&scene, &Options::default()).expect("render");
-    (build, start.elapsed().as_secs_f64(), stats.motion)
+    (start.elapsed().as_secs_f64(), stats.motion)
+}
+
+/// The grids of `built` and the seconds they took.
+fn build_grids(built: &Built) -> (Accels, f64) {
+    let start = Instant::now();
+    let accels = Accels::build(built, true).expect("grid");
+    (accels, start.elapsed().as_secs_f64())
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -140,29 +140,31 @@ fn main() {
     for (name, motion) in cases.into_iter().filter(|(n, _)| n.contains(&only)) {
         let moving = load(scene(&motion));
         let frozen = moving.posed(0.5).expect("posed");
-        let variants: [(&Built, Stages); 4] = [
-            (&frozen, Stages::ALL),
-            (&moving, Stages::ALL),
-            (&moving, whole_only),
-            (&moving, Stages::NONE),
+        let (frozen_grids, frozen_build) = build_grids(&frozen);
+        let (moving_grids, moving_build) = build_grids(&moving);
+        let refs = moving_grids.motion_grid.as_ref().map_or(0.0, |g| {
+            g.stats(moving.motion.triangles.len()).refs_per_triangle
+        });
+        let frozen_scene = frozen_grids.scene(&frozen).expect("scene");
+        let moving_scene = moving_grids.scene(&moving).expect("scene");
+        let variants: [(&Scene, Stages); 4] = [
+            (&frozen_scene, Stages::ALL),
+            (&moving_scene, Stages::ALL),
+            (&moving_scene, whole_only),
+            (&moving_scene, Stages::NONE),
         ];
         let mut times = vec![Vec::new(); variants.len()];
-        let mut builds = vec![Vec::new(); 2];
         let mut stats = MotionStats::default();
         for _ in 0..rounds {
-            for (i, (b, st)) in variants.iter().enumerate() {
-                let (build, t, s) = time(b, *st);
+            for (i, (scene, st)) in variants.iter().enumerate() {
+                let (t, s) = time(scene, *st);
                 times[i].push(t);
-                if i < 2 {
-                    builds[i].push(build);
-                }
                 if i == 1 {
                     stats = s;
                 }
             }
         }
         let t: Vec<f64> = times.into_iter().map(median).collect();
-        let b: Vec<f64> = builds.into_iter().map(median).collect();
         let camera =
             f64::from(moving.settings.width * moving.settings.height * moving.settings.spp);
         let pct = |x: u64| 100.0 * x as f64 / stats.tests.max(1) as f64;
@@ -175,9 +177,9 @@ fn main() {
             t[2] / t[0],
             t[3],
             t[3] / t[0],
-            b[0],
-            b[1],
-            refs_per_triangle(&moving),
+            frozen_build,
+            moving_build,
+            refs,
             stats.tests as f64 / camera,
             pct(stats.rejected_whole),
             pct(stats.rejected_at_time),

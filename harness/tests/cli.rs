@@ -551,8 +551,20 @@ fn stats_report_motion_stages() {
         let out = fuji(
             dir.path(),
             &[
-                "render", scene, "-o", &png, "--width", "24", "--height", "16", "--spp", "2",
-                "--motion-stages", stages, "--stats", &json,
+                "render",
+                scene,
+                "-o",
+                &png,
+                "--width",
+                "24",
+                "--height",
+                "16",
+                "--spp",
+                "2",
+                "--motion-stages",
+                stages,
+                "--stats",
+                &json,
             ],
         );
         assert!(out.status.success(), "{}", stderr(&out));
@@ -574,7 +586,10 @@ fn stats_report_motion_stages() {
         match stages {
             "all" => assert!(n("rejected_by_sphere_at_time") > 0),
             "whole" => assert_eq!(n("rejected_by_sphere_at_time"), 0),
-            _ => assert_eq!(n("rejected_by_whole_sphere") + n("rejected_by_sphere_at_time"), 0),
+            _ => assert_eq!(
+                n("rejected_by_whole_sphere") + n("rejected_by_sphere_at_time"),
+                0
+            ),
         }
         tests.push(n("tests"));
         images.push(std::fs::read(dir.path().join(&png)).unwrap());
@@ -582,7 +597,12 @@ fn stats_report_motion_stages() {
     assert!(images.iter().all(|i| *i == images[0]));
     assert!(tests.iter().all(|t| *t == tests[0]), "{tests:?}");
     // A static scene has no motion entry.
-    let out = fuji(dir.path(), &["render", "--width", "8", "--height", "8", "--stats", "s.json"]);
+    let out = fuji(
+        dir.path(),
+        &[
+            "render", "--width", "8", "--height", "8", "--stats", "s.json",
+        ],
+    );
     assert!(out.status.success());
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();

@@ -238,7 +238,13 @@ mod tests {
                 let [x, y] = p.stratified_2d(DIM_PIXEL);
                 let [lu, lv] = p.disc_point(DIM_LENS);
                 strata[(t * spp as f32) as usize] += 1;
-                let v = [f64::from(t), f64::from(x), f64::from(y), f64::from(lu), f64::from(lv)];
+                let v = [
+                    f64::from(t),
+                    f64::from(x),
+                    f64::from(y),
+                    f64::from(lu),
+                    f64::from(lv),
+                ];
                 for k in 0..5 {
                     sums[k] += v[k];
                     squares[k] += v[k] * v[k];
@@ -254,7 +260,10 @@ mod tests {
             let cov = products[k] / n - sums[0] / n * sums[k + 1] / n;
             let var = |i: usize| squares[i] / n - (sums[i] / n) * (sums[i] / n);
             let rho = cov / libm::sqrt(var(0) * var(k + 1));
-            assert!(rho.abs() < 0.02, "time against dimension {k}: correlation {rho}");
+            assert!(
+                rho.abs() < 0.02,
+                "time against dimension {k}: correlation {rho}"
+            );
         }
     }
     use proptest::prelude::*;

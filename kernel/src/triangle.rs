@@ -125,6 +125,7 @@ pub struct ShearedRay {
     cull_back: bool,
     dir: Vec3,
     time: f32,
+    sphere: crate::motion::bound::SphereRay,
 }
 
 impl ShearedRay {
@@ -157,6 +158,7 @@ impl ShearedRay {
             cull_back: ray.cull_back,
             dir: d,
             time: ray.time,
+            sphere: crate::motion::bound::SphereRay::new(ray.origin, d, ray.tmin, ray.tmax),
         }
     }
 
@@ -264,7 +266,16 @@ impl ShearedRay {
 
     /// The same prepared ray with a new interval end.
     pub fn with_tmax(self, tmax: f32) -> Self {
-        Self { tmax, ..self }
+        Self {
+            tmax,
+            sphere: self.sphere.with_tmax(tmax),
+            ..self
+        }
+    }
+
+    /// The ray prepared for bounding-sphere tests, over the same interval.
+    pub fn sphere(&self) -> &crate::motion::bound::SphereRay {
+        &self.sphere
     }
 }
 

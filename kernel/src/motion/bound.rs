@@ -309,22 +309,62 @@ pub fn bound_motion(
 /// far above the few units in the last place by which either test can err.
 #[inline]
 pub fn may_meet(centre: Vec3, radius: f32, origin: Vec3, dir: Vec3, tmin: f32, tmax: f32) -> bool {
-    let oc = origin - centre;
-    let dd = dir.dot(dir);
-    let s = -oc.dot(dir) / dd;
-    if !s.is_finite() {
-        return true;
+    SphereRay::new(origin, dir, tmin, tmax).may_meet(centre, radius)
+}
+
+/// A ray prepared for many sphere tests: the reciprocal of its squared length and the magnitude
+/// of its origin, computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SphereRay {
+    origin: Vec3,
+    dir: Vec3,
+    inv_len2: f32,
+    origin_mag: f32,
+    tmin: f32,
+    tmax: f32,
+}
+
+impl SphereRay {
+    /// Prepares the segment `(tmin, tmax)` of `origin + t dir`.
+    #[inline]
+    pub fn new(origin: Vec3, dir: Vec3, tmin: f32, tmax: f32) -> Self {
+        Self {
+            origin,
+            dir,
+            inv_len2: 1.0 / dir.dot(dir),
+            origin_mag: origin.abs().max_element(),
+            tmin,
+            tmax,
+        }
     }
-    let s = s.max(tmin).min(tmax);
-    let ds = dir * s;
-    let q = oc + ds;
-    let scale = origin.abs().max_element()
-        + centre.abs().max_element()
-        + oc.abs().max_element()
-        + ds.abs().max_element()
-        + radius;
-    let limit = radius + scale * (1.0 / 65_536.0);
-    !(q.dot(q) > limit * limit)
+
+    /// The same ray with another interval end.
+    #[inline]
+    pub fn with_tmax(self, tmax: f32) -> Self {
+        Self { tmax, ..self }
+    }
+
+    /// [`may_meet`] for this ray. The closest parameter is found with the reciprocal rather than
+    /// a division: an error of a few units in the last place in it raises the distance only by
+    /// their square, far inside the margin.
+    #[inline]
+    pub fn may_meet(&self, centre: Vec3, radius: f32) -> bool {
+        let oc = self.origin - centre;
+        let s = -oc.dot(self.dir) * self.inv_len2;
+        if !s.is_finite() {
+            return true;
+        }
+        let s = s.max(self.tmin).min(self.tmax);
+        let ds = self.dir * s;
+        let q = oc + ds;
+        let scale = self.origin_mag
+            + centre.abs().max_element()
+            + oc.abs().max_element()
+            + ds.abs().max_element()
+            + radius;
+        let limit = radius + scale * (1.0 / 65_536.0);
+        !(q.dot(q) > limit * limit)
+    }
 }
 
 #[cfg(test)]

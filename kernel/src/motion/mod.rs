@@ -177,14 +177,12 @@ impl<'a> Parts<'a> {
         Some((span, (x - j as f32).clamp(0.0, 1.0)))
     }
 
-    /// Span `k` (of all the triangle's spans) with its end triangles.
-    fn span_ends(&self, k: usize) -> Option<(&'a Span, Triangle, Triangle)> {
+    /// The triangle at the start (`end == 0`) or end (`end == 1`) of span `k` (of all the
+    /// triangle's spans).
+    fn span_end(&self, k: usize, end: usize) -> Option<Triangle> {
         let per = self.m.spans as usize;
-        let (s, j) = (k / per, k % per);
-        let h = 1.0 / per as f32;
-        let a = at(self.keys, self.segments, s, j as f32 * h)?;
-        let b = at(self.keys, self.segments, s, (j + 1) as f32 * h)?;
-        Some((self.spans.get(k)?, a, b))
+        let (s, j) = (k / per, k % per + end);
+        at(self.keys, self.segments, s, j as f32 / per as f32)
     }
 }
 
@@ -341,12 +339,15 @@ impl<'a> Motion<'a> {
     pub fn bounds(&self, i: u32) -> Option<Aabb> {
         let p = self.parts(i)?;
         let mut b = Aabb::EMPTY;
-        for k in 0..p.spans.len() {
-            let (span, start, end) = p.span_ends(k)?;
+        // A span starts where the one before it ends (up to rounding, inside the pads).
+        let mut start = p.span_end(0, 0)?;
+        for (k, span) in p.spans.iter().enumerate() {
+            let end = p.span_end(k, 1)?;
             let pad = Vec3::splat(span.pad);
             for v in start.v.iter().chain(&end.v) {
                 b = b.grow(*v - pad).grow(*v + pad);
             }
+            start = end;
         }
         (!b.is_empty()).then_some(b)
     }
@@ -357,21 +358,25 @@ impl<'a> Motion<'a> {
         let Some(p) = self.parts(i) else {
             return false;
         };
-        (0..p.spans.len()).any(|k| {
+        let mut carried: Option<(usize, Triangle)> = None;
+        for (k, span) in p.spans.iter().enumerate() {
             // The span's spheres hold it: their box, against the cell, rejects most spans
             // before their end triangles are built.
-            if let Some(span) = p.spans.get(k) {
-                let r = Vec3::new(span.radius[0], span.radius[0], span.radius[0]);
-                let q = Vec3::splat(span.radius[1]);
-                let lo = (span.centre[0] - r).min(span.centre[1] - q);
-                let hi = (span.centre[0] + r).max(span.centre[1] + q);
-                if (lo - centre).cmpgt(half).any() || (hi - centre).cmplt(-half).any() {
-                    return false;
-                }
+            let (r, q) = (Vec3::splat(span.radius[0]), Vec3::splat(span.radius[1]));
+            let lo = (span.centre[0] - r).min(span.centre[1] - q);
+            let hi = (span.centre[0] + r).max(span.centre[1] + q);
+            if (lo - centre).cmpgt(half).any() || (hi - centre).cmplt(-half).any() {
+                continue;
             }
-            let Some((span, start, end)) = p.span_ends(k) else {
+            // A span starts where the one before it ends (up to rounding, inside the pads).
+            let start = match carried {
+                Some((j, t)) if j + 1 == k => Some(t),
+                _ => p.span_end(k, 0),
+            };
+            let (Some(start), Some(end)) = (start, p.span_end(k, 1)) else {
                 return true;
             };
+            carried = Some((k, end));
             let (a, b) = (&start.v, &end.v);
             let grown = half + Vec3::splat(span.pad);
             // The triangle at the span's start against the box grown by the path's extent (see
@@ -382,14 +387,19 @@ impl<'a> Motion<'a> {
                 .max((b[1] - a[1]).abs())
                 .max((b[2] - a[2]).abs());
             let near = crate::overlap::triangle_box(a, centre, grown + extent);
-            if !near || extent.cmple(half * 0.25).all() {
-                return near;
+            if !near {
+                continue;
             }
-            // A key triangle inside the box settles it: the sweep holds both end triangles.
-            crate::overlap::triangle_box(a, centre, grown)
+            // A span end inside the box settles it: the sweep holds both end triangles.
+            if extent.cmple(half * 0.25).all()
+                || crate::overlap::triangle_box(a, centre, grown)
                 || crate::overlap::triangle_box(b, centre, grown)
                 || sweep::prism_box(a, b, centre, grown)
-        })
+            {
+                return true;
+            }
+        }
+        false
     }
 
     /// The hit of the prepared ray with MB triangle `i` at the ray's time, tagged `tag`, after the
@@ -405,9 +415,9 @@ impl<'a> Motion<'a> {
     ) -> Option<Hit> {
         let p = self.parts(i)?;
         stats.tests += 1;
-        let (o, d, tmin, tmax) = (ray.origin(), ray.dir(), ray.tmin(), ray.tmax());
+        let sphere_ray = ray.sphere();
         let whole = &p.m.bound;
-        if stages.whole && !bound::may_meet(whole.centre, whole.radius, o, d, tmin, tmax) {
+        if stages.whole && !sphere_ray.may_meet(whole.centre, whole.radius) {
             stats.rejected_whole += 1;
             return None;
         }
@@ -415,7 +425,7 @@ impl<'a> Motion<'a> {
         if stages.at_time {
             let (span, u) = p.span(s, w)?;
             let sphere = span.at(u);
-            if !bound::may_meet(sphere.centre, sphere.radius, o, d, tmin, tmax) {
+            if !sphere_ray.may_meet(sphere.centre, sphere.radius) {
                 stats.rejected_at_time += 1;
                 return None;
             }
