@@ -283,7 +283,7 @@ fn grid_lists_every_mb_triangle_in_every_cell_it_meets() {
         .run(
             &(
                 prop::collection::vec(keys(), 1..40),
-                prop::collection::vec(0.0f32..=1.0, 8),
+                prop::collection::vec(0.0f32..=1.0, 30),
             ),
             |(lists, times)| {
                 let store = Store::of(&lists);
@@ -327,7 +327,7 @@ fn grid_lists_every_mb_triangle_in_every_cell_it_meets() {
     // The padding's cost: references against the cells the sampled triangles actually meet.
     let (listed, needed) = (listed.get(), needed.get());
     println!(
-        "MB grid: {listed} references for {needed} cells met at 10 sampled times ({:.2}x)",
+        "MB grid: {listed} references for {needed} cells met at 32 sampled times ({:.2}x)",
         listed as f64 / needed.max(1) as f64
     );
     assert!(listed >= needed);
