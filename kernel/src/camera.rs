@@ -47,6 +47,9 @@ pub struct Camera {
     up_unit: Vec3,
     lens_radius: f32,
     focal_distance: f32,
+    half_width: f32,
+    half_height: f32,
+    size: [f32; 2],
 }
 
 impl Camera {
@@ -100,6 +103,9 @@ impl Camera {
             up_unit: true_up,
             lens_radius: 0.0,
             focal_distance: 1.0,
+            half_width: half * aspect,
+            half_height: half,
+            size: [width as f32, height as f32],
         })
     }
 
@@ -142,6 +148,28 @@ impl Camera {
     /// The instant at fraction `u` in `[0, 1)` of the shutter interval.
     pub fn time(&self, u: f32) -> f32 {
         self.shutter[0] + (self.shutter[1] - self.shutter[0]) * u
+    }
+
+    /// The view-space coordinates of `p`: along the right, up and viewing directions, measured
+    /// from the camera's position.
+    pub fn to_view(&self, p: Vec3) -> Vec3 {
+        let d = p - self.position;
+        Vec3::new(
+            d.dot(self.right_unit),
+            d.dot(self.up_unit),
+            d.dot(self.forward),
+        )
+    }
+
+    /// The raster position (pixel units, `y` down) of a view-space point in front of the camera
+    /// (`v.z > 0`), in `f64`: the inverse of [`Camera::ray`]'s mapping, up to rounding.
+    pub fn view_to_raster(&self, v: [f64; 3]) -> [f64; 2] {
+        let sx = v[0] / (v[2] * f64::from(self.half_width));
+        let sy = v[1] / (v[2] * f64::from(self.half_height));
+        [
+            (sx + 1.0) * 0.5 * f64::from(self.size[0]),
+            (1.0 - sy) * 0.5 * f64::from(self.size[1]),
+        ]
     }
 
     /// The primary ray through raster position `(x, y)` (pixel units, `y` down) at shutter

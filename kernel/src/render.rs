@@ -85,7 +85,8 @@ pub fn render_pixel(scene: &Scene, x: u32, y: u32, stats: &mut RayStats) -> Vec3
             camera.ray(x as f32 + jx, y as f32 + jy, time)
         };
         stats.camera += 1;
-        let l = radiance(scene, ray, &sampler, stats);
+        // Camera rays cull back faces, as reflection and shadow rays in air do.
+        let l = radiance(scene, ray.culling(true), &sampler, stats);
         if l.is_finite() {
             sum += l;
         } else {

@@ -380,3 +380,48 @@ fn bad_calls_are_refused() {
         Some(SceneError::BadBackground)
     );
 }
+
+/// Camera rays cull back faces: a quad seen from behind is not there, from the front it is.
+#[test]
+fn camera_rays_cull_back_faces() {
+    let floor = quad();
+    let shading = [Shading::flat(0); 2];
+    let materials = [Material::DEFAULT];
+    let lights = [Light::point(Vec3::new(0.0, 2.0, 0.0), Vec3::splat(4.0))];
+    let settings = Settings {
+        width: 2,
+        height: 2,
+        spp: 1,
+        background: Vec3::new(0.0, 0.0, 1.0),
+        ..Settings::DEFAULT
+    };
+    let seen_from = |y: f32| {
+        let cam = Camera::look_at(
+            Vec3::new(0.0, y, 0.01),
+            Vec3::ZERO,
+            Vec3::Y,
+            40.0,
+            2,
+            2,
+            [0.0; 2],
+        )
+        .unwrap();
+        let scene = Scene::new(
+            &floor,
+            &shading,
+            &materials,
+            &lights,
+            cam,
+            settings,
+            Accel::Brute,
+        )
+        .unwrap();
+        render_pixel(&scene, 0, 0, &mut RayStats::default())
+    };
+    assert_eq!(
+        seen_from(-1.0),
+        Vec3::new(0.0, 0.0, 1.0),
+        "the back face was seen"
+    );
+    assert_ne!(seen_from(1.0), Vec3::new(0.0, 0.0, 1.0));
+}
