@@ -4,7 +4,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use fuji_harness::accel::Accels;
 use fuji_harness::build::{self, Overrides};
 use fuji_harness::error::{Error, Result};
-use fuji_harness::render::{self, Options};
+use fuji_harness::render::{self, Options, Primary};
 use fuji_harness::stats::{MotionReport, Rays, Report, Times};
 use fuji_harness::{DEFAULT_SCENE, compare, image};
 use fuji_kernel::motion::Stages;
@@ -50,6 +50,16 @@ enum MotionStagesArg {
     None,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum PrimaryArg {
+    /// The scanline pass for a pinhole camera on a static scene, tracing otherwise.
+    Auto,
+    /// The scanline pass (scenes it cannot render are traced).
+    Scanline,
+    /// Trace every camera ray.
+    Ray,
+}
+
 #[derive(Args, Debug, Clone)]
 struct RenderArgs {
     /// The scene file (TOML); the built-in scene if omitted.
@@ -82,6 +92,9 @@ struct RenderArgs {
     /// image, bit for bit.
     #[arg(long, value_enum, default_value_t = MotionStagesArg::All)]
     motion_stages: MotionStagesArg,
+    /// How primary visibility is found: rasterized (the hybrid engine) or traced.
+    #[arg(long, value_enum, default_value_t = PrimaryArg::Auto)]
+    primary: PrimaryArg,
     /// Write statistics (rays by kind, triangles, time per phase) as JSON to this file.
     #[arg(long, value_name = "FILE.json")]
     stats: Option<PathBuf>,
@@ -139,6 +152,11 @@ fn run_render(args: &RenderArgs) -> Result<()> {
         &Options {
             threads: Some(threads),
             progress: true,
+            primary: match args.primary {
+                PrimaryArg::Auto => Primary::Auto,
+                PrimaryArg::Scanline => Primary::Scanline,
+                PrimaryArg::Ray => Primary::Ray,
+            },
         },
     )?;
     let render_ms = ms(start);

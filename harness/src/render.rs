@@ -7,7 +7,8 @@
 //! their sum does not depend on order either.
 
 use crate::error::{Error, Result};
-use fuji_kernel::render::{Tile, render_tile, tiles};
+use fuji_kernel::raster::{self, TileBuffers};
+use fuji_kernel::render::{Tile, render_tile, render_tile_scanline, scanline_applies, tiles};
 use fuji_kernel::scene::Scene;
 use fuji_kernel::stats::RayStats;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -59,6 +60,26 @@ impl Frame {
     }
 }
 
+/// How primary visibility is found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Primary {
+    /// Camera rays are traced.
+    #[default]
+    Ray,
+    /// The scanline pass finds what each camera sample sees (pinhole cameras on static scenes;
+    /// other scenes are traced).
+    Scanline,
+    /// The scanline pass where it applies, tracing elsewhere.
+    Auto,
+}
+
+impl Primary {
+    /// Whether `scene` is rendered with the scanline pass under this choice.
+    pub fn uses_scanline(self, scene: &Scene) -> bool {
+        self != Primary::Ray && scanline_applies(scene)
+    }
+}
+
 /// How to run a render.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Options {
@@ -66,6 +87,57 @@ pub struct Options {
     pub threads: Option<usize>,
     /// Show a progress bar (only ever drawn when stderr is a terminal).
     pub progress: bool,
+    /// How primary visibility is found.
+    pub primary: Primary,
+}
+
+/// The static triangles each tile's samples may see, in triangle order: the bins of the scanline
+/// pass, one per tile of [`tiles`] at [`TILE_SIZE`].
+pub fn bin_triangles(scene: &Scene) -> Vec<Vec<u32>> {
+    let s = scene.settings();
+    let cols = s.width.div_ceil(TILE_SIZE) as usize;
+    let rows = s.height.div_ceil(TILE_SIZE) as usize;
+    let mut bins = vec![Vec::new(); cols * rows];
+    for i in 0..scene.triangles().len() as u32 {
+        let Some([x0, y0, x1, y1]) = raster::screen_rect(scene, i) else {
+            continue;
+        };
+        for ty in (y0 / TILE_SIZE) as usize..=(y1 / TILE_SIZE) as usize {
+            for tx in (x0 / TILE_SIZE) as usize..=(x1 / TILE_SIZE) as usize {
+                if let Some(bin) = bins.get_mut(ty * cols + tx) {
+                    bin.push(i);
+                }
+            }
+        }
+    }
+    bins
+}
+
+/// Renders one tile (the `index`-th of [`tiles`]) into a fresh buffer.
+fn render_one(
+    scene: &Scene,
+    tile: Tile,
+    index: usize,
+    bins: Option<&[Vec<u32>]>,
+) -> Result<(Vec<f32>, RayStats)> {
+    let mut buf = vec![0.0f32; tile.buffer_len()];
+    let stats = match bins {
+        None => render_tile(scene, tile, &mut buf),
+        Some(bins) => {
+            let n = raster::buffer_len(&tile, scene.settings().spp);
+            let (mut samples, mut depth, mut visible) =
+                (vec![[0i64; 2]; n], vec![0.0f64; n], vec![0u32; n]);
+            let mut buffers = TileBuffers {
+                samples: &mut samples,
+                depth: &mut depth,
+                visible: &mut visible,
+            };
+            let candidates = bins.get(index).map_or(&[][..], Vec::as_slice);
+            render_tile_scanline(scene, tile, candidates, &mut buffers, &mut buf)
+        }
+    }
+    .map_err(|e| Error::Render(format!("{e:?}")))?;
+    Ok((buf, stats))
 }
 
 /// Renders the whole image of `scene`.
@@ -93,12 +165,15 @@ pub fn render(scene: &Scene, options: &Options) -> Result<(Frame, RayStats)> {
         ProgressBar::hidden()
     };
 
+    let bins = options
+        .primary
+        .uses_scanline(scene)
+        .then(|| pool.install(|| bin_triangles(scene)));
     let rendered: Vec<(Tile, Vec<f32>, RayStats)> = pool.install(|| {
         all.par_iter()
-            .map(|&tile| {
-                let mut buf = vec![0.0f32; tile.buffer_len()];
-                let stats = render_tile(scene, tile, &mut buf)
-                    .map_err(|e| Error::Render(format!("{e:?}")))?;
+            .enumerate()
+            .map(|(index, &tile)| {
+                let (buf, stats) = render_one(scene, tile, index, bins.as_deref())?;
                 bar.inc(1);
                 Ok((tile, buf, stats))
             })

@@ -172,6 +172,11 @@ impl Camera {
         ]
     }
 
+    /// The image size in pixels, as numbers.
+    pub fn image_size(&self) -> [f32; 2] {
+        self.size
+    }
+
     /// The primary ray through raster position `(x, y)` (pixel units, `y` down) at shutter
     /// fraction `time_u`. The direction is normalized, so `t` is a distance.
     pub fn ray(&self, x: f32, y: f32, time_u: f32) -> Ray {

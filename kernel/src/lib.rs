@@ -76,6 +76,7 @@ pub mod normals;
 pub mod offset;
 pub mod overlap;
 pub mod primitives;
+pub mod raster;
 pub mod ray;
 pub mod render;
 pub mod rng;

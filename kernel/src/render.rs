@@ -4,10 +4,12 @@
 //! (seed, pixel index in the whole image, sample index), summed in sample order and divided by the
 //! sample count. Tiles therefore compose into the same bits whatever their size, order or thread.
 
+use crate::ray::Ray;
 use crate::sampler::{DIM_LENS, DIM_PIXEL, DIM_TIME, PixelSampler};
 use crate::scene::Scene;
-use crate::shade::radiance;
+use crate::shade::{radiance, radiance_from};
 use crate::stats::RayStats;
+use crate::triangle::ShearedRay;
 use glam::Vec3;
 
 /// A rectangle of the image, in pixels.
@@ -64,29 +66,43 @@ pub enum RenderError {
     },
 }
 
-/// The linear RGB value of pixel `(x, y)`.
-pub fn render_pixel(scene: &Scene, x: u32, y: u32, stats: &mut RayStats) -> Vec3 {
+/// The camera ray of sample `s` of pixel `(x, y)`, and its sampler. Camera rays cull back faces,
+/// as reflection and shadow rays in air do.
+pub fn camera_sample(scene: &Scene, x: u32, y: u32, s: u32) -> (Ray, PixelSampler) {
     let settings = scene.settings();
     let pixel = y.wrapping_mul(settings.width).wrapping_add(x);
+    let sampler = PixelSampler::new(settings.seed, pixel, s, settings.spp);
+    let [jx, jy] = sampler.stratified_2d(DIM_PIXEL);
+    let time = sampler.stratified_1d(DIM_TIME);
+    let camera = scene.camera();
+    let ray = if camera.has_lens() {
+        camera.lens_ray(
+            x as f32 + jx,
+            y as f32 + jy,
+            time,
+            sampler.disc_point(DIM_LENS),
+        )
+    } else {
+        camera.ray(x as f32 + jx, y as f32 + jy, time)
+    };
+    (ray.culling(true), sampler)
+}
+
+/// Pixel `(x, y)` from its samples' radiances given by `sample(s, ray, sampler)`: summed in
+/// sample order, non-finite ones counted and replaced by black, divided by the count.
+fn pixel_of(
+    scene: &Scene,
+    x: u32,
+    y: u32,
+    stats: &mut RayStats,
+    mut sample: impl FnMut(u32, Ray, &PixelSampler, &mut RayStats) -> Vec3,
+) -> Vec3 {
+    let settings = scene.settings();
     let mut sum = Vec3::ZERO;
     for s in 0..settings.spp {
-        let sampler = PixelSampler::new(settings.seed, pixel, s, settings.spp);
-        let [jx, jy] = sampler.stratified_2d(DIM_PIXEL);
-        let time = sampler.stratified_1d(DIM_TIME);
-        let camera = scene.camera();
-        let ray = if camera.has_lens() {
-            camera.lens_ray(
-                x as f32 + jx,
-                y as f32 + jy,
-                time,
-                sampler.disc_point(DIM_LENS),
-            )
-        } else {
-            camera.ray(x as f32 + jx, y as f32 + jy, time)
-        };
+        let (ray, sampler) = camera_sample(scene, x, y, s);
         stats.camera += 1;
-        // Camera rays cull back faces, as reflection and shadow rays in air do.
-        let l = radiance(scene, ray.culling(true), &sampler, stats);
+        let l = sample(s, ray, &sampler, stats);
         if l.is_finite() {
             sum += l;
         } else {
@@ -96,8 +112,82 @@ pub fn render_pixel(scene: &Scene, x: u32, y: u32, stats: &mut RayStats) -> Vec3
     sum / settings.spp as f32
 }
 
-/// Renders `tile` of `scene` into `out`, row-major linear RGB, three `f32` per pixel.
-pub fn render_tile(scene: &Scene, tile: Tile, out: &mut [f32]) -> Result<RayStats, RenderError> {
+/// The linear RGB value of pixel `(x, y)`, every camera ray traced.
+pub fn render_pixel(scene: &Scene, x: u32, y: u32, stats: &mut RayStats) -> Vec3 {
+    pixel_of(scene, x, y, stats, |_, ray, sampler, stats| {
+        radiance(scene, ray, sampler, stats)
+    })
+}
+
+/// What the camera sample sees according to the scanline pass's `visible` triangle: its hit by
+/// the sample's own ray (watertight test) shaded as the ray path shades it; the background when
+/// nothing covers the sample; the traced ray when the ray misses its rasterized triangle.
+fn scanline_sample(
+    scene: &Scene,
+    visible: u32,
+    ray: Ray,
+    sampler: &PixelSampler,
+    stats: &mut RayStats,
+) -> Vec3 {
+    if visible == crate::raster::NONE {
+        return scene.settings().background;
+    }
+    let hit = scene
+        .triangles()
+        .get(visible as usize)
+        .and_then(|tri| ShearedRay::new(&ray).intersect(tri, visible));
+    match hit {
+        Some(hit) => radiance_from(scene, ray, hit, sampler, stats),
+        None => radiance(scene, ray, sampler, stats),
+    }
+}
+
+/// Renders `tile` with primary visibility from the scanline pass: `candidates` are the static
+/// triangles binned to the tile, `buffers` the tile's per-sample storage. For a pinhole camera on
+/// a scene without moving triangles; any other scene is traced ([`render_tile`]).
+pub fn render_tile_scanline(
+    scene: &Scene,
+    tile: Tile,
+    candidates: &[u32],
+    buffers: &mut crate::raster::TileBuffers,
+    out: &mut [f32],
+) -> Result<RayStats, RenderError> {
+    if !scanline_applies(scene) {
+        return render_tile(scene, tile, out);
+    }
+    check(scene, &tile, out)?;
+    crate::raster::rasterize_tile(scene, &tile, candidates, buffers)
+        .map_err(|_| RenderError::TileOutOfImage)?;
+    let mut stats = RayStats::default();
+    let spp = scene.settings().spp as usize;
+    let mut pixels = out.chunks_exact_mut(3);
+    let mut k = 0usize;
+    for y in tile.y..tile.y + tile.height {
+        for x in tile.x..tile.x + tile.width {
+            let visible = &buffers.visible[k * spp..(k + 1) * spp];
+            let c = pixel_of(scene, x, y, &mut stats, |s, ray, sampler, stats| {
+                let v = visible
+                    .get(s as usize)
+                    .copied()
+                    .unwrap_or(crate::raster::NONE);
+                scanline_sample(scene, v, ray, sampler, stats)
+            });
+            if let Some(px) = pixels.next() {
+                px.copy_from_slice(&c.to_array());
+            }
+            k += 1;
+        }
+    }
+    Ok(stats)
+}
+
+/// Whether the scanline pass can find this scene's primary visibility: a pinhole camera and no
+/// moving triangles (depth of field and motion blur are traced).
+pub fn scanline_applies(scene: &Scene) -> bool {
+    !scene.camera().has_lens() && scene.motion().is_empty()
+}
+
+fn check(scene: &Scene, tile: &Tile, out: &[f32]) -> Result<(), RenderError> {
     let settings = scene.settings();
     let inside = u64::from(tile.x) + u64::from(tile.width) <= u64::from(settings.width)
         && u64::from(tile.y) + u64::from(tile.height) <= u64::from(settings.height);
@@ -110,6 +200,12 @@ pub fn render_tile(scene: &Scene, tile: Tile, out: &mut [f32]) -> Result<RayStat
             actual: out.len(),
         });
     }
+    Ok(())
+}
+
+/// Renders `tile` of `scene` into `out`, row-major linear RGB, three `f32` per pixel.
+pub fn render_tile(scene: &Scene, tile: Tile, out: &mut [f32]) -> Result<RayStats, RenderError> {
+    check(scene, &tile, out)?;
     let mut stats = RayStats::default();
     let mut pixels = out.chunks_exact_mut(3);
     for y in tile.y..tile.y + tile.height {
@@ -121,4 +217,40 @@ pub fn render_tile(scene: &Scene, tile: Tile, out: &mut [f32]) -> Result<RayStat
         }
     }
     Ok(stats)
+}
+
+/// The primary visibility of `tile` by ray casting: per camera sample (pixel by pixel, samples in
+/// order, as [`raster::TileBuffers`](crate::raster::TileBuffers) lays them out), the index of the
+/// triangle its camera ray hits first, or [`raster::NONE`](crate::raster::NONE). What the
+/// scanline pass is compared with, and timed against.
+pub fn traced_visibility(
+    scene: &Scene,
+    tile: Tile,
+    visible: &mut [u32],
+) -> Result<(), RenderError> {
+    let spp = scene.settings().spp;
+    let n = crate::raster::buffer_len(&tile, spp);
+    if visible.len() != n {
+        return Err(RenderError::BufferLength {
+            expected: n,
+            actual: visible.len(),
+        });
+    }
+    check(scene, &tile, &[0.0; 0][..0]).or_else(|e| match e {
+        RenderError::BufferLength { .. } => Ok(()),
+        other => Err(other),
+    })?;
+    let mut k = 0;
+    for y in tile.y..tile.y + tile.height {
+        for x in tile.x..tile.x + tile.width {
+            for s in 0..spp {
+                let (ray, _) = camera_sample(scene, x, y, s);
+                visible[k] = scene
+                    .closest_hit(&ray)
+                    .map_or(crate::raster::NONE, |h| h.index);
+                k += 1;
+            }
+        }
+    }
+    Ok(())
 }

@@ -17,7 +17,7 @@ use crate::rng::unit_f32;
 use crate::sampler::{BOUNCE_DISC_JITTER, BOUNCE_DISC_ROTATION, BOUNCE_GLOSS, PixelSampler};
 use crate::scene::Scene;
 use crate::stats::RayStats;
-use crate::triangle::{Facing, unit_normal};
+use crate::triangle::{Facing, Hit, unit_normal};
 use core::f32::consts::FRAC_1_PI;
 use glam::Vec3;
 
@@ -176,6 +176,30 @@ struct Path {
 /// Paths are followed in a loop; at a dielectric, the Fresnel reflection waits on a small fixed
 /// stack while the refraction is followed, so no recursion and no allocation are needed.
 pub fn radiance(scene: &Scene, ray: Ray, sampler: &PixelSampler, stats: &mut RayStats) -> Vec3 {
+    radiance_after(scene, ray, None, sampler, stats)
+}
+
+/// [`radiance`] for a camera ray whose closest hit is already known (found by the scanline pass
+/// and confirmed by the watertight test): bit for bit what [`radiance`] returns when the scene's
+/// closest hit is `hit`.
+pub fn radiance_from(
+    scene: &Scene,
+    ray: Ray,
+    hit: Hit,
+    sampler: &PixelSampler,
+    stats: &mut RayStats,
+) -> Vec3 {
+    radiance_after(scene, ray, Some(hit), sampler, stats)
+}
+
+fn radiance_after(
+    scene: &Scene,
+    ray: Ray,
+    first: Option<Hit>,
+    sampler: &PixelSampler,
+    stats: &mut RayStats,
+) -> Vec3 {
+    let mut first = first;
     let mut pending = [None::<Path>; MAX_BRANCHES];
     let mut waiting = 0usize;
     let mut budget = MAX_BRANCHES;
@@ -187,20 +211,28 @@ pub fn radiance(scene: &Scene, ray: Ray, sampler: &PixelSampler, stats: &mut Ray
         media: Media::AIR,
     });
     while let Some(path) = next.take() {
-        follow(scene, path, sampler, stats, &mut result, &mut |branch| {
-            if budget == 0 || !(branch.throughput.max_element() >= MIN_BRANCH_WEIGHT) {
-                return false;
-            }
-            match pending.get_mut(waiting) {
-                Some(slot) => {
-                    *slot = Some(branch);
-                    waiting += 1;
-                    budget -= 1;
-                    true
+        follow(
+            scene,
+            path,
+            first.take(),
+            sampler,
+            stats,
+            &mut result,
+            &mut |branch| {
+                if budget == 0 || !(branch.throughput.max_element() >= MIN_BRANCH_WEIGHT) {
+                    return false;
                 }
-                None => false,
-            }
-        });
+                match pending.get_mut(waiting) {
+                    Some(slot) => {
+                        *slot = Some(branch);
+                        waiting += 1;
+                        budget -= 1;
+                        true
+                    }
+                    None => false,
+                }
+            },
+        );
         if waiting > 0 {
             waiting -= 1;
             next = pending[waiting].take();
@@ -215,6 +247,7 @@ pub fn radiance(scene: &Scene, ray: Ray, sampler: &PixelSampler, stats: &mut Ray
 fn follow(
     scene: &Scene,
     path: Path,
+    mut first: Option<Hit>,
     sampler: &PixelSampler,
     stats: &mut RayStats,
     result: &mut Vec3,
@@ -229,7 +262,11 @@ fn follow(
     } = path;
     let mut passes = 0u32;
     while depth <= settings.max_depth {
-        let Some(hit) = scene.trace(&ray, &mut stats.motion) else {
+        let found = match first.take() {
+            Some(hit) => Some(hit),
+            None => scene.trace(&ray, &mut stats.motion),
+        };
+        let Some(hit) = found else {
             *result += throughput * settings.background;
             return;
         };
