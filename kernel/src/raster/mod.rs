@@ -75,31 +75,41 @@ pub fn project_with(camera: &Camera, tri: &Triangle, cull: bool) -> Option<Polyg
     let n = tri.normal();
     let to = tri.v[0] - camera.position();
     let facing = f64::from(n.dot(to));
-    // Cull only the clearly back-facing: near edge-on, the ray test decides per sample.
-    let scale = f64::from(n.length()) * f64::from(to.length());
-    if (cull && facing > 1e-6 * scale) || n == glam::Vec3::ZERO {
+    // Cull only the clearly back-facing (cosine above 1e-6): near edge-on, the ray test decides
+    // per sample.
+    let scale2 = f64::from(n.length_squared()) * f64::from(to.length_squared());
+    if (cull && facing > 0.0 && facing * facing > 1e-12 * scale2) || n == glam::Vec3::ZERO {
         return None;
     }
     let view = tri.v.map(|p| {
         let v = camera.to_view(p);
         [f64::from(v.x), f64::from(v.y), f64::from(v.z)]
     });
-    let near = Polygon::triangle(view[0], view[1], view[2]).clip(|v| v[2] - NEAR);
-    if near.len < 3 {
-        return None;
+    let mut poly = Polygon::triangle(view[0], view[1], view[2]);
+    // Clipping only what crosses a plane: most triangles are wholly in front and on screen.
+    if view.iter().any(|v| v[2] < NEAR) {
+        poly = poly.clip(|v| v[2] - NEAR);
+        if poly.len < 3 {
+            return None;
+        }
     }
-    let mut raster = near;
-    for k in 0..near.len {
-        let v = near.v[k];
+    for k in 0..poly.len {
+        let v = poly.v[k];
         let [x, y] = camera.view_to_raster(v);
-        raster.v[k] = [x, y, 1.0 / v[2]];
+        poly.v[k] = [x, y, 1.0 / v[2]];
     }
     let [w, h] = camera.image_size();
-    let poly = raster
-        .clip(|v| v[0] + GUARD)
-        .clip(|v| f64::from(w) + GUARD - v[0])
-        .clip(|v| v[1] + GUARD)
-        .clip(|v| f64::from(h) + GUARD - v[1]);
+    let (w, h) = (f64::from(w), f64::from(h));
+    let outside = |v: &clip::Vertex| {
+        !(v[0] >= -GUARD && v[0] <= w + GUARD && v[1] >= -GUARD && v[1] <= h + GUARD)
+    };
+    if poly.v[..poly.len].iter().any(outside) {
+        poly = poly
+            .clip(|v| v[0] + GUARD)
+            .clip(|v| w + GUARD - v[0])
+            .clip(|v| v[1] + GUARD)
+            .clip(|v| h + GUARD - v[1]);
+    }
     (poly.len >= 3).then_some(poly)
 }
 

@@ -1,0 +1,121 @@
+//! Primary visibility: the scanline pass against ray-cast primaries through the grid, on the same
+//! image and the same samples, one thread, for the Stanford bunny and for sixteen of them (1.1 M
+//! triangles). Prints a Markdown table of median times over interleaved rounds, and the share of
+//! samples on which the two disagree.
+//!
+//! `cargo run --release -p fuji-harness --example scanline_study [ROUNDS]`
+
+use fuji_harness::accel::Accels;
+use fuji_harness::build::{self, Built, Source};
+use fuji_harness::render::{TILE_SIZE, bin_triangles};
+use fuji_kernel::raster::{self, TileBuffers};
+use fuji_kernel::render::{tiles, traced_visibility};
+use fuji_kernel::scene::Scene;
+use std::path::PathBuf;
+use std::time::Instant;
+
+fn scene_text(copies: u32) -> String {
+    let bunny =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/models/stanford-bunny.obj");
+    let side = (copies as f32).sqrt().ceil() as u32;
+    let mut objects = String::new();
+    for k in 0..copies {
+        let (i, j) = ((k % side) as f32, (k / side) as f32);
+        let offset = (side as f32 - 1.0) * 0.5;
+        objects += &format!(
+            "[[objects]]\nshape = \"mesh\"\npath = \"{}\"\ntransform = {{ scale = 10.0, translate = [{}, -0.2, {}] }}\n",
+            bunny.display(),
+            0.17 + (i - offset) * 1.6,
+            -(j - offset) * 1.6 - offset * 1.6,
+        );
+    }
+    let distance = 2.6 + (side as f32 - 1.0) * 2.4;
+    format!(
+        "[render]\nwidth = 640\nheight = 480\nspp = 4\n[camera]\nposition = [0.0, {}, {distance}]\nlook_at = [0.0, 0.5, {}]\nfov = 38\n[[objects]]\nshape = \"quad\"\ntransform = {{ scale = 40.0, translate = [0.0, 0.13, 0.0] }}\n{objects}",
+        1.05 + (side as f32 - 1.0) * 0.8,
+        -((side as f32 - 1.0) * 0.8)
+    )
+}
+
+fn load(text: String) -> Built {
+    let src = Source {
+        path: PathBuf::from("<scanline study>"),
+        dir: PathBuf::from("."),
+        text,
+    };
+    build::build(&src.parse().expect("parse"), &src, &Default::default()).expect("build")
+}
+
+/// Seconds for the scanline pass over the whole image (binning included), and its visibility.
+fn scanline(scene: &Scene) -> (f64, Vec<u32>) {
+    let s = scene.settings();
+    let start = Instant::now();
+    let bins = bin_triangles(scene);
+    let mut all = Vec::new();
+    for (i, tile) in tiles(s.width, s.height, TILE_SIZE).enumerate() {
+        let n = raster::buffer_len(&tile, s.spp);
+        let (mut samples, mut depth, mut visible) = (vec![[0; 2]; n], vec![0.0; n], vec![0; n]);
+        let mut buf = TileBuffers {
+            samples: &mut samples,
+            depth: &mut depth,
+            visible: &mut visible,
+        };
+        raster::rasterize_tile(scene, &tile, &bins[i], &mut buf).expect("tile");
+        all.extend_from_slice(&visible);
+    }
+    (start.elapsed().as_secs_f64(), all)
+}
+
+/// Seconds for ray-casting every camera sample through the grid, and its visibility.
+fn traced(scene: &Scene) -> (f64, Vec<u32>) {
+    let s = scene.settings();
+    let start = Instant::now();
+    let mut all = Vec::new();
+    for tile in tiles(s.width, s.height, TILE_SIZE) {
+        let mut visible = vec![0; raster::buffer_len(&tile, s.spp)];
+        traced_visibility(scene, tile, &mut visible).expect("tile");
+        all.extend(visible);
+    }
+    (start.elapsed().as_secs_f64(), all)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let rounds: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(3);
+    println!(
+        "| scene | triangles | samples | ray cast (s) | scanline (s) | scanline Msamples/s | speed-up | differing samples |"
+    );
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    for (name, copies) in [("bunny", 1u32), ("16 bunnies", 16)] {
+        let built = load(scene_text(copies));
+        let accels = Accels::build(&built, true).expect("grid");
+        let scene = accels.scene(&built).expect("scene");
+        let (mut tr, mut ts) = (Vec::new(), Vec::new());
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for _ in 0..rounds {
+            let (t, v) = traced(&scene);
+            tr.push(t);
+            a = v;
+            let (t, v) = scanline(&scene);
+            ts.push(t);
+            b = v;
+        }
+        let differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+        let (tr, ts) = (median(tr), median(ts));
+        println!(
+            "| {name} | {} | {} | {tr:.3} | {ts:.3} | {:.2} | {:.2}x | {differ} ({:.3} %) |",
+            built.triangles.len(),
+            a.len(),
+            a.len() as f64 / ts / 1e6,
+            tr / ts,
+            100.0 * differ as f64 / a.len() as f64
+        );
+    }
+}
