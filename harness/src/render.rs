@@ -92,14 +92,19 @@ pub struct Options {
 }
 
 /// The static triangles each tile's samples may see, in triangle order: the bins of the scanline
-/// pass, one per tile of [`tiles`] at [`TILE_SIZE`].
+/// pass, one per tile of [`tiles`] at [`TILE_SIZE`]. Runs on the current `rayon` pool.
 pub fn bin_triangles(scene: &Scene) -> Vec<Vec<u32>> {
     let s = scene.settings();
     let cols = s.width.div_ceil(TILE_SIZE) as usize;
     let rows = s.height.div_ceil(TILE_SIZE) as usize;
     let mut bins = vec![Vec::new(); cols * rows];
-    for i in 0..scene.triangles().len() as u32 {
-        let Some([x0, y0, x1, y1]) = raster::screen_rect(scene, i) else {
+    // Projected in parallel (the collect keeps triangle order), binned in order.
+    let rects: Vec<Option<[u32; 4]>> = (0..scene.triangles().len() as u32)
+        .into_par_iter()
+        .map(|i| raster::screen_rect(scene, i))
+        .collect();
+    for (i, rect) in (0u32..).zip(rects) {
+        let Some([x0, y0, x1, y1]) = rect else {
             continue;
         };
         for ty in (y0 / TILE_SIZE) as usize..=(y1 / TILE_SIZE) as usize {

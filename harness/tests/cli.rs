@@ -608,3 +608,44 @@ fn stats_report_motion_stages() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
     assert!(report["motion"].is_null(), "{report}");
 }
+
+/// `--primary`: the scanline pass and ray casting give nearly the same image of the built-in
+/// scene (a few silhouette pixels), and depth of field is always traced, so `auto` there equals
+/// `ray` byte for byte.
+#[test]
+fn primary_engines() {
+    let dir = tempfile::tempdir().unwrap();
+    let size = ["--width", "64", "--height", "36", "--spp", "2"];
+    for p in ["ray", "scanline", "auto"] {
+        let out = fuji(
+            dir.path(),
+            &[
+                &["render", "-o", &format!("{p}.png"), "--primary", p][..],
+                &size[..],
+            ]
+            .concat(),
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let read = |f: &str| std::fs::read(dir.path().join(f)).unwrap();
+    assert_eq!(read("auto.png"), read("scanline.png"));
+    let out = fuji(dir.path(), &["compare", "ray.png", "scanline.png"]);
+    let line = String::from_utf8_lossy(&out.stdout).into_owned();
+    let v: serde_json::Value = serde_json::from_str(&line).unwrap();
+    let differ = v["differing_pixels"].as_u64().unwrap();
+    assert!(differ * 200 < 64 * 36, "{line}");
+    let dof = Path::new(env!("CARGO_MANIFEST_DIR")).join("../golden/dof.toml");
+    let dof = dof.to_str().unwrap();
+    for p in ["ray", "auto"] {
+        let out = fuji(
+            dir.path(),
+            &[
+                &["render", dof, "-o", &format!("dof_{p}.png"), "--primary", p][..],
+                &size[..],
+            ]
+            .concat(),
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    assert_eq!(read("dof_ray.png"), read("dof_auto.png"));
+}
