@@ -220,3 +220,21 @@ transform = { rotate = [0, 0, 90], translate = [0, 0.5, -2] }
     .0;
     assert!(scan.rgb.iter().all(|v| v.is_finite()));
 }
+
+/// The scanline pass changes nothing about determinism: 1 and 3 threads give the same bits.
+#[test]
+fn scanline_renders_do_not_depend_on_threads() {
+    let built = load("primitives");
+    let accels = Accels::build(&built, true).unwrap();
+    let scene = accels.scene(&built).unwrap();
+    let render_with = |threads| {
+        let options = Options {
+            threads: Some(threads),
+            primary: Primary::Scanline,
+            ..Options::default()
+        };
+        let frame = render::render(&scene, &options).unwrap().0;
+        frame.rgb.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    };
+    assert!(render_with(1) == render_with(3));
+}
