@@ -164,8 +164,14 @@ impl Camera {
     /// The raster position (pixel units, `y` down) of a view-space point in front of the camera
     /// (`v.z > 0`), in `f64`: the inverse of [`Camera::ray`]'s mapping, up to rounding.
     pub fn view_to_raster(&self, v: [f64; 3]) -> [f64; 2] {
-        let sx = v[0] / (v[2] * f64::from(self.half_width));
-        let sy = v[1] / (v[2] * f64::from(self.half_height));
+        self.view_to_raster_inv(v, 1.0 / v[2])
+    }
+
+    /// [`Camera::view_to_raster`] given `inv_z = 1 / v.z`.
+    #[inline]
+    pub fn view_to_raster_inv(&self, v: [f64; 3], inv_z: f64) -> [f64; 2] {
+        let sx = v[0] * inv_z / f64::from(self.half_width);
+        let sy = v[1] * inv_z / f64::from(self.half_height);
         [
             (sx + 1.0) * 0.5 * f64::from(self.size[0]),
             (1.0 - sy) * 0.5 * f64::from(self.size[1]),

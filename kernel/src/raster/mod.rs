@@ -95,8 +95,9 @@ pub fn project_with(camera: &Camera, tri: &Triangle, cull: bool) -> Option<Polyg
     }
     for k in 0..poly.len {
         let v = poly.v[k];
-        let [x, y] = camera.view_to_raster(v);
-        poly.v[k] = [x, y, 1.0 / v[2]];
+        let iz = 1.0 / v[2];
+        let [x, y] = camera.view_to_raster_inv(v, iz);
+        poly.v[k] = [x, y, iz];
     }
     let [w, h] = camera.image_size();
     let (w, h) = (f64::from(w), f64::from(h));
@@ -141,9 +142,16 @@ pub fn screen_rect(scene: &Scene, index: u32) -> Option<[u32; 4]> {
     Some(r)
 }
 
+/// `v` in fixed point, rounded half away from zero (by exact IEEE additions and truncation, no
+/// library call; `|v|` stays far below `2^52`).
 #[inline]
 fn snap(v: f64) -> i64 {
-    libm::round(v * ONE) as i64
+    let x = v * ONE;
+    if x >= 0.0 {
+        (x + 0.5) as i64
+    } else {
+        -((0.5 - x) as i64)
+    }
 }
 
 /// The edge function of `a -> b` at `p`: positive on its left (the inside of a positively
@@ -273,10 +281,12 @@ fn fill(
     let own = [owns(p[1], p[2]), owns(p[2], p[0]), owns(p[0], p[1])];
     let lo = [0, 1].map(|a| p[0][a].min(p[1][a]).min(p[2][a]));
     let hi = [0, 1].map(|a| p[0][a].max(p[1][a]).max(p[2][a]));
+    // Pixel p's samples lie in [p, p + 1] (snapped): the pixels from ceil(lo) - 1 to floor(hi).
     let bits = SUBPIXEL_BITS;
-    let x0 = ((lo[0] >> bits) - 1).max(i64::from(tile.x));
+    let one = 1i64 << bits;
+    let x0 = (((lo[0] + one - 1) >> bits) - 1).max(i64::from(tile.x));
     let x1 = (hi[0] >> bits).min(i64::from(tile.x + tile.width) - 1);
-    let y0 = ((lo[1] >> bits) - 1).max(i64::from(tile.y));
+    let y0 = (((lo[1] + one - 1) >> bits) - 1).max(i64::from(tile.y));
     let y1 = (hi[1] >> bits).min(i64::from(tile.y + tile.height) - 1);
     let inv_area = 1.0 / area as f64;
     for y in y0..=y1 {
@@ -287,6 +297,9 @@ fn fill(
                 let Some(&q) = samples.get(k) else {
                     return;
                 };
+                if q[0] < lo[0] || q[0] > hi[0] || q[1] < lo[1] || q[1] > hi[1] {
+                    continue;
+                }
                 let e = [
                     edge(p[1], p[2], q),
                     edge(p[2], p[0], q),
