@@ -14,6 +14,8 @@
 //! - [`compare`]: image differences and heat-map diff images.
 //! - [`stats`]: the `--stats` JSON report.
 //! - [`study`]: the workloads shared by benchmarks and studies.
+//! - [`sweep`], [`knobs`], [`pareto`], [`plot`]: `fuji study`, the speed–accuracy trade measured:
+//!   knob combinations against a cached reference, a CSV and a plot with the Pareto front.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
@@ -23,10 +25,14 @@ pub mod compare;
 pub mod error;
 pub mod format;
 pub mod image;
+pub mod knobs;
 pub mod mesh;
+pub mod pareto;
+pub mod plot;
 pub mod render;
 pub mod stats;
 pub mod study;
+pub mod sweep;
 
 pub use error::{Error, Result};
 

@@ -6,7 +6,8 @@ use fuji_harness::build::{self, Overrides};
 use fuji_harness::error::{Error, Result};
 use fuji_harness::render::{self, Options, Primary};
 use fuji_harness::stats::{MotionReport, Rays, Report, Times};
-use fuji_harness::{DEFAULT_SCENE, compare, image};
+use fuji_harness::sweep::{self, Study};
+use fuji_harness::{DEFAULT_SCENE, compare, image, knobs};
 use fuji_kernel::motion::Stages;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -30,6 +31,42 @@ enum Command {
     Example,
     /// Compare two images; print rmse, psnr, max_abs and differing pixels as one JSON line.
     Compare(CompareArgs),
+    /// Measure the speed–accuracy trade: render every combination of the knobs, time it, measure
+    /// its error against a converged reference; write study.csv and study.svg (Pareto front).
+    Study(StudyArgs),
+}
+
+#[derive(Args, Debug)]
+struct StudyArgs {
+    /// The scene file (TOML); the built-in scene if omitted.
+    scene: Option<PathBuf>,
+    /// A knob and its values, `NAME=V1,V2,...`; repeat for more knobs. Knobs: spp, shadow_rays,
+    /// disc (table|random), fresnel (exact|schlick), grid_density, motion_stages
+    /// (all|whole|none), primary (ray|scanline).
+    #[arg(long, value_name = "KNOB=VALUES", required = true)]
+    vary: Vec<String>,
+    /// A reference value replacing the default (the most accurate), `NAME=VALUE`.
+    #[arg(long, value_name = "KNOB=VALUE")]
+    reference: Vec<String>,
+    /// Timed renders per combination (the median is kept).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u16).range(1..))]
+    runs: u16,
+    /// The folder for study.csv, study.svg and the cached reference (default:
+    /// target/study/SCENE).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Image width, replacing the scene's.
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height, replacing the scene's.
+    #[arg(long)]
+    height: Option<u32>,
+    /// Seed, replacing the scene's.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -234,6 +271,74 @@ fn run_compare(args: &CompareArgs) -> Result<()> {
     Ok(())
 }
 
+fn run_study(args: &StudyArgs) -> Result<()> {
+    let vary = args
+        .vary
+        .iter()
+        .map(|v| knobs::parse_vary(v))
+        .collect::<Result<Vec<_>>>()?;
+    let mut reference = Vec::new();
+    for r in &args.reference {
+        let v = knobs::parse_vary(r)?;
+        let [value] = v.values.as_slice() else {
+            return Err(Error::Argument {
+                flag: "--reference",
+                message: format!("expected one value, found `{r}`"),
+            });
+        };
+        reference.push((v.knob, value.clone()));
+    }
+    let stem = args
+        .scene
+        .as_deref()
+        .and_then(|p| p.file_stem())
+        .map_or_else(
+            || "default".to_string(),
+            |s| s.to_string_lossy().into_owned(),
+        );
+    let study = Study {
+        scene: args.scene.clone(),
+        vary,
+        reference,
+        runs: usize::from(args.runs),
+        overrides: Overrides {
+            width: args.width,
+            height: args.height,
+            seed: args.seed,
+            ..Overrides::default()
+        },
+        out: args
+            .output
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("target").join("study").join(&stem)),
+        threads: args.threads.map(usize::from),
+    };
+    let rows = sweep::run(&study)?;
+    let names: Vec<&str> = study.vary.iter().map(|v| v.knob.name()).collect();
+    println!(
+        "| {} | seconds | rmse | psnr | max | Pareto |",
+        names.join(" | ")
+    );
+    println!("|{}", " --- |".repeat(names.len() + 5));
+    for r in &rows {
+        println!(
+            "| {} | {:.3} | {:.3e} | {} | {:.3e} | {} |",
+            r.values.join(" | "),
+            r.seconds,
+            r.rmse,
+            r.psnr.map_or("exact".to_string(), |p| format!("{p:.1}")),
+            r.max_abs,
+            if r.pareto { "yes" } else { "" }
+        );
+    }
+    println!(
+        "wrote {} and {}",
+        study.out.join("study.csv").display(),
+        study.out.join("study.svg").display()
+    );
+    Ok(())
+}
+
 fn run(cli: &Cli) -> Result<()> {
     match &cli.command {
         None => run_render(&cli.render),
@@ -243,6 +348,7 @@ fn run(cli: &Cli) -> Result<()> {
             Ok(())
         }
         Some(Command::Compare(args)) => run_compare(args),
+        Some(Command::Study(args)) => run_study(args),
     }
 }
 

@@ -649,3 +649,57 @@ fn primary_engines() {
     }
     assert_eq!(read("dof_ray.png"), read("dof_auto.png"));
 }
+
+/// `fuji study`: one CSV row per combination with its error against the cached reference, the
+/// Pareto front marked, an SVG plot; a second run reuses the reference and measures the same
+/// errors; bad knobs are refused.
+#[test]
+fn study_writes_csv_plot_and_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../golden/soft_shadows.toml");
+    let args = [
+        "study",
+        scene.to_str().unwrap(),
+        "--vary",
+        "shadow_rays=1,4",
+        "--vary",
+        "disc=table,random",
+        "--runs",
+        "1",
+        "--width",
+        "24",
+        "--height",
+        "16",
+        "-o",
+        "out",
+    ];
+    let out = fuji(dir.path(), &args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(dir.path().join("out/study.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "shadow_rays,disc,seconds,rmse,psnr,max_abs,pareto"
+    );
+    assert_eq!(lines.len(), 5, "{csv}");
+    assert!(lines[1..].iter().any(|l| l.ends_with(",1")), "{csv}");
+    let rmse = |l: &str| l.split(',').nth(3).unwrap().parse::<f64>().unwrap();
+    // More shadow rays, less error.
+    assert!(rmse(lines[3]) < rmse(lines[1]), "{csv}");
+    let svg = std::fs::read_to_string(dir.path().join("out/study.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("Pareto front"));
+    let cached = std::fs::read_dir(dir.path().join("out/cache"))
+        .unwrap()
+        .count();
+    assert_eq!(cached, 1);
+    let again = fuji(dir.path(), &args);
+    assert!(again.status.success());
+    let csv2 = std::fs::read_to_string(dir.path().join("out/study.csv")).unwrap();
+    let errors = |c: &str| c.lines().skip(1).map(rmse).collect::<Vec<_>>();
+    assert_eq!(errors(&csv), errors(&csv2));
+    for bad in ["colour=1", "spp=0", "disc=spiral"] {
+        let out = fuji(dir.path(), &["study", "--vary", bad]);
+        assert_eq!(out.status.code(), Some(1), "{bad}");
+        assert!(stderr(&out).contains("--vary"), "{}", stderr(&out));
+    }
+}

@@ -1,0 +1,186 @@
+//! The knobs a speed–accuracy study turns: each names one approximation or cost of a render and
+//! how to set it on a built scene, parsed from `NAME=V1,V2,...` on the command line.
+
+use crate::build::Built;
+use crate::error::{Error, Result};
+use crate::render::{Options, Primary};
+use fuji_kernel::grid::GridParams;
+use fuji_kernel::light::DiscSampling;
+use fuji_kernel::motion::Stages;
+use fuji_kernel::scene::{MAX_SHADOW_RAYS, MAX_SPP};
+
+/// One knob.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Knob {
+    /// Samples per pixel (pixel, lens and time samples alike).
+    Spp,
+    /// Shadow rays per ball light.
+    ShadowRays,
+    /// Ball lights' disc points: `table` or `random`.
+    Disc,
+    /// Dielectrics' Fresnel term: `exact` or `schlick`.
+    Fresnel,
+    /// A factor on the grid's cell densities (speed only).
+    GridDensity,
+    /// The MB triangles' sphere stages: `all`, `whole`, `none` (speed only).
+    MotionStages,
+    /// Primary visibility: `ray` or `scanline`.
+    Primary,
+}
+
+/// Every knob with its command-line name.
+pub const KNOBS: [(Knob, &str); 7] = [
+    (Knob::Spp, "spp"),
+    (Knob::ShadowRays, "shadow_rays"),
+    (Knob::Disc, "disc"),
+    (Knob::Fresnel, "fresnel"),
+    (Knob::GridDensity, "grid_density"),
+    (Knob::MotionStages, "motion_stages"),
+    (Knob::Primary, "primary"),
+];
+
+impl Knob {
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        KNOBS
+            .iter()
+            .find(|(k, _)| *k == self)
+            .map_or("?", |(_, n)| n)
+    }
+
+    fn parse_name(name: &str) -> Result<Self> {
+        KNOBS
+            .iter()
+            .find(|(_, n)| *n == name)
+            .map(|(k, _)| *k)
+            .ok_or_else(|| Error::Argument {
+                flag: "--vary",
+                message: format!(
+                    "unknown knob `{name}` (known: {})",
+                    KNOBS.iter().map(|(_, n)| *n).collect::<Vec<_>>().join(", ")
+                ),
+            })
+    }
+
+    /// Checks one value of this knob.
+    fn check(self, value: &str) -> Result<()> {
+        let bad = |expected: &str| Error::Argument {
+            flag: "--vary",
+            message: format!("{}: expected {expected}, found `{value}`", self.name()),
+        };
+        let int = |max: u32| match value.parse::<u32>() {
+            Ok(v) if v >= 1 && v <= max => Ok(()),
+            _ => Err(bad(&format!("an integer from 1 to {max}"))),
+        };
+        let one_of = |options: &[&str]| {
+            if options.contains(&value) {
+                Ok(())
+            } else {
+                Err(bad(&options.join(" or ")))
+            }
+        };
+        match self {
+            Knob::Spp => int(MAX_SPP),
+            Knob::ShadowRays => int(MAX_SHADOW_RAYS),
+            Knob::Disc => one_of(&["table", "random"]),
+            Knob::Fresnel => one_of(&["exact", "schlick"]),
+            Knob::GridDensity => match value.parse::<f32>() {
+                Ok(v) if v.is_finite() && v > 0.0 => Ok(()),
+                _ => Err(bad("a positive number")),
+            },
+            Knob::MotionStages => one_of(&["all", "whole", "none"]),
+            Knob::Primary => one_of(&["ray", "scanline"]),
+        }
+    }
+}
+
+/// A knob and the values a study tries.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Vary {
+    /// The knob.
+    pub knob: Knob,
+    /// Its values, in the order given.
+    pub values: Vec<String>,
+}
+
+/// Parses `NAME=V1,V2,...`.
+pub fn parse_vary(text: &str) -> Result<Vary> {
+    let (name, values) = text.split_once('=').ok_or_else(|| Error::Argument {
+        flag: "--vary",
+        message: format!("expected NAME=V1,V2,..., found `{text}`"),
+    })?;
+    let knob = Knob::parse_name(name.trim())?;
+    let values: Vec<String> = values.split(',').map(|v| v.trim().to_string()).collect();
+    for v in &values {
+        knob.check(v)?;
+    }
+    Ok(Vary { knob, values })
+}
+
+/// Sets `knob` to `value` (already checked) on `built` and `options`.
+pub fn apply(knob: Knob, value: &str, built: &mut Built, options: &mut Options) {
+    match knob {
+        Knob::Spp => built.settings.spp = value.parse().unwrap_or(built.settings.spp),
+        Knob::ShadowRays => {
+            if let Ok(n) = value.parse() {
+                built.lights.iter_mut().for_each(|l| l.shadow_rays = n);
+            }
+        }
+        Knob::Disc => {
+            built.settings.disc_sampling = if value == "random" {
+                DiscSampling::Random
+            } else {
+                DiscSampling::Table
+            }
+        }
+        Knob::Fresnel => {
+            let schlick = value == "schlick";
+            built.materials.iter_mut().for_each(|m| m.schlick = schlick);
+        }
+        Knob::GridDensity => {
+            if let Ok(f) = value.parse::<f32>() {
+                built.grid = GridParams::scaled(f);
+            }
+        }
+        Knob::MotionStages => {
+            built.settings.motion_stages = match value {
+                "whole" => Stages {
+                    whole: true,
+                    at_time: false,
+                },
+                "none" => Stages::NONE,
+                _ => Stages::ALL,
+            }
+        }
+        Knob::Primary => {
+            options.primary = if value == "scanline" {
+                Primary::Scanline
+            } else {
+                Primary::Ray
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_and_refuses() {
+        let v = parse_vary("spp=1,4, 16").unwrap();
+        assert_eq!(v.knob, Knob::Spp);
+        assert_eq!(v.values, ["1", "4", "16"]);
+        assert!(parse_vary("spp").is_err());
+        assert!(
+            parse_vary("colour=1")
+                .unwrap_err()
+                .to_string()
+                .contains("unknown knob")
+        );
+        assert!(parse_vary("spp=0").is_err());
+        assert!(parse_vary("disc=table,spiral").is_err());
+        assert!(parse_vary("grid_density=-1").is_err());
+        assert!(parse_vary("fresnel=exact,schlick").is_ok());
+    }
+}
