@@ -188,6 +188,12 @@ fn static_scenes_pay_nothing_for_motion() {
     assert_eq!(scene.motion().bytes(), 0);
     let (_, stats) = render::render(&scene, &Options::default()).unwrap();
     assert_eq!(stats.motion, Default::default());
+    // Nor any refraction ray without glass; the glass golden does cast them.
+    assert_eq!(stats.refraction, 0);
+    let glass = build(&golden("glass")).unwrap();
+    let accels_g = Accels::build(&glass, true).unwrap();
+    let (_, g) = render::render(&accels_g.scene(&glass).unwrap(), &Options::default()).unwrap();
+    assert!(g.refraction > 0 && g.motion == Default::default());
     // A moving scene counts its tests.
     let built = build(&golden("motion_translate")).unwrap();
     let accels = Accels::build(&built, true).unwrap();
