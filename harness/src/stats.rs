@@ -74,6 +74,8 @@ pub struct Report {
     pub grid: Option<GridStats>,
     /// The moving triangles, when there are any.
     pub motion: Option<MotionReport>,
+    /// Bytes of each structure the render held.
+    pub memory: Memory,
     /// Rays cast.
     pub rays: Rays,
     /// Samples whose radiance was not finite and was replaced by black.
@@ -118,5 +120,46 @@ impl MotionReport {
             missed_triangle: stats.missed,
             hits: stats.hits(),
         })
+    }
+}
+
+/// Bytes per structure: what a scene costs, and what it does not use costs nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct Memory {
+    /// Static triangles.
+    pub triangles: usize,
+    /// Their shading data (normals, materials).
+    pub shading: usize,
+    /// Materials and lights.
+    pub materials_and_lights: usize,
+    /// MB triangles, keys, key normals, segments and spans (0 without motion).
+    pub motion: usize,
+    /// The grid over the static triangles.
+    pub grid: usize,
+    /// The grid over the MB triangles (0 without motion).
+    pub motion_grid: usize,
+    /// The linear RGB frame.
+    pub frame: usize,
+}
+
+impl Memory {
+    /// The memory of `built` rendered with `accels`.
+    pub fn of(built: &crate::build::Built, accels: &crate::accel::Accels) -> Self {
+        let grid = |g: &Option<BuiltGrid>| g.as_ref().map_or(0, |g| g.grid().bytes());
+        let m = &built.motion;
+        Self {
+            triangles: std::mem::size_of_val(built.triangles.as_slice()),
+            shading: std::mem::size_of_val(built.shading.as_slice()),
+            materials_and_lights: std::mem::size_of_val(built.materials.as_slice())
+                + std::mem::size_of_val(built.lights.as_slice()),
+            motion: std::mem::size_of_val(m.triangles.as_slice())
+                + std::mem::size_of_val(m.keys.as_slice())
+                + std::mem::size_of_val(m.normals.as_slice())
+                + std::mem::size_of_val(m.segments.as_slice())
+                + std::mem::size_of_val(m.spans.as_slice()),
+            grid: grid(&accels.static_grid),
+            motion_grid: grid(&accels.motion_grid),
+            frame: built.settings.width as usize * built.settings.height as usize * 12,
+        }
     }
 }

@@ -575,6 +575,8 @@ fn stats_report_motion_stages() {
         assert_eq!(m["triangles"], 1280, "{report}");
         assert_eq!(report["static_triangles"], 1282, "{report}");
         assert!(m["bytes"].as_u64().unwrap() > 0 && m["grid"]["refs"].as_u64().unwrap() > 0);
+        assert_eq!(report["memory"]["motion"], m["bytes"], "{report}");
+        assert!(report["memory"]["motion_grid"].as_u64().unwrap() > 0);
         let n = |k: &str| m[k].as_u64().unwrap();
         assert_eq!(
             n("rejected_by_whole_sphere")
@@ -607,6 +609,11 @@ fn stats_report_motion_stages() {
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
     assert!(report["motion"].is_null(), "{report}");
+    let memory = &report["memory"];
+    assert_eq!(memory["motion"], 0, "{report}");
+    assert_eq!(memory["motion_grid"], 0, "{report}");
+    assert!(memory["triangles"].as_u64().unwrap() > 0 && memory["grid"].as_u64().unwrap() > 0);
+    assert_eq!(memory["frame"], 8 * 8 * 12);
 }
 
 /// `--primary`: the scanline pass and ray casting give nearly the same image of the built-in
