@@ -7,9 +7,7 @@
 
 use fuji_harness::accel::Accels;
 use fuji_harness::build::{self, Built, Source};
-use fuji_harness::render::{TILE_SIZE, bin_triangles};
-use fuji_kernel::raster::{self, TileBuffers};
-use fuji_kernel::render::{tiles, traced_visibility};
+use fuji_harness::render::{scanline_visibility, traced_visibility};
 use fuji_kernel::scene::Scene;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -48,35 +46,16 @@ fn load(text: String) -> Built {
 
 /// Seconds for the scanline pass over the whole image (binning included), and its visibility.
 fn scanline(scene: &Scene) -> (f64, Vec<u32>) {
-    let s = scene.settings();
     let start = Instant::now();
-    let bins = bin_triangles(scene);
-    let mut all = Vec::new();
-    for (i, tile) in tiles(s.width, s.height, TILE_SIZE).enumerate() {
-        let n = raster::buffer_len(&tile, s.spp);
-        let (mut samples, mut depth, mut visible) = (vec![[0; 2]; n], vec![0.0; n], vec![0; n]);
-        let mut buf = TileBuffers {
-            samples: &mut samples,
-            depth: &mut depth,
-            visible: &mut visible,
-        };
-        raster::rasterize_tile(scene, &tile, &bins[i], &mut buf).expect("tile");
-        all.extend_from_slice(&visible);
-    }
-    (start.elapsed().as_secs_f64(), all)
+    let v = scanline_visibility(scene).expect("scanline");
+    (start.elapsed().as_secs_f64(), v)
 }
 
 /// Seconds for ray-casting every camera sample through the grid, and its visibility.
 fn traced(scene: &Scene) -> (f64, Vec<u32>) {
-    let s = scene.settings();
     let start = Instant::now();
-    let mut all = Vec::new();
-    for tile in tiles(s.width, s.height, TILE_SIZE) {
-        let mut visible = vec![0; raster::buffer_len(&tile, s.spp)];
-        traced_visibility(scene, tile, &mut visible).expect("tile");
-        all.extend(visible);
-    }
-    (start.elapsed().as_secs_f64(), all)
+    let v = traced_visibility(scene).expect("traced");
+    (start.elapsed().as_secs_f64(), v)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

@@ -118,6 +118,42 @@ pub fn bin_triangles(scene: &Scene) -> Vec<Vec<u32>> {
     bins
 }
 
+/// Primary visibility of the whole image by the scanline pass (one thread): per camera sample,
+/// tile by tile as [`tiles`] orders them, pixel by pixel within a tile, the visible triangle or
+/// [`raster::NONE`].
+pub fn scanline_visibility(scene: &Scene) -> Result<Vec<u32>> {
+    let s = scene.settings();
+    let bins = bin_triangles(scene);
+    let mut all = Vec::new();
+    for (i, tile) in tiles(s.width, s.height, TILE_SIZE).enumerate() {
+        let n = raster::buffer_len(&tile, s.spp);
+        let (mut samples, mut depth, mut visible) = (vec![[0; 2]; n], vec![0.0; n], vec![0; n]);
+        let mut buf = TileBuffers {
+            samples: &mut samples,
+            depth: &mut depth,
+            visible: &mut visible,
+        };
+        let candidates = bins.get(i).map_or(&[][..], Vec::as_slice);
+        raster::rasterize_tile(scene, &tile, candidates, &mut buf)
+            .map_err(|e| Error::Render(format!("{e:?}")))?;
+        all.extend_from_slice(&visible);
+    }
+    Ok(all)
+}
+
+/// [`scanline_visibility`] by ray casting every camera sample (one thread), in the same order.
+pub fn traced_visibility(scene: &Scene) -> Result<Vec<u32>> {
+    let s = scene.settings();
+    let mut all = Vec::new();
+    for tile in tiles(s.width, s.height, TILE_SIZE) {
+        let mut visible = vec![0; raster::buffer_len(&tile, s.spp)];
+        fuji_kernel::render::traced_visibility(scene, tile, &mut visible)
+            .map_err(|e| Error::Render(format!("{e:?}")))?;
+        all.extend(visible);
+    }
+    Ok(all)
+}
+
 /// Renders one tile (the `index`-th of [`tiles`]) into a fresh buffer.
 fn render_one(
     scene: &Scene,

@@ -47,10 +47,7 @@ impl Accel<'_> {
     ) -> Option<Hit> {
         match self {
             Accel::Brute => {
-                let mut sheared = ShearedRay::new(ray);
-                if let Some(b) = best {
-                    sheared = sheared.with_tmax(brute::next_up(b.t).min(sheared.tmax()));
-                }
+                let mut sheared = ShearedRay::beyond(ray, best);
                 let mut best = best;
                 for i in 0..u32::try_from(prims.count()).unwrap_or(u32::MAX) {
                     if let Some(hit) = prims.intersect(&sheared, i) {

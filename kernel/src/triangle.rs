@@ -264,6 +264,17 @@ impl ShearedRay {
         self.time
     }
 
+    /// `ray` prepared so that only hits that can beat `best` (under [`Hit::is_closer_than`])
+    /// fall in its interval: it ends just after `best.t`, so an equal `t` with a lower index
+    /// still gets through.
+    pub fn beyond(ray: &Ray, best: Option<Hit>) -> Self {
+        let sheared = Self::new(ray);
+        match best {
+            Some(b) => sheared.with_tmax(crate::brute::next_up(b.t).min(sheared.tmax)),
+            None => sheared,
+        }
+    }
+
     /// The same prepared ray with a new interval end.
     pub fn with_tmax(self, tmax: f32) -> Self {
         Self {

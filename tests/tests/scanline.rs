@@ -3,9 +3,9 @@
 
 use fuji_harness::accel::Accels;
 use fuji_harness::build::{self, Built, Overrides, Source};
-use fuji_harness::render::{self, Options, Primary, TILE_SIZE, bin_triangles};
-use fuji_kernel::raster::{self, TileBuffers};
-use fuji_kernel::render::{scanline_applies, tiles, traced_visibility};
+use fuji_harness::render::{self, Options, Primary, TILE_SIZE};
+use fuji_kernel::raster;
+use fuji_kernel::render::{scanline_applies, tiles};
 use fuji_kernel::scene::Scene;
 use std::path::Path;
 
@@ -28,24 +28,10 @@ fn load(name: &str) -> Built {
 /// Per sample of the whole image (tile by tile): the scanline pass's and the ray caster's
 /// visible triangle.
 fn visibility(scene: &Scene) -> (Vec<u32>, Vec<u32>) {
-    let s = scene.settings();
-    let bins = bin_triangles(scene);
-    let (mut raster_all, mut traced_all) = (Vec::new(), Vec::new());
-    for (i, tile) in tiles(s.width, s.height, TILE_SIZE).enumerate() {
-        let n = raster::buffer_len(&tile, s.spp);
-        let (mut samples, mut depth, mut visible) = (vec![[0; 2]; n], vec![0.0; n], vec![0; n]);
-        let mut buf = TileBuffers {
-            samples: &mut samples,
-            depth: &mut depth,
-            visible: &mut visible,
-        };
-        raster::rasterize_tile(scene, &tile, &bins[i], &mut buf).unwrap();
-        let mut traced = vec![0; n];
-        traced_visibility(scene, tile, &mut traced).unwrap();
-        raster_all.extend_from_slice(&visible);
-        traced_all.extend(traced);
-    }
-    (raster_all, traced_all)
+    (
+        render::scanline_visibility(scene).unwrap(),
+        render::traced_visibility(scene).unwrap(),
+    )
 }
 
 /// Every golden scene the scanline pass can render: differing samples are few (reported), and

@@ -64,13 +64,9 @@ impl Grid<'_> {
         ray: &Ray,
         best: Option<Hit>,
     ) -> Option<Hit> {
-        let mut sheared = ShearedRay::new(ray);
-        if let Some(b) = best {
-            sheared = sheared.with_tmax(crate::brute::next_up(b.t).min(sheared.tmax()));
-        }
         let mut search = Closest {
             prims,
-            sheared,
+            sheared: ShearedRay::beyond(ray, best),
             best,
             mailbox: Mailbox::new(),
         };
