@@ -279,6 +279,7 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
             DiscSamplingDef::Random => DiscSampling::Random,
         },
         motion_stages: overrides.motion_stages.unwrap_or(Stages::ALL),
+        disc_jitter: 1.0,
     };
 
     let c = &file.camera;

@@ -18,6 +18,8 @@ pub enum Knob {
     ShadowRays,
     /// Ball lights' disc points: `table` or `random`.
     Disc,
+    /// How far table points are jittered: 0 (none) to 4, 1 by default.
+    DiscJitter,
     /// Dielectrics' Fresnel term: `exact` or `schlick`.
     Fresnel,
     /// A factor on the grid's cell densities (speed only).
@@ -29,10 +31,11 @@ pub enum Knob {
 }
 
 /// Every knob with its command-line name.
-pub const KNOBS: [(Knob, &str); 7] = [
+pub const KNOBS: [(Knob, &str); 8] = [
     (Knob::Spp, "spp"),
     (Knob::ShadowRays, "shadow_rays"),
     (Knob::Disc, "disc"),
+    (Knob::DiscJitter, "disc_jitter"),
     (Knob::Fresnel, "fresnel"),
     (Knob::GridDensity, "grid_density"),
     (Knob::MotionStages, "motion_stages"),
@@ -84,6 +87,10 @@ impl Knob {
             Knob::ShadowRays => int(MAX_SHADOW_RAYS),
             Knob::Disc => one_of(&["table", "random"]),
             Knob::Fresnel => one_of(&["exact", "schlick"]),
+            Knob::DiscJitter => match value.parse::<f32>() {
+                Ok(v) if (0.0..=4.0).contains(&v) => Ok(()),
+                _ => Err(bad("a number from 0 to 4")),
+            },
             Knob::GridDensity => match value.parse::<f32>() {
                 Ok(v) if v.is_finite() && v > 0.0 => Ok(()),
                 _ => Err(bad("a positive number")),
@@ -131,6 +138,11 @@ pub fn apply(knob: Knob, value: &str, built: &mut Built, options: &mut Options) 
                 DiscSampling::Random
             } else {
                 DiscSampling::Table
+            }
+        }
+        Knob::DiscJitter => {
+            if let Ok(a) = value.parse() {
+                built.settings.disc_jitter = a;
             }
         }
         Knob::Fresnel => {

@@ -41,7 +41,7 @@ struct StudyArgs {
     /// The scene file (TOML); the built-in scene if omitted.
     scene: Option<PathBuf>,
     /// A knob and its values, `NAME=V1,V2,...`; repeat for more knobs. Knobs: spp, shadow_rays,
-    /// disc (table|random), fresnel (exact|schlick), grid_density, motion_stages
+    /// disc (table|random), disc_jitter (0 to 4), fresnel (exact|schlick), grid_density, motion_stages
     /// (all|whole|none), primary (ray|scanline).
     #[arg(long, value_name = "KNOB=VALUES", required = true)]
     vary: Vec<String>,

@@ -69,6 +69,7 @@ pub fn reference_value(knob: Knob, values: &[String]) -> String {
         Knob::Spp => most(64, fuji_kernel::scene::MAX_SPP),
         Knob::ShadowRays => most(64, fuji_kernel::scene::MAX_SHADOW_RAYS),
         Knob::Disc => "table".into(),
+        Knob::DiscJitter => "1".into(),
         Knob::Fresnel => "exact".into(),
         Knob::GridDensity => "1".into(),
         Knob::MotionStages => "all".into(),

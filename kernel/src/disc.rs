@@ -181,10 +181,16 @@ pub const JITTER: f32 = 0.11;
 /// Point `k` of `spiral` (wrapping), moved by the jitter `(u, v)` in `[0, 1)^2` scaled to the
 /// spiral's spacing, and kept in the unit disc.
 pub fn point(spiral: &[[f32; 2]], k: u32, u: f32, v: f32) -> [f32; 2] {
+    point_with_jitter(spiral, k, u, v, 1.0)
+}
+
+/// [`point`] with its jitter scaled by `amount` (0: the bare table points; 1: [`point`], bit for
+/// bit).
+pub fn point_with_jitter(spiral: &[[f32; 2]], k: u32, u: f32, v: f32, amount: f32) -> [f32; 2] {
     let m = spiral.len().max(1);
     let [x, y] = spiral.get(k as usize % m).copied().unwrap_or([0.0, 0.0]);
     // Half the spacing of m points over the unit disc's area: sqrt(pi / m) / 2.
-    let jitter = JITTER * libm::sqrtf(DISC_POINTS as f32 / m as f32);
+    let jitter = JITTER * libm::sqrtf(DISC_POINTS as f32 / m as f32) * amount;
     let x = x + (2.0 * u - 1.0) * jitter;
     let y = y + (2.0 * v - 1.0) * jitter;
     let r2 = x * x + y * y;
@@ -216,6 +222,20 @@ pub fn concentric(u: f32, v: f32) -> [f32; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn jitter_amount_limits() {
+        let spiral = spiral_for(16);
+        for k in 0..16 {
+            let (u, v) = (0.9, 0.13);
+            // No jitter: the bare table point; full jitter: `point`, bit for bit.
+            assert_eq!(point_with_jitter(spiral, k, u, v, 0.0), spiral[k as usize]);
+            assert_eq!(
+                point_with_jitter(spiral, k, u, v, 1.0),
+                point(spiral, k, u, v)
+            );
+        }
+    }
 
     #[test]
     fn table_is_the_vogel_spirals() {

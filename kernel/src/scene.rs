@@ -60,6 +60,9 @@ pub struct Settings {
     pub background: Vec3,
     /// How ball lights choose their shadow rays' points.
     pub disc_sampling: DiscSampling,
+    /// How far ball lights' disc-table points are jittered, as a share of the default: 0 keeps the bare
+    /// table, 1 (the default) is the measured setting; at most 4.
+    pub disc_jitter: f32,
     /// Which bounding-sphere stages MB triangles run before their triangle test.
     pub motion_stages: Stages,
 }
@@ -74,6 +77,7 @@ impl Settings {
         max_depth: 4,
         background: Vec3::ZERO,
         disc_sampling: DiscSampling::Table,
+        disc_jitter: 1.0,
         motion_stages: Stages::ALL,
     };
 }
@@ -104,6 +108,8 @@ pub enum SceneError {
     BadLight(u32),
     /// The background is non-finite or negative.
     BadBackground,
+    /// The disc jitter is not a number from 0 to 4.
+    BadJitter,
     /// Static and moving triangles together are more than `u32` can index.
     TooManyMoving,
     /// MB triangle `0` names a material that does not exist.
@@ -164,6 +170,9 @@ impl<'a> Scene<'a> {
         }
         if !non_negative(settings.background) {
             return Err(SceneError::BadBackground);
+        }
+        if !(settings.disc_jitter >= 0.0 && settings.disc_jitter <= 4.0) {
+            return Err(SceneError::BadJitter);
         }
         if u32::try_from(triangles.len()).is_err() {
             return Err(SceneError::TooManyTriangles);

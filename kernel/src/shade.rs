@@ -82,7 +82,8 @@ fn ball_visibility(
         let (u, v) = (unit_f32(bits), unit_f32(bits << 24));
         let [x, y] = match scene.settings().disc_sampling {
             DiscSampling::Table => {
-                let [x, y] = disc::point(spiral, j, u, v);
+                let amount = scene.settings().disc_jitter;
+                let [x, y] = disc::point_with_jitter(spiral, j, u, v, amount);
                 [cos * x - sin * y, sin * x + cos * y]
             }
             DiscSampling::Random => disc::concentric(u, v),

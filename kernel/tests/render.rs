@@ -425,3 +425,28 @@ fn camera_rays_cull_back_faces() {
     );
     assert_ne!(seen_from(1.0), Vec3::new(0.0, 0.0, 1.0));
 }
+
+/// The disc jitter must be a number from 0 to 4.
+#[test]
+fn bad_disc_jitter_is_refused() {
+    let floor = quad();
+    let shading = [Shading::flat(0); 2];
+    let materials = [Material::DEFAULT];
+    let cam = camera(2, 2);
+    for jitter in [-0.1, 4.5, f32::NAN, f32::INFINITY] {
+        let settings = Settings {
+            disc_jitter: jitter,
+            ..settings(2, 2, 1)
+        };
+        let r = Scene::new(
+            &floor,
+            &shading,
+            &materials,
+            &[],
+            cam,
+            settings,
+            Accel::Brute,
+        );
+        assert_eq!(r.err(), Some(SceneError::BadJitter), "{jitter}");
+    }
+}
