@@ -9,8 +9,9 @@
 //! a case's name, to run that case alone)
 
 use fuji_harness::accel::Accels;
-use fuji_harness::build::{self, Built, Source};
+use fuji_harness::build::{Built, Source};
 use fuji_harness::render::{self, Options};
+use fuji_harness::study::median;
 use fuji_kernel::motion::{MotionStats, Stages};
 use fuji_kernel::scene::{Scene, Settings};
 use std::path::PathBuf;
@@ -83,12 +84,9 @@ fn twist(degrees_per_unit: f32) -> String {
 }
 
 fn load(text: String) -> Built {
-    let src = Source {
-        path: PathBuf::from("<motion study>"),
-        dir: PathBuf::from("."),
-        text,
-    };
-    build::build(&src.parse().expect("parse"), &src, &Default::default()).expect("build")
+    Source::inline("<motion study>", text)
+        .build(&Default::default())
+        .expect("build")
 }
 
 /// Seconds to render `scene` with sphere stages `stages`, and the MB counters.
@@ -108,11 +106,6 @@ fn build_grids(built: &Built) -> (Accels, f64) {
     let start = Instant::now();
     let accels = Accels::build(built, true).expect("grid");
     (accels, start.elapsed().as_secs_f64())
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 fn main() {

@@ -6,8 +6,9 @@
 //! `cargo run --release -p fuji-harness --example scanline_study [ROUNDS]`
 
 use fuji_harness::accel::Accels;
-use fuji_harness::build::{self, Built, Source};
+use fuji_harness::build::{Built, Source};
 use fuji_harness::render::{scanline_visibility, traced_visibility};
+use fuji_harness::study::median;
 use fuji_kernel::scene::Scene;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -36,12 +37,9 @@ fn scene_text(copies: u32) -> String {
 }
 
 fn load(text: String) -> Built {
-    let src = Source {
-        path: PathBuf::from("<scanline study>"),
-        dir: PathBuf::from("."),
-        text,
-    };
-    build::build(&src.parse().expect("parse"), &src, &Default::default()).expect("build")
+    Source::inline("<scanline study>", text)
+        .build(&Default::default())
+        .expect("build")
 }
 
 /// Seconds for the scanline pass over the whole image (binning included), and its visibility.
@@ -56,11 +54,6 @@ fn traced(scene: &Scene) -> (f64, Vec<u32>) {
     let start = Instant::now();
     let v = traced_visibility(scene).expect("traced");
     (start.elapsed().as_secs_f64(), v)
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 fn main() {

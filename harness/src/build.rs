@@ -72,6 +72,21 @@ impl Source {
         })
     }
 
+    /// Scene text made in code, named `name` for messages; meshes are relative to the working
+    /// folder.
+    pub fn inline(name: &str, text: impl Into<String>) -> Self {
+        Self {
+            path: PathBuf::from(name),
+            dir: PathBuf::from("."),
+            text: text.into(),
+        }
+    }
+
+    /// Parses and builds this scene with `overrides`.
+    pub fn build(&self, overrides: &Overrides) -> Result<Built> {
+        build(&self.parse()?, self, overrides)
+    }
+
     /// The built-in default scene.
     pub fn builtin() -> Self {
         Self {
@@ -134,6 +149,52 @@ pub struct MotionParts {
 }
 
 impl MotionParts {
+    /// Appends one MB triangle of `keys` (at least two), with vertex normals per key, bounding
+    /// its motion.
+    pub fn push(
+        &mut self,
+        keys: &[Triangle],
+        normals: &[[Vec3; 3]],
+        material: u32,
+        smooth: bool,
+    ) -> Result<()> {
+        let too_many = |_| Error::Render("too many moving triangles".to_string());
+        let first_key = u32::try_from(self.keys.len()).map_err(too_many)?;
+        let first_segment = u32::try_from(self.segments.len()).map_err(too_many)?;
+        let first_span = u32::try_from(self.spans.len()).map_err(too_many)?;
+        let n = keys.len();
+        if n < 2 || normals.len() != n {
+            return Err(Error::Render(format!(
+                "a moving triangle needs 2 or more keys, has {n}"
+            )));
+        }
+        let per = spans_for(keys);
+        self.keys.extend_from_slice(keys);
+        self.normals.extend_from_slice(normals);
+        self.segments
+            .resize(self.segments.len() + n - 1, Segment::ZERO);
+        self.spans
+            .resize(self.spans.len() + (n - 1) * per as usize, Span::ZERO);
+        let bound: Sphere = bound_motion(
+            keys,
+            per,
+            &mut self.segments[first_segment as usize..],
+            &mut self.spans[first_span as usize..],
+        )
+        .ok_or_else(|| Error::Render("cannot bound a moving triangle".to_string()))?;
+        self.triangles.push(MotionTriangle {
+            first_key,
+            keys: n as u32,
+            first_segment,
+            first_span,
+            spans: per,
+            bound,
+            material,
+            smooth,
+        });
+        Ok(())
+    }
+
     /// The kernel's view.
     pub fn motion(&self) -> Result<Motion<'_>> {
         Motion::new(
@@ -587,39 +648,11 @@ impl Geometry {
 
     /// Appends one MB triangle per triangle of `keys` (the object's geometry at each key).
     fn add_moving(&mut self, keys: &[Geometry]) -> Result<()> {
-        let n = keys.len();
-        let mp = &mut self.motion;
-        let too_many = |_| Error::Render("too many moving triangles".to_string());
         for (j, sh) in keys[0].shading.iter().enumerate() {
-            let first_key = u32::try_from(mp.keys.len()).map_err(too_many)?;
-            let first_segment = u32::try_from(mp.segments.len()).map_err(too_many)?;
-            let first_span = u32::try_from(mp.spans.len()).map_err(too_many)?;
-            for k in keys {
-                mp.keys.push(k.triangles[j]);
-                mp.normals.push(k.shading[j].normals);
-            }
-            let key_slice = &mp.keys[first_key as usize..];
-            let per = spans_for(key_slice);
-            mp.segments.resize(mp.segments.len() + n - 1, Segment::ZERO);
-            mp.spans
-                .resize(mp.spans.len() + (n - 1) * per as usize, Span::ZERO);
-            let bound: Sphere = bound_motion(
-                key_slice,
-                per,
-                &mut mp.segments[first_segment as usize..],
-                &mut mp.spans[first_span as usize..],
-            )
-            .ok_or_else(|| Error::Render(format!("cannot bound moving triangle {j}")))?;
-            mp.triangles.push(MotionTriangle {
-                first_key,
-                keys: n as u32,
-                first_segment,
-                first_span,
-                spans: per,
-                bound,
-                material: sh.material,
-                smooth: sh.smooth,
-            });
+            let tri_keys: Vec<Triangle> = keys.iter().map(|k| k.triangles[j]).collect();
+            let normals: Vec<[Vec3; 3]> = keys.iter().map(|k| k.shading[j].normals).collect();
+            self.motion
+                .push(&tri_keys, &normals, sh.material, sh.smooth)?;
         }
         Ok(())
     }

@@ -52,3 +52,9 @@ pub fn camera_rays(b: &Aabb, side: u32) -> Vec<Ray> {
         Err(_) => Vec::new(),
     }
 }
+
+/// The median of `values` (the upper one of an even count), NaN last; NaN for none.
+pub fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied().unwrap_or(f64::NAN)
+}

@@ -211,13 +211,12 @@ pub fn run(study: &Study) -> Result<Vec<Row>> {
     bar.finish_and_clear();
 
     let mut rows = Vec::new();
-    for ((values, mut t), frame) in combos.into_iter().zip(times).zip(frames) {
-        t.sort_by(f64::total_cmp);
+    for ((values, t), frame) in combos.into_iter().zip(times).zip(frames) {
         let frame = frame.ok_or_else(|| Error::Render("no render".into()))?;
         let c = compare(&frame, &reference_frame).map_err(Error::Render)?;
         rows.push(Row {
             values,
-            seconds: t[t.len() / 2],
+            seconds: crate::study::median(t),
             rmse: c.rmse,
             psnr: c.psnr,
             max_abs: c.max_abs,

@@ -7,7 +7,7 @@ use crate::brute;
 use crate::grid::Grid;
 use crate::primitives::Intersector;
 use crate::ray::Ray;
-use crate::triangle::{Hit, ShearedRay, Triangle};
+use crate::triangle::{Hit, Triangle};
 
 /// An acceleration structure over a scene's triangle slice.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -46,19 +46,7 @@ impl Accel<'_> {
         best: Option<Hit>,
     ) -> Option<Hit> {
         match self {
-            Accel::Brute => {
-                let mut sheared = ShearedRay::beyond(ray, best);
-                let mut best = best;
-                for i in 0..u32::try_from(prims.count()).unwrap_or(u32::MAX) {
-                    if let Some(hit) = prims.intersect(&sheared, i) {
-                        if best.is_none_or(|b| hit.is_closer_than(&b)) {
-                            best = Some(hit);
-                            sheared = sheared.with_tmax(brute::next_up(hit.t));
-                        }
-                    }
-                }
-                best
-            }
+            Accel::Brute => brute::closest_with(prims, ray, best),
             Accel::Grid(grid) => grid.closest_with(prims, ray, best),
         }
     }
@@ -66,11 +54,7 @@ impl Accel<'_> {
     /// Whether `ray` hits any of the primitives behind `prims`.
     pub fn any_with<I: Intersector>(&self, prims: &mut I, ray: &Ray) -> bool {
         match self {
-            Accel::Brute => {
-                let sheared = ShearedRay::new(ray);
-                (0..u32::try_from(prims.count()).unwrap_or(u32::MAX))
-                    .any(|i| prims.intersect(&sheared, i).is_some())
-            }
+            Accel::Brute => brute::any_with(prims, ray),
             Accel::Grid(grid) => grid.any_with(prims, ray),
         }
     }

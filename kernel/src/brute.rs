@@ -2,18 +2,30 @@
 //!
 //! This is the oracle that every accelerator is checked against, bit for bit, and it stays.
 
+use crate::primitives::{Intersector, Triangles};
 use crate::ray::Ray;
 use crate::triangle::{Hit, ShearedRay, Triangle};
 
 /// The closest hit of `ray` among `triangles` under [`Hit::is_closer_than`], or `None`.
 pub fn closest_hit(triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
-    let mut sheared = ShearedRay::new(ray);
-    let mut best: Option<Hit> = None;
-    for (tri, index) in triangles.iter().zip(0u32..) {
+    closest_with(&mut Triangles(triangles), ray, None)
+}
+
+/// Whether `ray` hits any of `triangles` inside its interval.
+pub fn any_hit(triangles: &[Triangle], ray: &Ray) -> bool {
+    any_with(&mut Triangles(triangles), ray)
+}
+
+/// The closest hit of `ray` among all the primitives behind `prims` if it beats `best`;
+/// otherwise `best`.
+pub fn closest_with<I: Intersector>(prims: &mut I, ray: &Ray, best: Option<Hit>) -> Option<Hit> {
+    let mut sheared = ShearedRay::beyond(ray, best);
+    let mut best = best;
+    for i in 0..u32::try_from(prims.count()).unwrap_or(u32::MAX) {
         // A hit at exactly the current best `t` with a lower index must still win, so the
         // interval is not shrunk below the best `t` (`with_tmax` is open at `tmax`): shrink it
         // to the next float above instead.
-        if let Some(hit) = sheared.intersect(tri, index) {
+        if let Some(hit) = prims.intersect(&sheared, i) {
             if best.is_none_or(|b| hit.is_closer_than(&b)) {
                 best = Some(hit);
                 sheared = sheared.with_tmax(next_up(hit.t));
@@ -23,13 +35,11 @@ pub fn closest_hit(triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
     best
 }
 
-/// Whether `ray` hits any of `triangles` inside its interval.
-pub fn any_hit(triangles: &[Triangle], ray: &Ray) -> bool {
+/// Whether `ray` hits any of the primitives behind `prims`.
+pub fn any_with<I: Intersector>(prims: &mut I, ray: &Ray) -> bool {
     let sheared = ShearedRay::new(ray);
-    triangles
-        .iter()
-        .zip(0u32..)
-        .any(|(tri, index)| sheared.intersect(tri, index).is_some())
+    (0..u32::try_from(prims.count()).unwrap_or(u32::MAX))
+        .any(|i| prims.intersect(&sheared, i).is_some())
 }
 
 /// The smallest `f32` greater than a finite, non-negative-or-negative `x`; `x` itself for

@@ -5,7 +5,6 @@ use fuji_harness::accel::Accels;
 use fuji_harness::build::{self, Built, MotionParts, Overrides, Source};
 use fuji_harness::render::{self, Frame, Options};
 use fuji_kernel::Vec3;
-use fuji_kernel::motion::{MotionTriangle, Segment, Span, bound_motion, spans_for};
 use std::path::{Path, PathBuf};
 
 fn golden(name: &str) -> Source {
@@ -133,32 +132,9 @@ fn equal_keys_render_as_the_static_object() {
     forced.shading.extend(tail_s);
     let mut parts = MotionParts::default();
     for (tri, sh) in ball_t.iter().zip(&ball_s) {
-        let keys = [*tri; 3];
-        let first_key = parts.keys.len() as u32;
-        let first_segment = parts.segments.len() as u32;
-        let first_span = parts.spans.len() as u32;
-        let per = spans_for(&keys);
-        parts.keys.extend(keys);
-        parts.normals.extend([sh.normals; 3]);
-        parts.segments.extend([Segment::ZERO; 2]);
-        parts.spans.extend(vec![Span::ZERO; 2 * per as usize]);
-        let bound = bound_motion(
-            &keys,
-            per,
-            &mut parts.segments[first_segment as usize..],
-            &mut parts.spans[first_span as usize..],
-        )
-        .unwrap();
-        parts.triangles.push(MotionTriangle {
-            first_key,
-            keys: 3,
-            first_segment,
-            first_span,
-            spans: per,
-            bound,
-            material: sh.material,
-            smooth: sh.smooth,
-        });
+        parts
+            .push(&[*tri; 3], &[sh.normals; 3], sh.material, sh.smooth)
+            .unwrap();
     }
     forced.motion = parts;
     // The reference with the same order: the blue ball, then the red ball, all static.

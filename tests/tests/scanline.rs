@@ -25,6 +25,15 @@ fn load(name: &str) -> Built {
     build::build(&src.parse().unwrap(), &src, &overrides).unwrap()
 }
 
+/// The image of `scene` with primary visibility from the scanline pass.
+fn render_scanline(scene: &Scene) -> render::Frame {
+    let options = Options {
+        primary: Primary::Scanline,
+        ..Options::default()
+    };
+    render::render(scene, &options).unwrap().0
+}
+
 /// Per sample of the whole image (tile by tile): the scanline pass's and the ray caster's
 /// visible triangle.
 fn visibility(scene: &Scene) -> (Vec<u32>, Vec<u32>) {
@@ -62,15 +71,7 @@ fn scanline_agrees_with_ray_casting_on_the_goldens() {
         total_all += r.len();
 
         let ray = render::render(&scene, &Options::default()).unwrap().0;
-        let scan = render::render(
-            &scene,
-            &Options {
-                primary: Primary::Scanline,
-                ..Options::default()
-            },
-        )
-        .unwrap()
-        .0;
+        let scan = render_scanline(&scene);
         // Tile-major sample order to pixels: walk the tiles again.
         let s = scene.settings();
         let spp = s.spp as usize;
@@ -109,12 +110,9 @@ fn scanline_agrees_with_ray_casting_on_the_goldens() {
 #[test]
 fn closed_mesh_covers_every_sample_once_per_layer() {
     let text = "[render]\nwidth = 64\nheight = 48\nspp = 4\n[camera]\nposition = [0.3, 0.2, 3.0]\nlook_at = [0, 0, 0]\n[[objects]]\nshape = \"icosphere\"\nsubdivisions = 3\n";
-    let src = Source {
-        path: "sphere.toml".into(),
-        dir: ".".into(),
-        text: text.into(),
-    };
-    let built = build::build(&src.parse().unwrap(), &src, &Overrides::default()).unwrap();
+    let built = Source::inline("sphere.toml", text)
+        .build(&Overrides::default())
+        .unwrap();
     let scene = built.scene(Default::default()).unwrap();
     let s = scene.settings();
     let (mut twice, mut once) = (0usize, 0usize);
@@ -183,27 +181,16 @@ transform = { scale = [1, 1, 1e-30], translate = [-0.5, 0.5, -2] }
 shape = "quad"
 transform = { rotate = [0, 0, 90], translate = [0, 0.5, -2] }
 "#;
-    let src = Source {
-        path: "extremes.toml".into(),
-        dir: ".".into(),
-        text: text.into(),
-    };
-    let built = build::build(&src.parse().unwrap(), &src, &Overrides::default()).unwrap();
+    let built = Source::inline("extremes.toml", text)
+        .build(&Overrides::default())
+        .unwrap();
     let accels = Accels::build(&built, true).unwrap();
     let scene = accels.scene(&built).unwrap();
     let (r, t) = visibility(&scene);
     let differ = r.iter().zip(&t).filter(|(a, b)| a != b).count();
     println!("extremes: {differ} of {} samples differ", r.len());
     assert!(differ * 200 < r.len(), "{differ} of {}", r.len());
-    let scan = render::render(
-        &scene,
-        &Options {
-            primary: Primary::Scanline,
-            ..Options::default()
-        },
-    )
-    .unwrap()
-    .0;
+    let scan = render_scanline(&scene);
     assert!(scan.rgb.iter().all(|v| v.is_finite()));
 }
 
