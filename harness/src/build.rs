@@ -8,8 +8,8 @@
 
 use crate::error::{Error, Location, Result};
 use crate::format::{
-    self, CausticsDef, DiscSamplingDef, FresnelDef, MAX_SIDE, ObjectDef, SceneFile, Shape,
-    TransformDef,
+    self, CausticsDef, DiscSamplingDef, FresnelDef, IntegratorDef, MAX_SIDE, ObjectDef, SceneFile,
+    Shape, TransformDef,
 };
 use crate::mesh::{self, Mesh};
 use fuji_kernel::Vec3;
@@ -22,6 +22,7 @@ use fuji_kernel::motion::{
     MAX_KEYS, Motion, MotionTriangle, Segment, Span, Sphere, Stages, bound_motion, spans_for,
 };
 use fuji_kernel::normals::vertex_normals;
+use fuji_kernel::path::{Integrator, PathSettings};
 use fuji_kernel::scene::{MAX_SPP, Scene, Settings, Shading};
 use fuji_kernel::shapes;
 use fuji_kernel::transform::{self as tf, Transform};
@@ -341,6 +342,13 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
         },
         motion_stages: overrides.motion_stages.unwrap_or(Stages::ALL),
         disc_jitter: 1.0,
+        integrator: match r.integrator {
+            IntegratorDef::Whitted => Integrator::Whitted,
+            IntegratorDef::Path => Integrator::Path(PathSettings {
+                diffuse_bounces: r.diffuse_bounces.0,
+                max_bounces: r.path_bounces.0,
+            }),
+        },
     };
 
     let c = &file.camera;

@@ -92,6 +92,12 @@ pub struct RenderDef {
     pub background: Color,
     /// How ball lights pick points on their disc.
     pub disc_sampling: DiscSamplingDef,
+    /// The ray tracer (`whitted`) or the reference path tracer (`path`).
+    pub integrator: IntegratorDef,
+    /// Path tracer: diffuse bounces after which a path still gathers light.
+    pub diffuse_bounces: Int<0, MAX_DEPTH>,
+    /// Path tracer: the most scattering events of a path.
+    pub path_bounces: Int<0, MAX_DEPTH>,
 }
 
 impl Default for RenderDef {
@@ -104,6 +110,9 @@ impl Default for RenderDef {
             max_depth: Int(4),
             background: Color([0.0; 3]),
             disc_sampling: DiscSamplingDef::Table,
+            integrator: IntegratorDef::Whitted,
+            diffuse_bounces: Int(0),
+            path_bounces: Int(16),
         }
     }
 }
@@ -269,6 +278,17 @@ pub enum DiscSamplingDef {
     Table,
     /// Independent uniform points (for comparison).
     Random,
+}
+
+/// Which integrator renders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorDef {
+    /// The ray tracer (the default).
+    #[default]
+    Whitted,
+    /// The reference path tracer.
+    Path,
 }
 
 /// The kinds of object.

@@ -6,7 +6,9 @@ use crate::error::{Error, Result};
 use crate::render::{Options, Primary};
 use fuji_kernel::grid::GridParams;
 use fuji_kernel::light::DiscSampling;
+use fuji_kernel::material::Caustics;
 use fuji_kernel::motion::Stages;
+use fuji_kernel::path::{Integrator, PathSettings};
 use fuji_kernel::scene::{MAX_SHADOW_RAYS, MAX_SPP};
 
 /// One knob.
@@ -28,10 +30,15 @@ pub enum Knob {
     MotionStages,
     /// Primary visibility: `ray` or `scanline`.
     Primary,
+    /// Caustics: the ray tracer's fake ones, `none`, `normal` (mode one) or `refracted` (mode
+    /// two), or `true`, the path tracer's.
+    Caustics,
+    /// The integrator: `whitted` (the ray tracer) or `path` (the reference path tracer).
+    Integrator,
 }
 
 /// Every knob with its command-line name.
-pub const KNOBS: [(Knob, &str); 8] = [
+pub const KNOBS: [(Knob, &str); 10] = [
     (Knob::Spp, "spp"),
     (Knob::ShadowRays, "shadow_rays"),
     (Knob::Disc, "disc"),
@@ -40,6 +47,8 @@ pub const KNOBS: [(Knob, &str); 8] = [
     (Knob::GridDensity, "grid_density"),
     (Knob::MotionStages, "motion_stages"),
     (Knob::Primary, "primary"),
+    (Knob::Caustics, "caustics"),
+    (Knob::Integrator, "integrator"),
 ];
 
 impl Knob {
@@ -97,6 +106,8 @@ impl Knob {
             },
             Knob::MotionStages => one_of(&["all", "whole", "none"]),
             Knob::Primary => one_of(&["ray", "scanline"]),
+            Knob::Caustics => one_of(&["none", "normal", "refracted", "true"]),
+            Knob::Integrator => one_of(&["whitted", "path"]),
         }
     }
 }
@@ -171,6 +182,30 @@ pub fn apply(knob: Knob, value: &str, built: &mut Built, options: &mut Options) 
                 Primary::Ray
             }
         }
+        Knob::Caustics => {
+            let mode = match value {
+                "normal" => Caustics::Normal,
+                "refracted" => Caustics::Refracted,
+                _ => Caustics::None,
+            };
+            built.materials.iter_mut().for_each(|m| m.caustics = mode);
+            apply(
+                Knob::Integrator,
+                if value == "true" { "path" } else { "whitted" },
+                built,
+                options,
+            );
+        }
+        Knob::Integrator => {
+            built.settings.integrator = if value == "path" {
+                match built.settings.integrator {
+                    Integrator::Path(p) => Integrator::Path(p),
+                    Integrator::Whitted => Integrator::Path(PathSettings::DEFAULT),
+                }
+            } else {
+                Integrator::Whitted
+            }
+        }
     }
 }
 
@@ -194,5 +229,32 @@ mod tests {
         assert!(parse_vary("disc=table,spiral").is_err());
         assert!(parse_vary("grid_density=-1").is_err());
         assert!(parse_vary("fresnel=exact,schlick").is_ok());
+        assert!(parse_vary("caustics=none,normal,refracted,true").is_ok());
+        assert!(parse_vary("caustics=real").is_err());
+        assert!(parse_vary("integrator=path,metropolis").is_err());
+    }
+
+    /// The caustics knob picks the integrator: the fakes are the ray tracer's, true caustics the
+    /// path tracer's.
+    #[test]
+    fn caustics_choose_the_integrator() {
+        let base = crate::build::Source::builtin()
+            .build(&Default::default())
+            .unwrap();
+        let mut options = Options::default();
+        let mut built = base.clone();
+        apply(Knob::Caustics, "true", &mut built, &mut options);
+        assert_eq!(
+            built.settings.integrator,
+            Integrator::Path(PathSettings::DEFAULT)
+        );
+        apply(Knob::Caustics, "refracted", &mut built, &mut options);
+        assert_eq!(built.settings.integrator, Integrator::Whitted);
+        assert!(
+            built
+                .materials
+                .iter()
+                .all(|m| m.caustics == Caustics::Refracted)
+        );
     }
 }

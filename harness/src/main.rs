@@ -42,7 +42,8 @@ struct StudyArgs {
     scene: Option<PathBuf>,
     /// A knob and its values, `NAME=V1,V2,...`; repeat for more knobs. Knobs: spp, shadow_rays,
     /// disc (table|random), disc_jitter (0 to 4), fresnel (exact|schlick), grid_density, motion_stages
-    /// (all|whole|none), primary (ray|scanline).
+    /// (all|whole|none), primary (ray|scanline), caustics (none|normal|refracted: the ray tracer's
+    /// fakes; true: the path tracer's), integrator (whitted|path).
     #[arg(long, value_name = "KNOB=VALUES", required = true)]
     vary: Vec<String>,
     /// A reference value replacing the default (the most accurate), `NAME=VALUE`.

@@ -16,6 +16,8 @@ pub struct Rays {
     pub reflection: u64,
     /// Refraction rays.
     pub refraction: u64,
+    /// Diffuse bounce rays (path tracer).
+    pub diffuse: u64,
     /// All rays.
     pub total: u64,
 }
@@ -27,6 +29,7 @@ impl From<RayStats> for Rays {
             shadow: s.shadow,
             reflection: s.reflection,
             refraction: s.refraction,
+            diffuse: s.diffuse,
             total: s.total_rays(),
         }
     }

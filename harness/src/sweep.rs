@@ -74,6 +74,8 @@ pub fn reference_value(knob: Knob, values: &[String]) -> String {
         Knob::GridDensity => "1".into(),
         Knob::MotionStages => "all".into(),
         Knob::Primary => "ray".into(),
+        Knob::Caustics => "true".into(),
+        Knob::Integrator => "path".into(),
     }
 }
 

@@ -75,6 +75,7 @@ pub mod motion;
 pub mod normals;
 pub mod offset;
 pub mod overlap;
+pub mod path;
 pub mod primitives;
 pub mod raster;
 pub mod ray;

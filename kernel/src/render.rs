@@ -4,6 +4,7 @@
 //! (seed, pixel index in the whole image, sample index), summed in sample order and divided by the
 //! sample count. Tiles therefore compose into the same bits whatever their size, order or thread.
 
+use crate::path::Integrator;
 use crate::ray::Ray;
 use crate::sampler::{DIM_LENS, DIM_PIXEL, DIM_TIME, PixelSampler};
 use crate::scene::Scene;
@@ -114,9 +115,14 @@ fn pixel_of(
 
 /// The linear RGB value of pixel `(x, y)`, every camera ray traced.
 pub fn render_pixel(scene: &Scene, x: u32, y: u32, stats: &mut RayStats) -> Vec3 {
-    pixel_of(scene, x, y, stats, |_, ray, sampler, stats| {
-        radiance(scene, ray, sampler, stats)
-    })
+    match scene.settings().integrator {
+        Integrator::Whitted => pixel_of(scene, x, y, stats, |_, ray, sampler, stats| {
+            radiance(scene, ray, sampler, stats)
+        }),
+        Integrator::Path(limits) => pixel_of(scene, x, y, stats, |_, ray, sampler, stats| {
+            crate::path::radiance(scene, ray, limits, sampler, stats)
+        }),
+    }
 }
 
 /// What the camera sample sees according to the scanline pass's `visible` triangle: its hit by
@@ -181,10 +187,13 @@ pub fn render_tile_scanline(
     Ok(stats)
 }
 
-/// Whether the scanline pass can find this scene's primary visibility: a pinhole camera and no
-/// moving triangles (depth of field and motion blur are traced).
+/// Whether the scanline pass can find this scene's primary visibility: a pinhole camera, no
+/// moving triangles (depth of field and motion blur are traced) and the ray tracer (the path
+/// tracer is a reference, traced throughout).
 pub fn scanline_applies(scene: &Scene) -> bool {
-    !scene.camera().has_lens() && scene.motion().is_empty()
+    !scene.camera().has_lens()
+        && scene.motion().is_empty()
+        && scene.settings().integrator == Integrator::Whitted
 }
 
 fn check(scene: &Scene, tile: &Tile, out: &[f32]) -> Result<(), RenderError> {

@@ -26,6 +26,16 @@ pub const BOUNCE_DISC_ROTATION: u32 = 0;
 pub const BOUNCE_DISC_JITTER: u32 = 1;
 /// Within a bounce: the point of the disc that tilts a glossy reflection.
 pub const BOUNCE_GLOSS: u32 = 2;
+/// Within a bounce of a path-traced sample: the points of the lights' cones.
+pub const BOUNCE_PATH_LIGHT: u32 = 3;
+/// Within a bounce of a path-traced sample: which lobe of the material goes on.
+pub const BOUNCE_PATH_LOBE: u32 = 4;
+/// Within a bounce of a path-traced sample: the diffuse direction.
+pub const BOUNCE_PATH_DIRECTION: u32 = 5;
+/// Within a bounce of a path-traced sample: reflection or refraction at a dielectric.
+pub const BOUNCE_PATH_FRESNEL: u32 = 6;
+/// Within a bounce of a path-traced sample: Russian roulette.
+pub const BOUNCE_PATH_ROULETTE: u32 = 7;
 
 /// Kensler's hashed permutation of `[0, len)`: `permute(i, len, key)` for `i` in `[0, len)` visits
 /// every element of `[0, len)` once. Returns 0 for `len == 0`.

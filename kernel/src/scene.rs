@@ -9,6 +9,7 @@ use crate::camera::Camera;
 use crate::light::{DiscSampling, Light};
 use crate::material::Material;
 use crate::motion::{Motion, MotionStats, Stages};
+use crate::path::Integrator;
 use crate::primitives::{MotionQuery, Triangles};
 use crate::ray::Ray;
 use crate::triangle::{Hit, Triangle};
@@ -65,6 +66,8 @@ pub struct Settings {
     pub disc_jitter: f32,
     /// Which bounding-sphere stages MB triangles run before their triangle test.
     pub motion_stages: Stages,
+    /// The ray tracer, or the reference path tracer.
+    pub integrator: Integrator,
 }
 
 impl Settings {
@@ -79,6 +82,7 @@ impl Settings {
         disc_sampling: DiscSampling::Table,
         disc_jitter: 1.0,
         motion_stages: Stages::ALL,
+        integrator: Integrator::Whitted,
     };
 }
 
@@ -90,7 +94,7 @@ pub enum SceneError {
     ImageSize,
     /// `spp` is zero or above [`MAX_SPP`].
     SampleCount,
-    /// `max_depth` is above [`MAX_DEPTH`].
+    /// `max_depth`, or the path tracer's `max_bounces`, is above [`MAX_DEPTH`].
     Depth,
     /// More triangles than `u32` can index.
     TooManyTriangles,
@@ -139,6 +143,7 @@ pub struct Scene<'a> {
     settings: Settings,
     accel: Accel<'a>,
     caustics: bool,
+    specular: bool,
     motion: Motion<'a>,
     motion_accel: Accel<'a>,
 }
@@ -173,6 +178,11 @@ impl<'a> Scene<'a> {
         }
         if !(settings.disc_jitter >= 0.0 && settings.disc_jitter <= 4.0) {
             return Err(SceneError::BadJitter);
+        }
+        if let Integrator::Path(p) = settings.integrator {
+            if p.max_bounces > MAX_DEPTH {
+                return Err(SceneError::Depth);
+            }
         }
         if u32::try_from(triangles.len()).is_err() {
             return Err(SceneError::TooManyTriangles);
@@ -220,6 +230,7 @@ impl<'a> Scene<'a> {
             settings,
             accel,
             caustics,
+            specular: materials.iter().any(|m| m.is_dielectric() || m.is_mirror()),
             motion: Motion::EMPTY,
             motion_accel: Accel::Brute,
         })
@@ -242,6 +253,11 @@ impl<'a> Scene<'a> {
             motion_accel: accel,
             ..self
         })
+    }
+
+    /// Whether any material reflects or refracts specularly (a mirror or a dielectric).
+    pub fn has_specular(&self) -> bool {
+        self.specular
     }
 
     /// The moving geometry.

@@ -34,7 +34,13 @@ pub fn jitter_direction(d: Vec3, tan_angle: f32, p: [f32; 2]) -> Vec3 {
 
 /// The unit direction `dir` jittered by `material`'s gloss (unchanged without gloss); a
 /// jittered direction that leaves the side `side` points to falls back to `dir`.
-fn glossy(dir: Vec3, side: Vec3, material: &Material, sampler: &PixelSampler, depth: u32) -> Vec3 {
+pub(crate) fn glossy(
+    dir: Vec3,
+    side: Vec3,
+    material: &Material,
+    sampler: &PixelSampler,
+    depth: u32,
+) -> Vec3 {
     if !(material.gloss > 0.0) {
         return dir;
     }
@@ -109,7 +115,7 @@ pub const MAX_BRANCHES: usize = 64;
 /// rather than followed.
 pub const MIN_BRANCH_WEIGHT: f32 = 1e-4;
 /// The most index-1 interfaces one path passes straight through.
-const MAX_PASSES: u32 = 1024;
+pub(crate) const MAX_PASSES: u32 = 1024;
 
 /// The indices of refraction of the media a path is in, the innermost last; air at the bottom.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -13,6 +13,8 @@ pub struct RayStats {
     pub reflection: u64,
     /// Refraction rays.
     pub refraction: u64,
+    /// Diffuse bounce rays (path tracing only).
+    pub diffuse: u64,
     /// Samples whose radiance was NaN or infinite and was replaced by black.
     pub non_finite_samples: u64,
     /// What the MB triangle tests did.
@@ -29,6 +31,7 @@ impl core::ops::Add for RayStats {
             shadow: self.shadow + other.shadow,
             reflection: self.reflection + other.reflection,
             refraction: self.refraction + other.refraction,
+            diffuse: self.diffuse + other.diffuse,
             non_finite_samples: self.non_finite_samples + other.non_finite_samples,
             motion: self.motion + other.motion,
         }
@@ -38,6 +41,6 @@ impl core::ops::Add for RayStats {
 impl RayStats {
     /// All rays cast.
     pub fn total_rays(&self) -> u64 {
-        self.camera + self.shadow + self.reflection + self.refraction
+        self.camera + self.shadow + self.reflection + self.refraction + self.diffuse
     }
 }

@@ -8,6 +8,7 @@ use fuji_kernel::grid::{Cell, GridLevel, GridParams, GridPlan, build::build_into
 use fuji_kernel::light::Light;
 use fuji_kernel::material::Material;
 use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, bound_motion, spans_for};
+use fuji_kernel::path::{Integrator, PathSettings};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::render::{Tile, render_pixel, render_tile};
 use fuji_kernel::scene::{Scene, Settings, Shading};
@@ -125,14 +126,17 @@ proptest! {
         let shading = vec![Shading::flat(0); tris.len()];
         let material = Material { diffuse: m.0, mirror: m.1, gloss: m.2, transmission: m.3, ior: m.4, ..Material::DEFAULT };
         let lights = [Light::ball(light.0, light.1, light.2, 2)];
-        let settings = Settings { width: 3, height: 2, spp: 2, max_depth: 3, background: bg, ..Settings::DEFAULT };
-        let cam = Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 40.0, 3, 2, [0.0; 2]).unwrap();
-        let materials = [material];
-        if let Ok(scene) = Scene::new(&tris, &shading, &materials, &lights, cam, settings, Accel::Brute) {
-            let mut out = [0.0f32; 18];
-            let stats = render_tile(&scene, Tile { x: 0, y: 0, width: 3, height: 2 }, &mut out).unwrap();
-            prop_assert!(out.iter().all(|v| v.is_finite()), "{:?} {:?}", out, stats);
-            let _ = render_pixel(&scene, 1, 1, &mut RayStats::default());
+        let path = Integrator::Path(PathSettings { diffuse_bounces: 2, max_bounces: 8 });
+        for integrator in [Integrator::Whitted, path] {
+            let settings = Settings { width: 3, height: 2, spp: 2, max_depth: 3, background: bg, integrator, ..Settings::DEFAULT };
+            let cam = Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 40.0, 3, 2, [0.0; 2]).unwrap();
+            let materials = [material];
+            if let Ok(scene) = Scene::new(&tris, &shading, &materials, &lights, cam, settings, Accel::Brute) {
+                let mut out = [0.0f32; 18];
+                let stats = render_tile(&scene, Tile { x: 0, y: 0, width: 3, height: 2 }, &mut out).unwrap();
+                prop_assert!(out.iter().all(|v| v.is_finite()), "{:?} {:?}", out, stats);
+                let _ = render_pixel(&scene, 1, 1, &mut RayStats::default());
+            }
         }
     }
 }

@@ -232,6 +232,11 @@ fn caustics() {
 }
 
 #[test]
+fn true_caustics() {
+    golden("true_caustics");
+}
+
+#[test]
 fn motion_translate() {
     golden("motion_translate");
 }
@@ -272,6 +277,7 @@ fn grid_equals_brute_force_on_every_golden_scene() {
         "motion_spin",
         "motion_deform",
         "motion_mixed",
+        "true_caustics",
     ] {
         let grid = render_with(name, true, &small);
         let brute = render_with(name, false, &small);
@@ -305,7 +311,8 @@ fn every_golden_scene_has_a_test() {
             "motion_translate",
             "primitives",
             "shadows",
-            "soft_shadows"
+            "soft_shadows",
+            "true_caustics"
         ]
     );
 }
