@@ -342,6 +342,8 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
         },
         motion_stages: overrides.motion_stages.unwrap_or(Stages::ALL),
         disc_jitter: 1.0,
+        lens_samples: r.lens_samples.0,
+        time_samples: r.time_samples.0,
         integrator: match r.integrator {
             IntegratorDef::Whitted => Integrator::Whitted,
             IntegratorDef::Path => Integrator::Path(PathSettings {

@@ -6,7 +6,7 @@
 //! features add optional keys whose defaults keep existing scenes rendering as before.
 
 use crate::error::{Error, Location, Result};
-use fuji_kernel::scene::{MAX_DEPTH, MAX_SHADOW_RAYS, MAX_SPP};
+use fuji_kernel::scene::{MAX_DEPTH, MAX_SHADOW_RAYS, MAX_SPP, MAX_SUBSAMPLES};
 use fuji_kernel::shapes::MAX_ICOSPHERE_LEVEL;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
@@ -98,6 +98,10 @@ pub struct RenderDef {
     pub diffuse_bounces: Int<0, MAX_DEPTH>,
     /// Path tracer: the most scattering events of a path.
     pub path_bounces: Int<0, MAX_DEPTH>,
+    /// Lens samples per pixel sample (depth of field only).
+    pub lens_samples: Int<1, MAX_SUBSAMPLES>,
+    /// Time samples per pixel sample (motion blur only).
+    pub time_samples: Int<1, MAX_SUBSAMPLES>,
 }
 
 impl Default for RenderDef {
@@ -113,6 +117,8 @@ impl Default for RenderDef {
             integrator: IntegratorDef::Whitted,
             diffuse_bounces: Int(0),
             path_bounces: Int(16),
+            lens_samples: Int(1),
+            time_samples: Int(1),
         }
     }
 }

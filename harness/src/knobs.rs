@@ -9,7 +9,7 @@ use fuji_kernel::light::DiscSampling;
 use fuji_kernel::material::Caustics;
 use fuji_kernel::motion::Stages;
 use fuji_kernel::path::{Integrator, PathSettings};
-use fuji_kernel::scene::{MAX_SHADOW_RAYS, MAX_SPP};
+use fuji_kernel::scene::{MAX_SHADOW_RAYS, MAX_SPP, MAX_SUBSAMPLES};
 
 /// One knob.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -35,10 +35,14 @@ pub enum Knob {
     Caustics,
     /// The integrator: `whitted` (the ray tracer) or `path` (the reference path tracer).
     Integrator,
+    /// Lens samples per pixel sample (depth of field).
+    LensSamples,
+    /// Time samples per pixel sample (motion blur).
+    TimeSamples,
 }
 
 /// Every knob with its command-line name.
-pub const KNOBS: [(Knob, &str); 10] = [
+pub const KNOBS: [(Knob, &str); 12] = [
     (Knob::Spp, "spp"),
     (Knob::ShadowRays, "shadow_rays"),
     (Knob::Disc, "disc"),
@@ -49,6 +53,8 @@ pub const KNOBS: [(Knob, &str); 10] = [
     (Knob::Primary, "primary"),
     (Knob::Caustics, "caustics"),
     (Knob::Integrator, "integrator"),
+    (Knob::LensSamples, "lens_samples"),
+    (Knob::TimeSamples, "time_samples"),
 ];
 
 impl Knob {
@@ -108,6 +114,7 @@ impl Knob {
             Knob::Primary => one_of(&["ray", "scanline"]),
             Knob::Caustics => one_of(&["none", "normal", "refracted", "true"]),
             Knob::Integrator => one_of(&["whitted", "path"]),
+            Knob::LensSamples | Knob::TimeSamples => int(MAX_SUBSAMPLES),
         }
     }
 }
@@ -139,6 +146,12 @@ pub fn parse_vary(text: &str) -> Result<Vary> {
 pub fn apply(knob: Knob, value: &str, built: &mut Built, options: &mut Options) {
     match knob {
         Knob::Spp => built.settings.spp = value.parse().unwrap_or(built.settings.spp),
+        Knob::LensSamples => {
+            built.settings.lens_samples = value.parse().unwrap_or(built.settings.lens_samples)
+        }
+        Knob::TimeSamples => {
+            built.settings.time_samples = value.parse().unwrap_or(built.settings.time_samples)
+        }
         Knob::ShadowRays => {
             if let Ok(n) = value.parse() {
                 built.lights.iter_mut().for_each(|l| l.shadow_rays = n);

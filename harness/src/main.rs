@@ -43,7 +43,8 @@ struct StudyArgs {
     /// A knob and its values, `NAME=V1,V2,...`; repeat for more knobs. Knobs: spp, shadow_rays,
     /// disc (table|random), disc_jitter (0 to 4), fresnel (exact|schlick), grid_density, motion_stages
     /// (all|whole|none), primary (ray|scanline), caustics (none|normal|refracted: the ray tracer's
-    /// fakes; true: the path tracer's), integrator (whitted|path).
+    /// fakes; true: the path tracer's), integrator (whitted|path), lens_samples and time_samples (per
+    /// pixel sample).
     #[arg(long, value_name = "KNOB=VALUES", required = true)]
     vary: Vec<String>,
     /// A reference value replacing the default (the most accurate), `NAME=VALUE`.

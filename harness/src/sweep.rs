@@ -76,6 +76,7 @@ pub fn reference_value(knob: Knob, values: &[String]) -> String {
         Knob::Primary => "ray".into(),
         Knob::Caustics => "true".into(),
         Knob::Integrator => "path".into(),
+        Knob::LensSamples | Knob::TimeSamples => most(1, fuji_kernel::scene::MAX_SUBSAMPLES),
     }
 }
 

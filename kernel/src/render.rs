@@ -67,26 +67,55 @@ pub enum RenderError {
     },
 }
 
-/// The camera ray of sample `s` of pixel `(x, y)`, and its sampler. Camera rays cull back faces,
-/// as reflection and shadow rays in air do.
+/// The lens and time samples per pixel sample that this scene uses: the settings' for a camera
+/// with a lens and a scene that moves, 1 where the effect is absent.
+pub fn subsamples(scene: &Scene) -> (u32, u32) {
+    let settings = scene.settings();
+    let lens = if scene.camera().has_lens() {
+        settings.lens_samples
+    } else {
+        1
+    };
+    let time = if scene.motion().is_empty() {
+        1
+    } else {
+        settings.time_samples
+    };
+    (lens, time)
+}
+
+/// The camera rays per pixel: samples per pixel times the lens and time samples each uses.
+pub fn rays_per_pixel(scene: &Scene) -> u32 {
+    let (lens, time) = subsamples(scene);
+    scene.settings().spp * lens * time
+}
+
+/// Camera ray `s` of pixel `(x, y)` (of [`rays_per_pixel`]), and its sampler. Ray `s` is time
+/// sample `s % T` of lens sample `(s / T) % L` of pixel sample `s / (L T)`: the subpixel position
+/// is stratified over the pixel samples, the lens point over all `spp L` lens samples, the time
+/// over all `spp T` time samples. With `L = T = 1` ray `s` is pixel sample `s`. Camera rays cull
+/// back faces, as reflection and shadow rays in air do.
 pub fn camera_sample(scene: &Scene, x: u32, y: u32, s: u32) -> (Ray, PixelSampler) {
     let settings = scene.settings();
+    let (l, t) = subsamples(scene);
     let pixel = y.wrapping_mul(settings.width).wrapping_add(x);
-    let sampler = PixelSampler::new(settings.seed, pixel, s, settings.spp);
-    let [jx, jy] = sampler.stratified_2d(DIM_PIXEL);
-    let time = sampler.stratified_1d(DIM_TIME);
+    let spp = settings.spp;
+    let (ps, ls, ts) = (s / (l * t), s / t, (s / (l * t)) * t + s % t);
+    let at = |index: u32, count: u32| PixelSampler::new(settings.seed, pixel, index, count);
+    let [jx, jy] = at(ps, spp).stratified_2d(DIM_PIXEL);
+    let time = at(ts, spp * t).stratified_1d(DIM_TIME);
     let camera = scene.camera();
     let ray = if camera.has_lens() {
         camera.lens_ray(
             x as f32 + jx,
             y as f32 + jy,
             time,
-            sampler.disc_point(DIM_LENS),
+            at(ls, spp * l).disc_point(DIM_LENS),
         )
     } else {
         camera.ray(x as f32 + jx, y as f32 + jy, time)
     };
-    (ray.culling(true), sampler)
+    (ray.culling(true), at(s, spp * l * t))
 }
 
 /// Pixel `(x, y)` from its samples' radiances given by `sample(s, ray, sampler)`: summed in
@@ -98,9 +127,9 @@ fn pixel_of(
     stats: &mut RayStats,
     mut sample: impl FnMut(u32, Ray, &PixelSampler, &mut RayStats) -> Vec3,
 ) -> Vec3 {
-    let settings = scene.settings();
+    let rays = rays_per_pixel(scene);
     let mut sum = Vec3::ZERO;
-    for s in 0..settings.spp {
+    for s in 0..rays {
         let (ray, sampler) = camera_sample(scene, x, y, s);
         stats.camera += 1;
         let l = sample(s, ray, &sampler, stats);
@@ -110,7 +139,7 @@ fn pixel_of(
             stats.non_finite_samples += 1;
         }
     }
-    sum / settings.spp as f32
+    sum / rays as f32
 }
 
 /// The linear RGB value of pixel `(x, y)`, every camera ray traced.

@@ -21,6 +21,8 @@ pub const MAX_DEPTH: u32 = 64;
 pub const MAX_SPP: u32 = 1 << 20;
 /// The most shadow rays a ball light may ask for per shading point.
 pub const MAX_SHADOW_RAYS: u32 = 4096;
+/// The most lens or time samples per pixel sample.
+pub const MAX_SUBSAMPLES: u32 = 256;
 
 /// Per-triangle shading data.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -68,6 +70,10 @@ pub struct Settings {
     pub motion_stages: Stages,
     /// The ray tracer, or the reference path tracer.
     pub integrator: Integrator,
+    /// Lens samples per pixel sample (with depth of field; at most [`MAX_SUBSAMPLES`]).
+    pub lens_samples: u32,
+    /// Time samples per pixel sample (with motion blur; at most [`MAX_SUBSAMPLES`]).
+    pub time_samples: u32,
 }
 
 impl Settings {
@@ -83,6 +89,8 @@ impl Settings {
         disc_jitter: 1.0,
         motion_stages: Stages::ALL,
         integrator: Integrator::Whitted,
+        lens_samples: 1,
+        time_samples: 1,
     };
 }
 
@@ -92,7 +100,8 @@ impl Settings {
 pub enum SceneError {
     /// Width or height is zero, or `width * height` exceeds `u32::MAX`.
     ImageSize,
-    /// `spp` is zero or above [`MAX_SPP`].
+    /// `spp` is zero, a lens or time sample count is outside `1..=`[`MAX_SUBSAMPLES`], or the
+    /// camera rays per pixel (their product) exceed [`MAX_SPP`].
     SampleCount,
     /// `max_depth`, or the path tracer's `max_bounces`, is above [`MAX_DEPTH`].
     Depth,
@@ -167,7 +176,12 @@ impl<'a> Scene<'a> {
         if pixels == 0 || pixels > u64::from(u32::MAX) {
             return Err(SceneError::ImageSize);
         }
-        if settings.spp == 0 || settings.spp > MAX_SPP {
+        let subsamples = (1..=MAX_SUBSAMPLES).contains(&settings.lens_samples)
+            && (1..=MAX_SUBSAMPLES).contains(&settings.time_samples);
+        let rays = u64::from(settings.spp)
+            * u64::from(settings.lens_samples)
+            * u64::from(settings.time_samples);
+        if settings.spp == 0 || !subsamples || rays > u64::from(MAX_SPP) {
             return Err(SceneError::SampleCount);
         }
         if settings.max_depth > MAX_DEPTH {
