@@ -16,13 +16,13 @@ use fuji_kernel::Vec3;
 use fuji_kernel::accel::Accel;
 use fuji_kernel::camera::{Camera, CameraError};
 use fuji_kernel::grid::GridParams;
+use fuji_kernel::integrator::{Integrator, PathSettings};
 use fuji_kernel::light::{DiscSampling, Light};
 use fuji_kernel::material::{Caustics, Material};
 use fuji_kernel::motion::{
     MAX_KEYS, Motion, MotionTriangle, Segment, Span, Sphere, Stages, bound_motion, spans_for,
 };
 use fuji_kernel::normals::vertex_normals;
-use fuji_kernel::path::{Integrator, PathSettings};
 use fuji_kernel::scene::{MAX_SPP, Scene, Settings, Shading};
 use fuji_kernel::shapes;
 use fuji_kernel::transform::{self as tf, Transform};

@@ -5,10 +5,10 @@ use crate::build::Built;
 use crate::error::{Error, Result};
 use crate::render::{Options, Primary};
 use fuji_kernel::grid::GridParams;
+use fuji_kernel::integrator::{Integrator, PathSettings};
 use fuji_kernel::light::DiscSampling;
 use fuji_kernel::material::Caustics;
 use fuji_kernel::motion::Stages;
-use fuji_kernel::path::{Integrator, PathSettings};
 use fuji_kernel::scene::{MAX_SHADOW_RAYS, MAX_SPP, MAX_SUBSAMPLES};
 
 /// One knob.

@@ -31,6 +31,8 @@ pub enum CameraError {
     Shutter,
     /// The lens radius is negative or not finite, or the focal distance is not above 0.
     Lens,
+    /// A lens was asked of a kernel built without the `dof` feature.
+    LensDisabled,
 }
 
 /// A pinhole camera bound to an image size.
@@ -118,6 +120,9 @@ impl Camera {
         {
             return Err(CameraError::Lens);
         }
+        if radius > 0.0 && !cfg!(feature = "dof") {
+            return Err(CameraError::LensDisabled);
+        }
         Ok(Self {
             lens_radius: radius,
             focal_distance,
@@ -127,7 +132,7 @@ impl Camera {
 
     /// Whether rays leave a lens rather than a pinhole.
     pub fn has_lens(&self) -> bool {
-        self.lens_radius > 0.0
+        cfg!(feature = "dof") && self.lens_radius > 0.0
     }
 
     /// The unit viewing direction.

@@ -69,12 +69,14 @@ pub mod camera;
 pub mod disc;
 pub mod fresnel;
 pub mod grid;
+pub mod integrator;
 pub mod light;
 pub mod material;
 pub mod motion;
 pub mod normals;
 pub mod offset;
 pub mod overlap;
+#[cfg(feature = "path")]
 pub mod path;
 pub mod primitives;
 pub mod raster;

@@ -37,6 +37,7 @@
 use crate::basis::Basis;
 use crate::disc::concentric;
 use crate::fresnel;
+use crate::integrator::PathSettings;
 use crate::light::Light;
 use crate::offset::offset_origin;
 use crate::ray::Ray;
@@ -51,40 +52,6 @@ use crate::stats::RayStats;
 use crate::triangle::{Facing, unit_normal};
 use core::f32::consts::FRAC_1_PI;
 use glam::Vec3;
-
-/// Which integrator a render uses.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Integrator {
-    /// The ray tracer ([`shade`](crate::shade)): shadow rays, mirrors, glass, fake caustics.
-    #[default]
-    Whitted,
-    /// The reference path tracer of this module.
-    Path(PathSettings),
-}
-
-/// The path tracer's limits.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PathSettings {
-    /// Diffuse bounces after which a path still gathers light: 0 is the ray tracer's transport
-    /// (direct light, specular chains, true caustics), more adds interreflection.
-    pub diffuse_bounces: u32,
-    /// The most scattering events of one path (at most [`MAX_DEPTH`](crate::scene::MAX_DEPTH)).
-    pub max_bounces: u32,
-}
-
-impl PathSettings {
-    /// No interreflection, paths of up to 16 events.
-    pub const DEFAULT: Self = Self {
-        diffuse_bounces: 0,
-        max_bounces: 16,
-    };
-}
-
-impl Default for PathSettings {
-    fn default() -> Self {
-        Self::DEFAULT
-    }
-}
 
 /// The radiance a ball light emits: its intensity spread over the disc it shows from afar. A
 /// point light has none (it cannot be hit).

@@ -4,7 +4,7 @@
 //! (seed, pixel index in the whole image, sample index), summed in sample order and divided by the
 //! sample count. Tiles therefore compose into the same bits whatever their size, order or thread.
 
-use crate::path::Integrator;
+use crate::integrator::Integrator;
 use crate::ray::Ray;
 use crate::sampler::{DIM_LENS, DIM_PIXEL, DIM_TIME, PixelSampler};
 use crate::scene::Scene;
@@ -148,9 +148,13 @@ pub fn render_pixel(scene: &Scene, x: u32, y: u32, stats: &mut RayStats) -> Vec3
         Integrator::Whitted => pixel_of(scene, x, y, stats, |_, ray, sampler, stats| {
             radiance(scene, ray, sampler, stats)
         }),
+        #[cfg(feature = "path")]
         Integrator::Path(limits) => pixel_of(scene, x, y, stats, |_, ray, sampler, stats| {
             crate::path::radiance(scene, ray, limits, sampler, stats)
         }),
+        // Refused by `Scene::new`.
+        #[cfg(not(feature = "path"))]
+        Integrator::Path(_) => Vec3::ZERO,
     }
 }
 

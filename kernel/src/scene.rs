@@ -6,10 +6,10 @@
 
 use crate::accel::Accel;
 use crate::camera::Camera;
+use crate::integrator::Integrator;
 use crate::light::{DiscSampling, Light};
 use crate::material::Material;
 use crate::motion::{Motion, MotionStats, Stages};
-use crate::path::Integrator;
 use crate::primitives::{MotionQuery, Triangles};
 use crate::ray::Ray;
 use crate::triangle::{Hit, Triangle};
@@ -127,6 +127,8 @@ pub enum SceneError {
     TooManyMoving,
     /// MB triangle `0` names a material that does not exist.
     MotionMaterialIndex(u32),
+    /// The path tracer was asked of a kernel built without the `path` feature.
+    PathDisabled,
 }
 
 /// What a hit surface is at the hit's time: the triangle (built at that time if it moves), its
@@ -194,6 +196,9 @@ impl<'a> Scene<'a> {
             return Err(SceneError::BadJitter);
         }
         if let Integrator::Path(p) = settings.integrator {
+            if !cfg!(feature = "path") {
+                return Err(SceneError::PathDisabled);
+            }
             if p.max_bounces > MAX_DEPTH {
                 return Err(SceneError::Depth);
             }
@@ -372,6 +377,9 @@ impl<'a> Scene<'a> {
                 shading,
                 material,
             });
+        }
+        if self.motion.is_empty() {
+            return None;
         }
         let m = u32::try_from(i - self.triangles.len()).ok()?;
         let mb = self.motion.triangles().get(m as usize)?;

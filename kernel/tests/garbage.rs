@@ -5,10 +5,10 @@
 use fuji_kernel::accel::Accel;
 use fuji_kernel::camera::Camera;
 use fuji_kernel::grid::{Cell, GridLevel, GridParams, GridPlan, build::build_into};
+use fuji_kernel::integrator::{Integrator, PathSettings};
 use fuji_kernel::light::Light;
 use fuji_kernel::material::Material;
 use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, bound_motion, spans_for};
-use fuji_kernel::path::{Integrator, PathSettings};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::render::{Tile, render_pixel, render_tile};
 use fuji_kernel::scene::{Scene, Settings, Shading};

@@ -3,9 +3,10 @@
 
 use fuji_kernel::accel::Accel;
 use fuji_kernel::camera::Camera;
+use fuji_kernel::integrator::{Integrator, PathSettings};
 use fuji_kernel::light::Light;
 use fuji_kernel::material::Material;
-use fuji_kernel::path::{self, Integrator, PathSettings, sphere_hit};
+use fuji_kernel::path::{self, sphere_hit};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::render::{Tile, render_tile};
 use fuji_kernel::sampler::PixelSampler;

@@ -81,6 +81,8 @@ pub enum MotionError {
     NormalsLength,
     /// More MB triangles than `u32` can index.
     TooMany,
+    /// Moving triangles were given to a kernel built without the `motion` feature.
+    Disabled,
 }
 
 /// Which sphere stages run before the triangle test.
@@ -205,6 +207,9 @@ impl<'a> Motion<'a> {
         segments: &'a [Segment],
         spans: &'a [Span],
     ) -> Result<Self, MotionError> {
+        if !cfg!(feature = "motion") && !triangles.is_empty() {
+            return Err(MotionError::Disabled);
+        }
         if u32::try_from(triangles.len()).is_err() {
             return Err(MotionError::TooMany);
         }
@@ -265,7 +270,8 @@ impl<'a> Motion<'a> {
 
     /// Whether there are none.
     pub fn is_empty(&self) -> bool {
-        self.triangles.is_empty()
+        // Without the feature every query's motion branch is dead code, and leaves the binary.
+        !cfg!(feature = "motion") || self.triangles.is_empty()
     }
 
     /// Bytes of storage: MB triangles, keys, key normals and segment bounds.
