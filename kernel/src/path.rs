@@ -47,9 +47,8 @@ use crate::sampler::{
     BOUNCE_PATH_ROULETTE, PixelSampler,
 };
 use crate::scene::Scene;
-use crate::shade::{Media, glossy, reflect};
+use crate::shade::{Contact, MAX_PASSES, Media, glossy, reflect};
 use crate::stats::RayStats;
-use crate::triangle::{Facing, unit_normal};
 use core::f32::consts::FRAC_1_PI;
 use glam::Vec3;
 
@@ -234,39 +233,26 @@ pub fn radiance(
         let Some(surface) = scene.surface(hit.index, ray.time) else {
             return result;
         };
-        let (tri, shading, material) = (&surface.triangle, &surface.shading, surface.material);
+        let material = surface.material;
         let wo = -ray.dir;
-        let p = tri.point(hit.b);
-        let ng = unit_normal(tri).unwrap_or(wo.normalize_or_zero());
-        let ng = if ng.dot(wo) < 0.0 { -ng } else { ng };
-        let entering = hit.facing == Facing::Front;
-        let (n1, n2) = if entering {
-            (media.current(), material.ior)
-        } else {
-            (media.current(), media.outside())
-        };
-        if material.is_dielectric() && n1 == n2 && passes < crate::shade::MAX_PASSES {
+        let contact = Contact::new(&surface, &hit, &ray, &media);
+        if contact.is_index_matched(material) && passes < MAX_PASSES {
             passes += 1;
             throughput *= material.transmission;
-            media = if entering {
-                media.entered(material.ior)
-            } else {
-                media.left()
-            };
+            media = media.crossed(contact.entering, material.ior);
             specular_since = true;
             ray = Ray { tmin: hit.t, ..ray };
             continue;
         }
-        let ns = if shading.smooth {
-            let n = shading.normals[0] * hit.b[0]
-                + shading.normals[1] * hit.b[1]
-                + shading.normals[2] * hit.b[2];
-            let n = n.try_normalize().unwrap_or(ng);
-            if n.dot(ng) < 0.0 { -n } else { n }
-        } else {
-            ng
-        };
-        let origin = offset_origin(p, ng);
+        let Contact {
+            p,
+            ng,
+            ns,
+            origin,
+            entering,
+            n1,
+            n2,
+        } = contact;
 
         let diffuse = material.diffuse.max_element() > 0.0;
         if diffuse {
@@ -335,11 +321,7 @@ pub fn radiance(
                 Some(dir) if choice >= reflectance => {
                     stats.refraction += 1;
                     throughput *= material.transmission * scale;
-                    media = if entering {
-                        media.entered(material.ior)
-                    } else {
-                        media.left()
-                    };
+                    media = media.crossed(entering, material.ior);
                     let dir = glossy(dir.normalize_or_zero(), -ng, material, sampler, bounce);
                     ray = Ray::new(offset_origin(p, -ng), dir).at_time(ray.time);
                 }

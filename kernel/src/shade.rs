@@ -15,7 +15,7 @@ use crate::offset::offset_origin;
 use crate::ray::Ray;
 use crate::rng::unit_f32;
 use crate::sampler::{BOUNCE_DISC_JITTER, BOUNCE_DISC_ROTATION, BOUNCE_GLOSS, PixelSampler};
-use crate::scene::Scene;
+use crate::scene::{Scene, Surface};
 use crate::stats::RayStats;
 use crate::triangle::{Facing, Hit, unit_normal};
 use core::f32::consts::FRAC_1_PI;
@@ -166,6 +166,72 @@ impl Media {
         }
         self
     }
+
+    /// The media after crossing a surface of index `ior`: entering it through its front, leaving
+    /// the current medium through a back.
+    pub fn crossed(self, entering: bool, ior: f32) -> Self {
+        if entering {
+            self.entered(ior)
+        } else {
+            self.left()
+        }
+    }
+}
+
+/// What both integrators need of the surface a ray hit: the point, the geometric normal turned
+/// to face the incoming ray, the shading normal in the same hemisphere, the offset origin of rays
+/// leaving on that side, which side was hit, and the indices on the incident and the far side
+/// (for a dielectric).
+pub(crate) struct Contact {
+    pub p: Vec3,
+    pub ng: Vec3,
+    pub ns: Vec3,
+    pub origin: Vec3,
+    pub entering: bool,
+    pub n1: f32,
+    pub n2: f32,
+}
+
+impl Contact {
+    /// The contact of `ray` with `surface` at `hit`, inside `media`.
+    pub fn new(surface: &Surface, hit: &Hit, ray: &Ray, media: &Media) -> Self {
+        let (tri, shading) = (&surface.triangle, &surface.shading);
+        let wo = -ray.dir;
+        let p = tri.point(hit.b);
+        // A hit triangle has non-zero area along the ray, but its normal can still underflow.
+        let ng = unit_normal(tri).unwrap_or(wo.normalize_or_zero());
+        let ng = if ng.dot(wo) < 0.0 { -ng } else { ng };
+        let entering = hit.facing == Facing::Front;
+        let n2 = if entering {
+            surface.material.ior
+        } else {
+            media.outside()
+        };
+        let ns = if shading.smooth {
+            let n = shading.normals[0] * hit.b[0]
+                + shading.normals[1] * hit.b[1]
+                + shading.normals[2] * hit.b[2];
+            let n = n.try_normalize().unwrap_or(ng);
+            if n.dot(ng) < 0.0 { -n } else { n }
+        } else {
+            ng
+        };
+        Self {
+            p,
+            ng,
+            ns,
+            origin: offset_origin(p, ng),
+            entering,
+            n1: media.current(),
+            n2,
+        }
+    }
+
+    /// Whether the surface is an interface between equal indices, which is none: the ray goes
+    /// on, bit for bit as if the surface were not there.
+    pub fn is_index_matched(&self, material: &Material) -> bool {
+        material.is_dielectric() && self.n1 == self.n2
+    }
 }
 
 /// A ray still to be followed, with what it carries.
@@ -280,44 +346,25 @@ fn follow(
         let Some(surface) = scene.surface(hit.index, ray.time) else {
             return;
         };
-        let (tri, shading, material) = (&surface.triangle, &surface.shading, surface.material);
+        let material = surface.material;
         let wo = -ray.dir;
-        let p = tri.point(hit.b);
-        // A hit triangle has non-zero area along the ray, but its normal can still underflow.
-        let ng = unit_normal(tri).unwrap_or(wo.normalize_or_zero());
-        let ng = if ng.dot(wo) < 0.0 { -ng } else { ng };
-        let entering = hit.facing == Facing::Front;
-        // The indices on the incident and the far side of a dielectric's surface.
-        let (n1, n2) = if entering {
-            (media.current(), material.ior)
-        } else {
-            (media.current(), media.outside())
-        };
-        if material.is_dielectric() {
-            // An interface between equal indices is no interface: the same ray goes on, bit for
-            // bit as if the surface were not there.
-            if n1 == n2 && passes < MAX_PASSES {
-                passes += 1;
-                throughput *= material.transmission;
-                media = if entering {
-                    media.entered(material.ior)
-                } else {
-                    media.left()
-                };
-                ray = Ray { tmin: hit.t, ..ray };
-                continue;
-            }
+        let contact = Contact::new(&surface, &hit, &ray, &media);
+        if contact.is_index_matched(material) && passes < MAX_PASSES {
+            passes += 1;
+            throughput *= material.transmission;
+            media = media.crossed(contact.entering, material.ior);
+            ray = Ray { tmin: hit.t, ..ray };
+            continue;
         }
-        let ns = if shading.smooth {
-            let n = shading.normals[0] * hit.b[0]
-                + shading.normals[1] * hit.b[1]
-                + shading.normals[2] * hit.b[2];
-            let n = n.try_normalize().unwrap_or(ng);
-            if n.dot(ng) < 0.0 { -n } else { n }
-        } else {
-            ng
-        };
-        let origin = offset_origin(p, ng);
+        let Contact {
+            p,
+            ng,
+            ns,
+            origin,
+            entering,
+            n1,
+            n2,
+        } = contact;
 
         if material.diffuse.max_element() > 0.0 {
             for (light, index) in scene.lights().iter().zip(0u32..) {
@@ -391,11 +438,7 @@ fn follow(
                     }
                     stats.refraction += 1;
                     throughput = throughput * material.transmission * (1.0 - reflectance);
-                    media = if entering {
-                        media.entered(material.ior)
-                    } else {
-                        media.left()
-                    };
+                    media = media.crossed(entering, material.ior);
                     // Below the surface: the side opposite the geometric normal.
                     let dir = glossy(dir.normalize_or_zero(), -ng, material, sampler, depth);
                     ray = Ray::new(offset_origin(p, -ng), dir).at_time(ray.time);

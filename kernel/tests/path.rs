@@ -67,6 +67,27 @@ impl Geometry {
     }
 }
 
+/// What the ray tracer (one sample, `max_depth` bounces) sees along `ray` in `g`.
+fn ray_traced(
+    g: &Geometry,
+    materials: &[Material],
+    lights: &[Light],
+    max_depth: u32,
+    ray: Ray,
+) -> Vec3 {
+    let settings = Settings {
+        max_depth,
+        ..one_pixel()
+    };
+    let sampler = PixelSampler::new(5, 0, 0, 1);
+    shade::radiance(
+        &g.scene(materials, lights, settings),
+        ray,
+        &sampler,
+        &mut RayStats::default(),
+    )
+}
+
 fn one_pixel() -> Settings {
     Settings {
         width: 1,
@@ -171,17 +192,7 @@ fn ball_light_converges_to_the_closed_form() {
             "{centre}: {mean} ± {err} against {exact}"
         );
         // The ray tracer's value is the closed form too (nothing occludes the ball).
-        let sampler = PixelSampler::new(5, 0, 0, 1);
-        let ws = Settings {
-            max_depth: 0,
-            ..one_pixel()
-        };
-        let w = shade::radiance(
-            &g.scene(&materials, &lights, ws),
-            down_at_origin(),
-            &sampler,
-            &mut RayStats::default(),
-        );
+        let w = ray_traced(&g, &materials, &lights, 0, down_at_origin());
         assert!((w.y - exact).abs() < 1e-5 * exact);
     }
 }
@@ -214,20 +225,7 @@ fn caustic_paths_carry_the_light_a_shadow_ray_cannot() {
         (mean - f64::from(exact)).abs() < 4.0 * err && err < 0.05 * f64::from(exact),
         "{mean} ± {err} against {exact}"
     );
-    let sampler = PixelSampler::new(5, 0, 0, 1);
-    let w = shade::radiance(
-        &g.scene(
-            &materials,
-            &lights,
-            Settings {
-                max_depth: 4,
-                ..one_pixel()
-            },
-        ),
-        down_at_origin(),
-        &sampler,
-        &mut RayStats::default(),
-    );
+    let w = ray_traced(&g, &materials, &lights, 4, down_at_origin());
     assert_eq!(w, Vec3::ZERO);
 }
 
@@ -249,20 +247,7 @@ fn one_lobe_per_vertex_has_the_ray_tracers_mean() {
     ];
     let lights = [Light::point(Vec3::new(0.0, 3.0, 1.0), Vec3::splat(20.0))];
     let ray = Ray::new(Vec3::new(0.0, 1.0, 1.0), Vec3::new(0.0, -1.0, -1.0)).culling(true);
-    let sampler = PixelSampler::new(5, 0, 0, 1);
-    let w = shade::radiance(
-        &g.scene(
-            &materials,
-            &lights,
-            Settings {
-                max_depth: 2,
-                ..one_pixel()
-            },
-        ),
-        ray,
-        &sampler,
-        &mut RayStats::default(),
-    );
+    let w = ray_traced(&g, &materials, &lights, 2, ray);
     let scene = g.scene(&materials, &lights, path_settings(0));
     let (mean, err) = mean_of(&scene, ray, 20_000);
     assert!(
@@ -343,19 +328,6 @@ fn a_glass_ball_focuses_a_caustic() {
         focused - 4.0 * err > 3.0 * unshadowed,
         "focus {focused} ± {err}, open {unshadowed}"
     );
-    let sampler = PixelSampler::new(5, 0, 0, 1);
-    let w = shade::radiance(
-        &g.scene(
-            &materials,
-            &lights,
-            Settings {
-                max_depth: 4,
-                ..one_pixel()
-            },
-        ),
-        under,
-        &sampler,
-        &mut RayStats::default(),
-    );
+    let w = ray_traced(&g, &materials, &lights, 4, under);
     assert_eq!(w, Vec3::ZERO);
 }

@@ -18,15 +18,6 @@ use fuji_kernel::triangle::Triangle;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// The golden scenes the firmware renders, at this size.
-const SCENES: [&str; 6] = [
-    "shadows",
-    "soft_shadows",
-    "mirrors",
-    "dof",
-    "motion_spin",
-    "true_caustics",
-];
 /// Image side in pixels.
 pub const SIDE: u32 = 32;
 
@@ -158,7 +149,13 @@ fn main() {
     let mut code = String::new();
     let mut needs = [[0usize; 4]; 2];
     let mut names = Vec::new();
-    for name in SCENES {
+    println!("cargo:rerun-if-changed=scenes.txt");
+    let listed = std::fs::read_to_string("scenes.txt").expect("scenes.txt");
+    let scenes = listed
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'));
+    for name in scenes {
         let path = root.join(format!("golden/{name}.toml"));
         println!("cargo:rerun-if-changed={}", path.display());
         let src = Source::read(&path).expect("a golden scene");

@@ -59,8 +59,14 @@ fn thread_count_changes_no_bit() {
                     bits(&render::render(&scene, &options).unwrap().0.rgb)
                 })
                 .collect();
-            assert_eq!(frames[0], frames[1], "{name} {primary:?}: 1 against 2 threads");
-            assert_eq!(frames[0], frames[2], "{name} {primary:?}: 1 against 7 threads");
+            assert_eq!(
+                frames[0], frames[1],
+                "{name} {primary:?}: 1 against 2 threads"
+            );
+            assert_eq!(
+                frames[0], frames[2],
+                "{name} {primary:?}: 1 against 7 threads"
+            );
         }
     }
 }

@@ -12,15 +12,16 @@ use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// What the firmware renders (its `build.rs` generates them from the same files).
-const SCENES: [&str; 6] = [
-    "shadows",
-    "soft_shadows",
-    "mirrors",
-    "dof",
-    "motion_spin",
-    "true_caustics",
-];
+/// What the firmware renders: the list its `build.rs` reads.
+fn scenes() -> Vec<String> {
+    std::fs::read_to_string(root().join("tests/embedded/scenes.txt"))
+        .unwrap()
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .map(str::to_string)
+        .collect()
+}
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -95,5 +96,7 @@ fn cortex_m4f_renders_the_hosts_bits() {
         );
         seen.push(name.to_string());
     }
-    assert_eq!(seen, SCENES, "every scene rendered:\n{printed}");
+    let expected = scenes();
+    assert!(expected.len() >= 2, "at least two scenes");
+    assert_eq!(seen, expected, "every scene rendered:\n{printed}");
 }

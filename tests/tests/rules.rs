@@ -40,7 +40,10 @@ fn offending(krate: &str, words: &[&str]) -> Vec<String> {
 
 #[test]
 fn the_kernel_uses_no_fused_multiply_add() {
-    let found = offending("kernel", &["mul_add", "fmaf", "fma(", "fast_math", "fadd_fast"]);
+    let found = offending(
+        "kernel",
+        &["mul_add", "fmaf", "fma(", "fast_math", "fadd_fast"],
+    );
     assert!(found.is_empty(), "{found:#?}");
 }
 
