@@ -78,6 +78,7 @@ pub mod offset;
 pub mod overlap;
 #[cfg(feature = "path")]
 pub mod path;
+pub mod photon;
 pub mod primitives;
 pub mod raster;
 pub mod ray;

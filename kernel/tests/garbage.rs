@@ -9,6 +9,7 @@ use fuji_kernel::integrator::{Integrator, PathSettings};
 use fuji_kernel::light::Light;
 use fuji_kernel::material::Material;
 use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, bound_motion, spans_for};
+use fuji_kernel::photon::{Photon, kdtree};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::render::{Tile, render_pixel, render_tile};
 use fuji_kernel::scene::{Scene, Settings, Shading};
@@ -98,6 +99,19 @@ proptest! {
         let _ = disc::point(disc::spiral_for(k % 100), k, u, v);
         let _ = disc::concentric(u, v);
         let _ = Transform::from_srt(d, n, Vec3::new(u, v, cos));
+    }
+
+    #[test]
+    fn photon_tree_build_and_queries(points in prop::collection::vec((v3(), v3()), 0..40), at in v3(), r in any_f32()) {
+        let mut photons: Vec<Photon> = points
+            .iter()
+            .map(|&(position, power)| Photon { position, power, incoming: Vec3::Y, axis: 0 })
+            .collect();
+        kdtree::build(&mut photons);
+        let mut out = [kdtree::Found { index: 0, dist2: 0.0 }; 4];
+        let n = kdtree::nearest(&photons, at, r, &mut out);
+        prop_assert!(n <= 4);
+        kdtree::within(&photons, at, r, |_, d2| { assert!(d2 < r); r });
     }
 
     #[test]
