@@ -1,10 +1,10 @@
-//! Photon maps (issue 9, in progress): photons stored where light lands, in a kd-tree built in
-//! the caller's storage ([`kdtree`]).
+//! Photon maps (issue 9, in progress): photons traced from the lights ([`trace`]) and stored
+//! where they land, in a kd-tree built in the caller's storage ([`kdtree`]).
 //!
-//! Only the storage and its queries exist so far; photon tracing, the radiance estimate and the
-//! renderer's use of the maps follow.
+//! The radiance estimate and the renderer's use of the maps are still to come.
 
 pub mod kdtree;
+pub mod trace;
 
 use glam::Vec3;
 

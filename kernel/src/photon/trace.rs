@@ -1,0 +1,238 @@
+//! Photon tracing: light followed from the lights before the render, each photon a pure function
+//! of (seed, photon index), so the maps are the same whatever the threads that trace them.
+//!
+//! Photon `i` of `n` leaves the light whose share of the total power holds `(i + 1/2) / n`, so
+//! each light gets photons in proportion to its power and every photon carries `power / (n p)`
+//! of its light (`p` the light's share): the photons' powers sum to the lights' powers. A point
+//! light of intensity `I` emits `4 pi I` in all directions alike; a ball light (an emitter of
+//! radiance `I / (pi r^2)`, as the path tracer has it) the same power, from a uniform point of its
+//! sphere in a cosine-distributed direction. Photons see both sides of every surface, pass
+//! index-matched interfaces, and at each hit choose a lobe by Russian roulette: diffuse with
+//! probability the largest channel of the diffuse albedo, specular with that of the mirror (or 1
+//! for a dielectric, where Fresnel then chooses reflection or refraction), absorption otherwise;
+//! a surviving photon's power is scaled by the lobe's albedo over its probability.
+//!
+//! Where a photon lands on a diffuse surface it is stored: in the caustic map if only specular
+//! bounces brought it there from the light, in the global map if it bounced diffusely before.
+//! First diffuse hits straight from the light are not stored: direct light is the shadow rays'.
+
+use super::Photon;
+use crate::basis::Basis;
+use crate::disc::concentric;
+use crate::fresnel;
+use crate::light::Light;
+use crate::offset::offset_origin;
+use crate::ray::Ray;
+use crate::rng::{Stream, unit_f32};
+use crate::scene::Scene;
+use crate::shade::{Contact, MAX_PASSES, reflect};
+use glam::Vec3;
+
+/// Which map a stored photon goes to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Map {
+    /// Reached a diffuse surface through specular bounces only.
+    Caustic,
+    /// Reached a diffuse surface after a diffuse bounce.
+    Global,
+}
+
+/// The sample key of photon streams: no camera sample has it (`spp` is at most 2^20).
+pub const PHOTON_SAMPLE: u32 = u32::MAX;
+
+/// What photon tracing did, in power per channel (`f64`, summed in photon order).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhotonStats {
+    /// Photons emitted.
+    pub emitted: u64,
+    /// Rays cast (one per segment of a photon's path).
+    pub rays: u64,
+    /// Photons stored, per map.
+    pub caustic: u64,
+    /// Photons stored in the global map.
+    pub global: u64,
+    /// Power emitted.
+    pub emitted_power: [f64; 3],
+    /// Power absorbed (by Russian roulette).
+    pub absorbed_power: [f64; 3],
+    /// Power that left the scene.
+    pub escaped_power: [f64; 3],
+    /// Power still carried when a photon reached the bounce limit.
+    pub truncated_power: [f64; 3],
+}
+
+fn add(sum: &mut [f64; 3], v: Vec3) {
+    for (s, c) in sum.iter_mut().zip(v.to_array()) {
+        *s += f64::from(c);
+    }
+}
+
+/// The power a light emits, per channel.
+pub fn light_power(light: &Light) -> Vec3 {
+    light.intensity * (4.0 * core::f32::consts::PI)
+}
+
+/// A unit vector uniform on the sphere.
+fn sphere_point(u: f32, v: f32) -> Vec3 {
+    let z = 1.0 - 2.0 * u;
+    let r = libm::sqrtf((1.0 - z * z).max(0.0));
+    let phi = 2.0 * core::f32::consts::PI * v;
+    Vec3::new(r * libm::cosf(phi), r * libm::sinf(phi), z)
+}
+
+/// A cosine-distributed unit vector around the unit `n`.
+fn cosine_around(n: Vec3, u: f32, v: f32) -> Vec3 {
+    let [x, y] = concentric(u, v);
+    let z = libm::sqrtf((1.0 - x * x - y * y).max(0.0));
+    Basis::from_normal(n).to_world(Vec3::new(x, y, z))
+}
+
+/// Traces photon `index` of `count` (of `seed`) through `scene` for at most `max_bounces`
+/// bounces, handing every photon it stores to `store` and counting into `stats`.
+pub fn trace_photon(
+    scene: &Scene,
+    seed: u64,
+    index: u32,
+    count: u32,
+    max_bounces: u32,
+    stats: &mut PhotonStats,
+    store: &mut impl FnMut(Map, Photon),
+) {
+    let lights = scene.lights();
+    let total: f32 = lights.iter().map(|l| light_power(l).element_sum()).sum();
+    if !(total > 0.0 && total.is_finite()) || count == 0 {
+        return;
+    }
+    // The light whose share of the power holds the photon's stratum.
+    let u = (index as f32 + 0.5) / count as f32;
+    let mut acc = 0.0f32;
+    let mut chosen = None;
+    for light in lights {
+        let share = light_power(light).element_sum() / total;
+        acc += share;
+        if share > 0.0 {
+            // The last light with power takes what rounding leaves above the final sum.
+            chosen = Some((light, share));
+            if u < acc {
+                break;
+            }
+        }
+    }
+    let Some((light, share)) = chosen else {
+        return;
+    };
+    let stream = Stream::new(seed, index, PHOTON_SAMPLE);
+    let r = |dim: u32| unit_f32(stream.bits(dim));
+    let mut power = light_power(light) / (count as f32 * share);
+    stats.emitted += 1;
+    add(&mut stats.emitted_power, power);
+    let (origin, dir) = if light.is_point() {
+        (light.position, sphere_point(r(0), r(1)))
+    } else {
+        let m = sphere_point(r(0), r(1));
+        let p = light.position + m * light.radius;
+        (offset_origin(p, m), cosine_around(m, r(2), r(3)))
+    };
+    let mut ray = Ray::new(origin, dir).culling(false);
+    let mut media = crate::shade::Media::AIR;
+    let (mut diffuse_bounces, mut specular_bounces) = (0u32, 0u32);
+    let mut passes = 0u32;
+    let mut bounce = 0u32;
+    loop {
+        stats.rays += 1;
+        let Some(hit) = scene.trace(&ray, &mut Default::default()) else {
+            add(&mut stats.escaped_power, power);
+            return;
+        };
+        let Some(surface) = scene.surface(hit.index, ray.time) else {
+            return;
+        };
+        let material = surface.material;
+        let contact = Contact::new(&surface, &hit, &ray, &media);
+        if contact.is_index_matched(material) && passes < MAX_PASSES {
+            passes += 1;
+            power *= material.transmission;
+            media = media.crossed(contact.entering, material.ior);
+            ray = Ray { tmin: hit.t, ..ray };
+            continue;
+        }
+        let wd = material.diffuse.max_element();
+        if wd > 0.0 && (diffuse_bounces > 0 || specular_bounces > 0) {
+            let map = if diffuse_bounces == 0 {
+                Map::Caustic
+            } else {
+                Map::Global
+            };
+            match map {
+                Map::Caustic => stats.caustic += 1,
+                Map::Global => stats.global += 1,
+            }
+            store(
+                map,
+                Photon {
+                    position: contact.p,
+                    power,
+                    incoming: (-ray.dir).normalize_or_zero(),
+                    axis: 0,
+                },
+            );
+        }
+        if bounce >= max_bounces {
+            add(&mut stats.truncated_power, power);
+            return;
+        }
+        let ws = if material.is_dielectric() {
+            1.0
+        } else {
+            material.mirror.max_element()
+        };
+        // Probabilities of the lobes, scaled down together if they exceed 1.
+        let scale = (wd.max(0.0) + ws.max(0.0)).max(1.0);
+        let (pd, ps) = (wd.max(0.0) / scale, ws.max(0.0) / scale);
+        let dim = 16 + 16 * bounce;
+        let choice = r(dim);
+        let (ng, ns, p) = (contact.ng, contact.ns, contact.p);
+        if choice < pd {
+            let d = cosine_around(ns, r(dim + 1), r(dim + 2));
+            if !(d.dot(ng) > 0.0) {
+                add(&mut stats.absorbed_power, power);
+                return;
+            }
+            power *= material.diffuse / pd;
+            diffuse_bounces += 1;
+            ray = Ray::new(contact.origin, d).at_time(ray.time);
+        } else if choice < pd + ps {
+            specular_bounces += 1;
+            if material.is_dielectric() {
+                power /= ps;
+                let eta = contact.n1 / contact.n2;
+                let cos_i = (-ray.dir.normalize_or_zero()).dot(ng).clamp(0.0, 1.0);
+                let refracted = fresnel::refract(ray.dir, ng, eta);
+                let reflectance = refracted.map_or(1.0, |_| fresnel::exact(cos_i, eta));
+                match refracted {
+                    Some(t) if r(dim + 3) >= reflectance => {
+                        power *= material.transmission;
+                        media = media.crossed(contact.entering, material.ior);
+                        ray = Ray::new(offset_origin(p, -ng), t.normalize_or_zero())
+                            .at_time(ray.time);
+                    }
+                    _ => {
+                        ray = Ray::new(contact.origin, reflect(ray.dir, ng).normalize_or_zero())
+                            .at_time(ray.time);
+                    }
+                }
+            } else {
+                power *= material.mirror / ps;
+                let mut m = reflect(ray.dir, ns);
+                if !(m.dot(ng) > 0.0) {
+                    m = reflect(ray.dir, ng);
+                }
+                ray = Ray::new(contact.origin, m.normalize_or_zero()).at_time(ray.time);
+            }
+        } else {
+            add(&mut stats.absorbed_power, power);
+            return;
+        }
+        bounce += 1;
+    }
+}
