@@ -105,8 +105,8 @@ fn power_is_emitted_and_conserved() {
     assert!(caustic.is_empty());
     let stored = sum(&global);
     let expected = f64::from(a / (1.0 - a));
-    for c in 0..3 {
-        let ratio = stored[c] / stats.emitted_power[c];
+    for (s, e) in stored.iter().zip(stats.emitted_power) {
+        let ratio = s / e;
         // One photon's stored count has standard deviation sqrt(a) / (1 - a): 4 sigma.
         let sigma = f64::from(a.sqrt() / (1.0 - a)) / f64::from(n).sqrt();
         assert!(
