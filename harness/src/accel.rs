@@ -3,6 +3,7 @@
 
 use crate::build::Built;
 use crate::error::{Error, Result};
+use crate::photons::BuiltPhotons;
 use fuji_kernel::accel::Accel;
 use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan};
 use fuji_kernel::primitives::Listing;
@@ -133,29 +134,41 @@ pub struct Accels {
     pub static_grid: Option<BuiltGrid>,
     /// The grid over the MB triangles.
     pub motion_grid: Option<BuiltGrid>,
+    /// The photon maps (empty when the scene asks for none).
+    pub photons: BuiltPhotons,
 }
 
 impl Accels {
     /// Grids over the static and the moving triangles of `built` (`grid`), or brute force.
+    /// Grids over the static and the moving triangles of `built` (`grid`), or brute force, and
+    /// the photon maps the scene asks for (traced through them).
     pub fn build(built: &Built, grid: bool) -> Result<Self> {
-        if !grid {
-            return Ok(Self::default());
+        let mut accels = Self::default();
+        if grid {
+            let motion = built.motion.motion()?;
+            accels.static_grid = Some(BuiltGrid::build(&built.triangles, &built.grid)?);
+            if !motion.is_empty() {
+                accels.motion_grid = Some(BuiltGrid::build_over(&motion, &built.grid)?);
+            }
         }
-        let motion = built.motion.motion()?;
-        Ok(Self {
-            static_grid: Some(BuiltGrid::build(&built.triangles, &built.grid)?),
-            motion_grid: if motion.is_empty() {
-                None
-            } else {
-                Some(BuiltGrid::build_over(&motion, &built.grid)?)
-            },
-        })
+        if built.photons.count > 0 {
+            let photons = BuiltPhotons::build(&accels.traced(built)?, &built.photons)?;
+            accels.photons = photons;
+        }
+        Ok(accels)
     }
 
-    /// The kernel's scene of `built` traced with these accelerators.
-    pub fn scene<'a>(&'a self, built: &'a Built) -> Result<Scene<'a>> {
+    fn traced<'a>(&'a self, built: &'a Built) -> Result<Scene<'a>> {
         let of =
             |g: &'a Option<BuiltGrid>| g.as_ref().map_or(Accel::Brute, |g| Accel::Grid(g.grid()));
         built.scene_with(of(&self.static_grid), of(&self.motion_grid))
+    }
+
+    /// The kernel's scene of `built` traced with these accelerators and lit also by the photon
+    /// maps.
+    pub fn scene<'a>(&'a self, built: &'a Built) -> Result<Scene<'a>> {
+        self.traced(built)?
+            .with_photons(self.photons.maps())
+            .map_err(|e| Error::Render(format!("photon maps: {e:?}")))
     }
 }

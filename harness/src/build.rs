@@ -12,6 +12,7 @@ use crate::format::{
     Shape, TransformDef,
 };
 use crate::mesh::{self, Mesh};
+use crate::photons::PhotonSettings;
 use fuji_kernel::Vec3;
 use fuji_kernel::accel::Accel;
 use fuji_kernel::camera::{Camera, CameraError};
@@ -226,6 +227,8 @@ pub struct Built {
     pub settings: Settings,
     /// How finely the grid divides space.
     pub grid: GridParams,
+    /// Photon maps to build.
+    pub photons: PhotonSettings,
     /// Moving triangles; scene triangle `triangles.len() + i` is MB triangle `i`.
     pub motion: MotionParts,
 }
@@ -462,6 +465,12 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
         settings,
         grid: GridParams::scaled(overrides.grid_density.unwrap_or(file.grid.density.0)),
         motion: geometry.motion,
+        photons: PhotonSettings {
+            count: file.photons.count.0,
+            gather: file.photons.gather.0,
+            radius: file.photons.radius.0,
+            max_bounces: file.photons.max_bounces.0,
+        },
     })
 }
 

@@ -39,6 +39,34 @@ pub struct SceneFile {
     /// The acceleration grid.
     #[serde(default)]
     pub grid: GridDef,
+    /// Photon maps.
+    #[serde(default)]
+    pub photons: PhotonsDef,
+}
+
+/// `[photons]`: photon maps (none unless `count` is given).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PhotonsDef {
+    /// Photons emitted from the lights; 0 for none.
+    pub count: Int<0, 100_000_000>,
+    /// Photons per radiance estimate.
+    pub gather: Int<1, 256>,
+    /// The search radius of an estimate.
+    pub radius: Positive,
+    /// The most bounces of a photon.
+    pub max_bounces: Int<0, MAX_DEPTH>,
+}
+
+impl Default for PhotonsDef {
+    fn default() -> Self {
+        Self {
+            count: Int(0),
+            gather: Int(64),
+            radius: Positive(0.25),
+            max_bounces: Int(16),
+        }
+    }
 }
 
 /// `[grid]`: how finely the Fuji grid divides space.

@@ -28,6 +28,7 @@ pub mod image;
 pub mod knobs;
 pub mod mesh;
 pub mod pareto;
+pub mod photons;
 pub mod plot;
 pub mod render;
 pub mod stats;

@@ -5,7 +5,7 @@ use fuji_harness::accel::Accels;
 use fuji_harness::build::{self, Overrides};
 use fuji_harness::error::{Error, Result};
 use fuji_harness::render::{self, Options, Primary};
-use fuji_harness::stats::{Memory, MotionReport, Rays, Report, Times};
+use fuji_harness::stats::{Memory, MotionReport, PhotonReport, Rays, Report, Times};
 use fuji_harness::sweep::{self, Study};
 use fuji_harness::{DEFAULT_SCENE, compare, image, knobs};
 use fuji_kernel::motion::Stages;
@@ -240,8 +240,9 @@ fn run_render(args: &RenderArgs) -> Result<()> {
                 accels.motion_grid.as_ref(),
                 ray_stats.motion,
             ),
+            photons: PhotonReport::new(&accels.photons),
             memory: Memory::of(&built, &accels),
-            rays: Rays::from(ray_stats),
+            rays: Rays::from(ray_stats).with_photons(&accels.photons.stats),
             non_finite_samples: ray_stats.non_finite_samples,
             mrays_per_second: ray_stats.total_rays() as f64 / (render_ms * 1e3).max(1e-9),
             time: Times {

@@ -2,6 +2,7 @@
 
 use crate::accel::{BuiltGrid, GridStats};
 use fuji_kernel::motion::{Motion, MotionStats};
+use fuji_kernel::photon::trace::PhotonStats;
 use fuji_kernel::stats::RayStats;
 use serde::Serialize;
 
@@ -18,6 +19,8 @@ pub struct Rays {
     pub refraction: u64,
     /// Diffuse bounce rays (path tracer).
     pub diffuse: u64,
+    /// Photon rays, traced before the render (0 without photon maps).
+    pub photon: u64,
     /// All rays.
     pub total: u64,
 }
@@ -30,8 +33,63 @@ impl From<RayStats> for Rays {
             reflection: s.reflection,
             refraction: s.refraction,
             diffuse: s.diffuse,
+            photon: 0,
             total: s.total_rays(),
         }
+    }
+}
+
+impl Rays {
+    /// These rays and the photon rays of `photons`.
+    pub fn with_photons(self, photons: &PhotonStats) -> Self {
+        Self {
+            photon: photons.rays,
+            total: self.total + photons.rays,
+            ..self
+        }
+    }
+}
+
+/// What building the photon maps did.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PhotonReport {
+    /// Photons emitted.
+    pub emitted: u64,
+    /// Photons in the caustic map.
+    pub caustic: u64,
+    /// Photons in the global map.
+    pub global: u64,
+    /// Bytes per stored photon.
+    pub bytes_per_photon: usize,
+    /// Emitted photons per second of tracing, millions.
+    pub mphotons_per_second: f64,
+    /// Tracing time, milliseconds.
+    pub trace_ms: f64,
+    /// Both kd-trees' build time, milliseconds.
+    pub build_ms: f64,
+    /// Power emitted, absorbed, escaped and cut at the bounce limit (W, summed over channels).
+    pub power: [f64; 4],
+}
+
+impl PhotonReport {
+    /// The report of `built`'s photon maps, if it has any.
+    pub fn new(built: &crate::photons::BuiltPhotons) -> Option<Self> {
+        let s = &built.stats;
+        (s.emitted > 0).then(|| Self {
+            emitted: s.emitted,
+            caustic: s.caustic,
+            global: s.global,
+            bytes_per_photon: std::mem::size_of::<fuji_kernel::photon::Photon>(),
+            mphotons_per_second: s.emitted as f64 / (built.trace_ms * 1e3).max(1e-9),
+            trace_ms: built.trace_ms,
+            build_ms: built.build_ms,
+            power: [
+                s.emitted_power.iter().sum(),
+                s.absorbed_power.iter().sum(),
+                s.escaped_power.iter().sum(),
+                s.truncated_power.iter().sum(),
+            ],
+        })
     }
 }
 
@@ -77,6 +135,8 @@ pub struct Report {
     pub grid: Option<GridStats>,
     /// The moving triangles, when there are any.
     pub motion: Option<MotionReport>,
+    /// The photon maps, when the scene has any.
+    pub photons: Option<PhotonReport>,
     /// Bytes of each structure the render held.
     pub memory: Memory,
     /// Rays cast.
@@ -141,6 +201,8 @@ pub struct Memory {
     pub grid: usize,
     /// The grid over the MB triangles (0 without motion).
     pub motion_grid: usize,
+    /// Both photon maps (0 without photons).
+    pub photons: usize,
     /// The linear RGB frame.
     pub frame: usize,
 }
@@ -162,6 +224,7 @@ impl Memory {
                 + std::mem::size_of_val(m.spans.as_slice()),
             grid: grid(&accels.static_grid),
             motion_grid: grid(&accels.motion_grid),
+            photons: accels.photons.bytes(),
             frame: built.settings.width as usize * built.settings.height as usize * 12,
         }
     }

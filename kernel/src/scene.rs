@@ -10,6 +10,7 @@ use crate::integrator::Integrator;
 use crate::light::{DiscSampling, Light};
 use crate::material::Material;
 use crate::motion::{Motion, MotionStats, Stages};
+use crate::photon::PhotonMaps;
 use crate::primitives::{MotionQuery, Triangles};
 use crate::ray::Ray;
 use crate::triangle::{Hit, Triangle};
@@ -129,6 +130,11 @@ pub enum SceneError {
     MotionMaterialIndex(u32),
     /// The path tracer was asked of a kernel built without the `path` feature.
     PathDisabled,
+    /// Photon maps were given to a kernel built without the `photons` feature.
+    PhotonsDisabled,
+    /// A photon lookup gathers no photons, more than the estimate can hold, or has a radius
+    /// that is not a positive number.
+    BadPhotonGather,
 }
 
 /// What a hit surface is at the hit's time: the triangle (built at that time if it moves), its
@@ -155,6 +161,7 @@ pub struct Scene<'a> {
     accel: Accel<'a>,
     caustics: bool,
     specular: bool,
+    photons: PhotonMaps<'a>,
     motion: Motion<'a>,
     motion_accel: Accel<'a>,
 }
@@ -250,6 +257,7 @@ impl<'a> Scene<'a> {
             accel,
             caustics,
             specular: materials.iter().any(|m| m.is_dielectric() || m.is_mirror()),
+            photons: PhotonMaps::NONE,
             motion: Motion::EMPTY,
             motion_accel: Accel::Brute,
         })
@@ -277,6 +285,33 @@ impl<'a> Scene<'a> {
     /// Whether any material reflects or refracts specularly (a mirror or a dielectric).
     pub fn has_specular(&self) -> bool {
         self.specular
+    }
+
+    /// The same scene lit also by photon maps `maps` (built kd-trees). Refused without the
+    /// `photons` feature, or with a lookup of no photons or a radius that is not a positive
+    /// number.
+    pub fn with_photons(self, maps: PhotonMaps<'a>) -> Result<Self, SceneError> {
+        if maps.caustic.is_empty() && maps.global.is_empty() {
+            return Ok(self);
+        }
+        if !cfg!(feature = "photons") {
+            return Err(SceneError::PhotonsDisabled);
+        }
+        for g in [maps.caustic_gather, maps.global_gather] {
+            let k_ok = g.k >= 1 && g.k as usize <= crate::photon::estimate::MAX_GATHER;
+            if !(k_ok && g.radius > 0.0 && g.radius.is_finite()) {
+                return Err(SceneError::BadPhotonGather);
+            }
+        }
+        Ok(Self {
+            photons: maps,
+            ..self
+        })
+    }
+
+    /// The photon maps.
+    pub fn photons(&self) -> &PhotonMaps<'a> {
+        &self.photons
     }
 
     /// The moving geometry.
@@ -336,7 +371,9 @@ impl<'a> Scene<'a> {
             settings,
             self.accel,
         )?;
-        scene.with_motion(self.motion, self.motion_accel)
+        scene
+            .with_motion(self.motion, self.motion_accel)?
+            .with_photons(self.photons)
     }
 
     /// The triangles.

@@ -407,6 +407,10 @@ fn follow(
                 // A caustic scales the light; full visibility keeps the point light's exact bits.
                 *result += if seen == 1.0 { lit } else { lit * seen };
             }
+            let maps = scene.photons();
+            if !maps.is_empty() {
+                *result += throughput * maps.radiance(p, ng, material.diffuse);
+            }
         }
 
         if depth == settings.max_depth {

@@ -116,11 +116,7 @@ proptest! {
         for k in [1usize, 4, 16] {
             let want = brute_nearest(&tree, at, r, k);
             let mut out = [Found { index: 0, dist2: 0.0 }; 16];
-            let n = match k {
-                1 => { let mut o = [out[0]; 1]; let n = nearest(&tree, at, r, &mut o); out[0] = o[0]; n }
-                4 => { let mut o = [out[0]; 4]; let n = nearest(&tree, at, r, &mut o); out[..4].copy_from_slice(&o); n }
-                _ => nearest(&tree, at, r, &mut out),
-            };
+            let n = nearest(&tree, at, r, &mut out[..k]);
             prop_assert_eq!(&out[..n], &want[..], "k = {}", k);
         }
     }

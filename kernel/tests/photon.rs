@@ -94,11 +94,17 @@ fn power_is_emitted_and_conserved() {
             "{e} against {p}"
         );
     }
-    // A closed box: nothing escapes, what is not absorbed stays in flight.
+    // A closed box: nothing escapes, so what is emitted is absorbed (or still in flight at the
+    // bounce limit), within the noise of Russian roulette.
     assert_eq!(stats.escaped_power, [0.0; 3]);
     for c in 0..3 {
         let out = stats.absorbed_power[c] + stats.truncated_power[c];
-        assert!((out - stats.emitted_power[c]).abs() < 1e-6 * stats.emitted_power[c]);
+        let sigma = (f64::from(a) / f64::from(n)).sqrt() / f64::from(1.0 - a);
+        assert!(
+            (out / stats.emitted_power[c] - 1.0).abs() < 4.0 * sigma,
+            "{out} against {}",
+            stats.emitted_power[c]
+        );
     }
     // All diffuse: no caustics. Each bounce stores what the previous did not absorb: the global
     // map holds a + a^2 + ... = a / (1 - a) of the emitted power.

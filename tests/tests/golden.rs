@@ -237,6 +237,11 @@ fn true_caustics() {
 }
 
 #[test]
+fn cornell() {
+    golden("cornell");
+}
+
+#[test]
 fn motion_translate() {
     golden("motion_translate");
 }
@@ -300,6 +305,7 @@ fn every_golden_scene_has_a_test() {
         [
             "bunny",
             "caustics",
+            "cornell",
             "dof",
             "dof_wide",
             "glass",

@@ -175,43 +175,66 @@ pub fn within(
     }
 }
 
-/// The `K` (at most) nearest photons to `at` within `sqrt(max_dist2)`, nearest first, ties to
-/// the lower index; returns how many were found.
-pub fn nearest<const K: usize>(
-    photons: &[Photon],
-    at: Vec3,
-    max_dist2: f32,
-    out: &mut [Found; K],
-) -> usize {
-    let mut len = 0usize;
-    if K == 0 {
+/// The `out.len()` (at most) nearest photons to `at` within `sqrt(max_dist2)`, nearest first,
+/// ties to the lower index, in `out`; returns how many were found. The candidates are kept in a
+/// max-heap in `out` (the farthest on top, which bounds the search once `out` is full) and sorted
+/// at the end.
+pub fn nearest(photons: &[Photon], at: Vec3, max_dist2: f32, out: &mut [Found]) -> usize {
+    let k = out.len();
+    if k == 0 {
         return 0;
     }
+    let mut len = 0usize;
     within(photons, at, max_dist2, |index, dist2| {
         let f = Found { index, dist2 };
-        let entered = if len < K {
-            out[len] = f;
+        if len < k {
+            // Sift up.
+            let mut i = len;
+            out[i] = f;
             len += 1;
-            true
-        } else if f.before(&out[K - 1]) {
-            out[K - 1] = f;
-            true
-        } else {
-            false
-        };
-        if entered {
-            // Insertion keeps `out[..len]` sorted; K is small.
-            let mut i = len - 1;
-            while i > 0 && out[i].before(&out[i - 1]) {
-                out.swap(i, i - 1);
-                i -= 1;
+            while i > 0 {
+                let parent = (i - 1) / 2;
+                if out[parent].before(&out[i]) {
+                    out.swap(parent, i);
+                    i = parent;
+                } else {
+                    break;
+                }
+            }
+        } else if f.before(&out[0]) {
+            // Replace the farthest and sift down.
+            out[0] = f;
+            let mut i = 0;
+            loop {
+                let (l, r) = (2 * i + 1, 2 * i + 2);
+                let mut top = i;
+                if l < k && out[top].before(&out[l]) {
+                    top = l;
+                }
+                if r < k && out[top].before(&out[r]) {
+                    top = r;
+                }
+                if top == i {
+                    break;
+                }
+                out.swap(i, top);
+                i = top;
             }
         }
-        if len == K {
+        if len == k {
             // Photons as far as the farthest kept may still enter with a lower index.
-            libm::nextafterf(out[K - 1].dist2, f32::INFINITY).min(max_dist2)
+            libm::nextafterf(out[0].dist2, f32::INFINITY).min(max_dist2)
         } else {
             max_dist2
+        }
+    });
+    out[..len].sort_unstable_by(|a, b| {
+        if a.before(b) {
+            Ordering::Less
+        } else if b.before(a) {
+            Ordering::Greater
+        } else {
+            Ordering::Equal
         }
     });
     len

@@ -53,7 +53,8 @@ pub struct PhotonStats {
     pub global: u64,
     /// Power emitted.
     pub emitted_power: [f64; 3],
-    /// Power absorbed (by Russian roulette).
+    /// Power absorbed: at each surface a photon meets, the part of its power that the surface
+    /// does not reflect or transmit (the expectation; Russian roulette only samples it).
     pub absorbed_power: [f64; 3],
     /// Power that left the scene.
     pub escaped_power: [f64; 3],
@@ -192,10 +193,23 @@ pub fn trace_photon(
         let dim = 16 + 16 * bounce;
         let choice = r(dim);
         let (ng, ns, p) = (contact.ng, contact.ns, contact.p);
+        let eta = contact.n1 / contact.n2;
+        let cos_i = (-ray.dir.normalize_or_zero()).dot(ng).clamp(0.0, 1.0);
+        let refracted = fresnel::refract(ray.dir, ng, eta);
+        let reflectance = refracted.map_or(1.0, |_| fresnel::exact(cos_i, eta));
+        let kept = material.diffuse
+            + if material.is_dielectric() {
+                Vec3::splat(reflectance) + material.transmission * (1.0 - reflectance)
+            } else {
+                material.mirror
+            };
+        add(
+            &mut stats.absorbed_power,
+            power * (Vec3::ONE - kept).max(Vec3::ZERO),
+        );
         if choice < pd {
             let d = cosine_around(ns, r(dim + 1), r(dim + 2));
             if !(d.dot(ng) > 0.0) {
-                add(&mut stats.absorbed_power, power);
                 return;
             }
             power *= material.diffuse / pd;
@@ -205,10 +219,6 @@ pub fn trace_photon(
             specular_bounces += 1;
             if material.is_dielectric() {
                 power /= ps;
-                let eta = contact.n1 / contact.n2;
-                let cos_i = (-ray.dir.normalize_or_zero()).dot(ng).clamp(0.0, 1.0);
-                let refracted = fresnel::refract(ray.dir, ng, eta);
-                let reflectance = refracted.map_or(1.0, |_| fresnel::exact(cos_i, eta));
                 match refracted {
                     Some(t) if r(dim + 3) >= reflectance => {
                         power *= material.transmission;
@@ -230,7 +240,6 @@ pub fn trace_photon(
                 ray = Ray::new(contact.origin, m.normalize_or_zero()).at_time(ray.time);
             }
         } else {
-            add(&mut stats.absorbed_power, power);
             return;
         }
         bounce += 1;
