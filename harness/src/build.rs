@@ -470,6 +470,7 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
             gather: file.photons.gather.0,
             radius: file.photons.radius.0,
             max_bounces: file.photons.max_bounces.0,
+            global: true,
         },
     })
 }

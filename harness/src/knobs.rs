@@ -39,10 +39,16 @@ pub enum Knob {
     LensSamples,
     /// Time samples per pixel sample (motion blur).
     TimeSamples,
+    /// Photons emitted for the photon maps (0 for none).
+    Photons,
+    /// Photons per radiance estimate.
+    PhotonGather,
+    /// The search radius of a photon estimate.
+    PhotonRadius,
 }
 
 /// Every knob with its command-line name.
-pub const KNOBS: [(Knob, &str); 12] = [
+pub const KNOBS: [(Knob, &str); 15] = [
     (Knob::Spp, "spp"),
     (Knob::ShadowRays, "shadow_rays"),
     (Knob::Disc, "disc"),
@@ -55,6 +61,9 @@ pub const KNOBS: [(Knob, &str); 12] = [
     (Knob::Integrator, "integrator"),
     (Knob::LensSamples, "lens_samples"),
     (Knob::TimeSamples, "time_samples"),
+    (Knob::Photons, "photons"),
+    (Knob::PhotonGather, "photon_gather"),
+    (Knob::PhotonRadius, "photon_radius"),
 ];
 
 impl Knob {
@@ -112,9 +121,18 @@ impl Knob {
             },
             Knob::MotionStages => one_of(&["all", "whole", "none"]),
             Knob::Primary => one_of(&["ray", "scanline"]),
-            Knob::Caustics => one_of(&["none", "normal", "refracted", "true"]),
+            Knob::Caustics => one_of(&["none", "normal", "refracted", "true", "photons"]),
             Knob::Integrator => one_of(&["whitted", "path"]),
             Knob::LensSamples | Knob::TimeSamples => int(MAX_SUBSAMPLES),
+            Knob::Photons => match value.parse::<u32>() {
+                Ok(v) if v <= 100_000_000 => Ok(()),
+                _ => Err(bad("an integer from 0 to 100000000")),
+            },
+            Knob::PhotonGather => int(fuji_kernel::photon::estimate::MAX_GATHER as u32),
+            Knob::PhotonRadius => match value.parse::<f32>() {
+                Ok(v) if v.is_finite() && v > 0.0 => Ok(()),
+                _ => Err(bad("a positive number")),
+            },
         }
     }
 }
@@ -152,6 +170,9 @@ pub fn apply(knob: Knob, value: &str, built: &mut Built, options: &mut Options) 
         Knob::TimeSamples => {
             built.settings.time_samples = value.parse().unwrap_or(built.settings.time_samples)
         }
+        Knob::Photons => built.photons.count = value.parse().unwrap_or(built.photons.count),
+        Knob::PhotonGather => built.photons.gather = value.parse().unwrap_or(built.photons.gather),
+        Knob::PhotonRadius => built.photons.radius = value.parse().unwrap_or(built.photons.radius),
         Knob::ShadowRays => {
             if let Ok(n) = value.parse() {
                 built.lights.iter_mut().for_each(|l| l.shadow_rays = n);
@@ -208,6 +229,16 @@ pub fn apply(knob: Knob, value: &str, built: &mut Built, options: &mut Options) 
                 built,
                 options,
             );
+            // Photon caustics: the caustic map alone (the path tracer they are measured against
+            // has no interreflection), the scene's photon count or 200,000.
+            if value == "photons" {
+                if built.photons.count == 0 {
+                    built.photons.count = 200_000;
+                }
+                built.photons.global = false;
+            } else {
+                built.photons.count = 0;
+            }
         }
         Knob::Integrator => {
             built.settings.integrator = if value == "path" {

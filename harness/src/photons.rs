@@ -25,6 +25,8 @@ pub struct PhotonSettings {
     pub radius: f32,
     /// The most bounces of a photon.
     pub max_bounces: u32,
+    /// Whether the global map is kept (the caustic map always is).
+    pub global: bool,
 }
 
 impl PhotonSettings {
@@ -34,6 +36,7 @@ impl PhotonSettings {
         gather: 64,
         radius: 0.25,
         max_bounces: 16,
+        global: true,
     };
 
     /// Checks the lookup.
@@ -98,7 +101,8 @@ impl BuiltPhotons {
                         &mut stats,
                         &mut |map, p| match map {
                             Map::Caustic => caustic.push(p),
-                            Map::Global => global.push(p),
+                            Map::Global if settings.global => global.push(p),
+                            Map::Global => {}
                         },
                     );
                 }

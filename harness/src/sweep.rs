@@ -77,6 +77,15 @@ pub fn reference_value(knob: Knob, values: &[String]) -> String {
         Knob::Caustics => "true".into(),
         Knob::Integrator => "path".into(),
         Knob::LensSamples | Knob::TimeSamples => most(1, fuji_kernel::scene::MAX_SUBSAMPLES),
+        // Photon maps are measured against the path tracer (with interreflection for the global
+        // map): see `--reference`; by default the most photons tried, four times over.
+        Knob::Photons => most(1, 100_000_000),
+        Knob::PhotonGather => "64".into(),
+        Knob::PhotonRadius => values
+            .iter()
+            .filter_map(|v| v.parse::<f32>().ok())
+            .fold(f32::INFINITY, f32::min)
+            .to_string(),
     }
 }
 
@@ -85,7 +94,9 @@ fn render_built(built: &Built, options: &Options) -> Result<(Frame, f64)> {
     let scene = accels.scene(built)?;
     let start = Instant::now();
     let (frame, _) = render::render(&scene, options)?;
-    Ok((frame, start.elapsed().as_secs_f64()))
+    // Photon maps are part of the render's cost (the grids, shared by every setting, are not).
+    let photons = (accels.photons.trace_ms + accels.photons.build_ms) / 1e3;
+    Ok((frame, start.elapsed().as_secs_f64() + photons))
 }
 
 fn with(base: &Built, base_options: &Options, set: &[(Knob, String)]) -> (Built, Options) {

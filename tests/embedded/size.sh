@@ -15,7 +15,7 @@ fi
 elf="$CARGO_TARGET_DIR/thumbv7em-none-eabihf/release/fuji-firmware"
 echo "| kernel features | firmware .text (bytes) | of which kernel symbols (bytes) |"
 echo "| --- | ---: | ---: |"
-for set in "" "motion" "dof" "path" "motion,dof,path"; do
+for set in "" "motion" "dof" "path" "photons" "motion,dof,path,photons"; do
   cargo build --release --quiet --no-default-features ${set:+--features "$set"}
   text=$("$size" -A "$elf" | awk '$1 == ".text" {print $2}')
   kernel=$("$nm" --print-size --radix=d -C "$elf" | awk '$3 ~ /^[tT]$/ && $4 ~ /^(<)?fuji_kernel::/ {s += $2} END {print s + 0}')

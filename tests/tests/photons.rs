@@ -93,3 +93,88 @@ fn photon_maps_do_not_depend_on_threads() {
         b.rgb.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
     );
 }
+
+/// A glass ball is a lens: a narrow beam of photons straight down through a ball of radius R and
+/// index n focuses at the paraxial focus, f = n R / (2 (n - 1)) from the centre. Its paraxial
+/// core (within 0.1 R of the axis) makes its smallest spot there; the whole beam (0.3 R), with
+/// spherical aberration, a little before it.
+#[test]
+fn a_glass_ball_focuses_a_beam_at_its_paraxial_focus() {
+    use fuji_kernel::Vec3;
+    use fuji_kernel::photon::trace::{Map, PhotonStats, follow_photon};
+    use fuji_kernel::ray::Ray;
+    use fuji_kernel::rng::{Stream, unit_f32};
+    let (n, r) = (1.5f32, 0.5f32);
+    let focus = n * r / (2.0 * (n - 1.0));
+    let (mut core, mut whole) = (Vec::new(), Vec::new());
+    for step in 0..9 {
+        let d = 0.55 + 0.05 * step as f32;
+        let text = format!(
+            "[camera]\nposition = [0.0, 3.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n\
+             [materials.glass]\ndiffuse = 0.0\ntransmission = 1.0\nior = {n}\n\
+             [[lights]]\nposition = [0.0, 9.0, 0.0]\nintensity = 1.0\n\
+             [[objects]]\nshape = \"icosphere\"\nsubdivisions = 5\nsmooth = true\nmaterial = \"glass\"\ntransform = {{ scale = {r} }}\n\
+             [[objects]]\nshape = \"quad\"\ntransform = {{ scale = 4.0, translate = [0.0, -{d}, 0.0] }}\n"
+        );
+        let built = Source::inline("<lens>", text)
+            .build(&Overrides::default())
+            .unwrap();
+        let accels = Accels::build(&built, true).unwrap();
+        let scene = accels.scene(&built).unwrap();
+        let mut stats = PhotonStats::default();
+        // Squared distances from the axis and counts: the core, the whole beam.
+        let mut sums = [(0.0f64, 0u32); 2];
+        for i in 0..4000u32 {
+            let s = Stream::new(1, i, 0);
+            let (u, v) = (unit_f32(s.bits(0)), unit_f32(s.bits(1)));
+            let (rho, phi) = (0.15 * u.sqrt(), 2.0 * std::f32::consts::PI * v);
+            let origin = Vec3::new(rho * phi.cos(), 2.0, rho * phi.sin());
+            let stream = Stream::new(2, i, 0);
+            let ray = Ray::new(origin, -Vec3::Y);
+            follow_photon(
+                &scene,
+                ray,
+                Vec3::ONE,
+                &stream,
+                8,
+                &mut stats,
+                &mut |map, p| {
+                    if map == Map::Caustic && (p.position.y + d).abs() < 1e-3 {
+                        let d2 = f64::from(p.position.x.powi(2) + p.position.z.powi(2));
+                        for (k, (sum, count)) in sums.iter_mut().enumerate() {
+                            if k == 1 || rho < 0.05 {
+                                *sum += d2;
+                                *count += 1;
+                            }
+                        }
+                    }
+                },
+            );
+        }
+        assert!(
+            sums[1].1 > 3000,
+            "most of the beam reaches the floor at {d}"
+        );
+        let rms = |(sum, count): (f64, u32)| (sum / f64::from(count)).sqrt();
+        core.push((d, rms(sums[0])));
+        whole.push((d, rms(sums[1])));
+    }
+    let best = |spots: &[(f32, f64)]| {
+        spots
+            .iter()
+            .copied()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap()
+            .0
+    };
+    assert!(
+        (best(&core) - focus).abs() < 0.01,
+        "core: smallest spot at {}, focus {focus}: {core:?}",
+        best(&core)
+    );
+    let least_confusion = best(&whole);
+    assert!(
+        least_confusion < focus + 0.01 && least_confusion > focus - 0.11,
+        "whole beam: smallest spot at {least_confusion}: {whole:?}"
+    );
+}

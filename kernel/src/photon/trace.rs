@@ -124,7 +124,7 @@ pub fn trace_photon(
     };
     let stream = Stream::new(seed, index, PHOTON_SAMPLE);
     let r = |dim: u32| unit_f32(stream.bits(dim));
-    let mut power = light_power(light) / (count as f32 * share);
+    let power = light_power(light) / (count as f32 * share);
     stats.emitted += 1;
     add(&mut stats.emitted_power, power);
     let (origin, dir) = if light.is_point() {
@@ -134,7 +134,33 @@ pub fn trace_photon(
         let p = light.position + m * light.radius;
         (offset_origin(p, m), cosine_around(m, r(2), r(3)))
     };
-    let mut ray = Ray::new(origin, dir).culling(false);
+    follow_photon(
+        scene,
+        Ray::new(origin, dir),
+        power,
+        &stream,
+        max_bounces,
+        stats,
+        store,
+    );
+}
+
+/// Follows a photon of `power` leaving along `ray` (in air) with the random numbers of
+/// `stream`, storing where it lands: the part of [`trace_photon`] after the emission, for
+/// photons a caller emits itself (a beam in a test, say). Counts its rays and power fates in
+/// `stats` but not an emission.
+pub fn follow_photon(
+    scene: &Scene,
+    ray: Ray,
+    power: Vec3,
+    stream: &Stream,
+    max_bounces: u32,
+    stats: &mut PhotonStats,
+    store: &mut impl FnMut(Map, Photon),
+) {
+    let r = |dim: u32| unit_f32(stream.bits(dim));
+    let mut power = power;
+    let mut ray = ray.culling(false);
     let mut media = crate::shade::Media::AIR;
     let (mut diffuse_bounces, mut specular_bounces) = (0u32, 0u32);
     let mut passes = 0u32;
