@@ -33,7 +33,8 @@ pub enum Knob {
     /// Caustics: the ray tracer's fake ones, `none`, `normal` (mode one) or `refracted` (mode
     /// two), or `true`, the path tracer's.
     Caustics,
-    /// The integrator: `whitted` (the ray tracer) or `path` (the reference path tracer).
+    /// The integrator: `whitted` (the ray tracer), `path` (the reference path tracer) or `gi` (the
+    /// path tracer with eight diffuse bounces).
     Integrator,
     /// Lens samples per pixel sample (depth of field).
     LensSamples,
@@ -122,7 +123,7 @@ impl Knob {
             Knob::MotionStages => one_of(&["all", "whole", "none"]),
             Knob::Primary => one_of(&["ray", "scanline"]),
             Knob::Caustics => one_of(&["none", "normal", "refracted", "true", "photons"]),
-            Knob::Integrator => one_of(&["whitted", "path"]),
+            Knob::Integrator => one_of(&["whitted", "path", "gi"]),
             Knob::LensSamples | Knob::TimeSamples => int(MAX_SUBSAMPLES),
             Knob::Photons => match value.parse::<u32>() {
                 Ok(v) if v <= 100_000_000 => Ok(()),
@@ -241,13 +242,21 @@ pub fn apply(knob: Knob, value: &str, built: &mut Built, options: &mut Options) 
             }
         }
         Knob::Integrator => {
-            built.settings.integrator = if value == "path" {
-                match built.settings.integrator {
+            built.settings.integrator = match value {
+                "path" => match built.settings.integrator {
                     Integrator::Path(p) => Integrator::Path(p),
                     Integrator::Whitted => Integrator::Path(PathSettings::DEFAULT),
-                }
-            } else {
-                Integrator::Whitted
+                },
+                // Interreflection too: the reference of photon maps' global light.
+                "gi" => Integrator::Path(PathSettings {
+                    diffuse_bounces: 8,
+                    max_bounces: 24,
+                }),
+                _ => Integrator::Whitted,
+            };
+            // The path tracer reads no photon map: trace none for it.
+            if built.settings.integrator != Integrator::Whitted {
+                built.photons.count = 0;
             }
         }
     }

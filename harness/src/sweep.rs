@@ -77,9 +77,9 @@ pub fn reference_value(knob: Knob, values: &[String]) -> String {
         Knob::Caustics => "true".into(),
         Knob::Integrator => "path".into(),
         Knob::LensSamples | Knob::TimeSamples => most(1, fuji_kernel::scene::MAX_SUBSAMPLES),
-        // Photon maps are measured against the path tracer (with interreflection for the global
-        // map): see `--reference`; by default the most photons tried, four times over.
-        Knob::Photons => most(1, 100_000_000),
+        // Photon maps are measured against the path tracer with interreflection (added below),
+        // which traces no photons.
+        Knob::Photons => "0".into(),
         Knob::PhotonGather => "64".into(),
         Knob::PhotonRadius => values
             .iter()
@@ -148,6 +148,15 @@ pub fn run(study: &Study) -> Result<Vec<Row>> {
         .iter()
         .map(|v| (v.knob, reference_value(v.knob, &v.values)))
         .collect();
+    // Photon maps' global light is measured against the path tracer with interreflection.
+    let photon_knobs = [Knob::Photons, Knob::PhotonGather, Knob::PhotonRadius];
+    if reference.iter().any(|(k, _)| photon_knobs.contains(k))
+        && !reference
+            .iter()
+            .any(|(k, _)| *k == Knob::Integrator || *k == Knob::Caustics)
+    {
+        reference.push((Knob::Integrator, "gi".into()));
+    }
     for (k, v) in &study.reference {
         match reference.iter_mut().find(|(r, _)| r == k) {
             Some(slot) => slot.1 = v.clone(),

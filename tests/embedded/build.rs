@@ -160,6 +160,10 @@ fn main() {
         println!("cargo:rerun-if-changed={}", path.display());
         let src = Source::read(&path).expect("a golden scene");
         let built = src.build(&overrides).expect("a golden scene builds");
+        assert!(
+            built.photons.count == 0,
+            "{name}: the firmware traces no photon maps yet"
+        );
         let lens = built.camera.has_lens();
         let moving = !built.motion.triangles.is_empty();
         let path_traced = built.settings.integrator != Integrator::Whitted;
