@@ -609,9 +609,13 @@ fn stats_report_motion_stages() {
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
     assert!(report["motion"].is_null(), "{report}");
+    assert!(report["photons"].is_null(), "{report}");
+    assert_eq!(report["rays"]["photon"], 0, "{report}");
+    assert_eq!(report["rays"]["diffuse"], 0, "{report}");
     let memory = &report["memory"];
     assert_eq!(memory["motion"], 0, "{report}");
     assert_eq!(memory["motion_grid"], 0, "{report}");
+    assert_eq!(memory["photons"], 0, "{report}");
     assert!(memory["triangles"].as_u64().unwrap() > 0 && memory["grid"].as_u64().unwrap() > 0);
     assert_eq!(memory["frame"], 8 * 8 * 12);
 }
@@ -709,4 +713,51 @@ fn study_writes_csv_plot_and_front() {
         assert_eq!(out.status.code(), Some(1), "{bad}");
         assert!(stderr(&out).contains("--vary"), "{}", stderr(&out));
     }
+}
+
+/// A scene with photon maps reports them: photons emitted and stored, photon rays, their bytes.
+#[test]
+fn stats_report_photon_maps() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../golden/cornell.toml");
+    let out = fuji(
+        dir.path(),
+        &[
+            "render",
+            scene.to_str().unwrap(),
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--spp",
+            "1",
+            "--stats",
+            "s.json",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
+    let photons = &report["photons"];
+    assert_eq!(photons["emitted"], 200_000, "{report}");
+    let stored = photons["caustic"].as_u64().unwrap() + photons["global"].as_u64().unwrap();
+    assert!(photons["caustic"].as_u64().unwrap() > 0 && photons["global"].as_u64().unwrap() > 0);
+    assert_eq!(
+        report["memory"]["photons"].as_u64().unwrap(),
+        stored * 40,
+        "{report}"
+    );
+    assert!(
+        report["rays"]["photon"].as_u64().unwrap() >= 200_000,
+        "{report}"
+    );
+    // Power is conserved: emitted = absorbed + escaped + cut at the bounce limit, within noise.
+    let p: Vec<f64> = (0..4)
+        .map(|i| photons["power"][i].as_f64().unwrap())
+        .collect();
+    assert!(((p[1] + p[2] + p[3]) / p[0] - 1.0).abs() < 0.01, "{report}");
 }
