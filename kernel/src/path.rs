@@ -47,7 +47,7 @@ use crate::sampler::{
     BOUNCE_PATH_ROULETTE, PixelSampler,
 };
 use crate::scene::Scene;
-use crate::shade::{Contact, MAX_PASSES, Media, glossy, reflect};
+use crate::shade::{Contact, Media, glossy, reflect};
 use crate::stats::RayStats;
 use core::f32::consts::FRAC_1_PI;
 use glam::Vec3;
@@ -236,12 +236,10 @@ pub fn radiance(
         let material = surface.material;
         let wo = -ray.dir;
         let contact = Contact::new(&surface, &hit, &ray, &media);
-        if contact.is_index_matched(material) && passes < MAX_PASSES {
-            passes += 1;
+        if let Some(on) = contact.pass_through(material, &ray, hit.t, &mut media, &mut passes) {
             throughput *= material.transmission;
-            media = media.crossed(contact.entering, material.ior);
             specular_since = true;
-            ray = Ray { tmin: hit.t, ..ray };
+            ray = on;
             continue;
         }
         let Contact {

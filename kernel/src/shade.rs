@@ -115,7 +115,7 @@ pub const MAX_BRANCHES: usize = 64;
 /// rather than followed.
 pub const MIN_BRANCH_WEIGHT: f32 = 1e-4;
 /// The most index-1 interfaces one path passes straight through.
-pub(crate) const MAX_PASSES: u32 = 1024;
+const MAX_PASSES: u32 = 1024;
 
 /// The indices of refraction of the media a path is in, the innermost last; air at the bottom.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -231,6 +231,24 @@ impl Contact {
     /// on, bit for bit as if the surface were not there.
     pub fn is_index_matched(&self, material: &Material) -> bool {
         material.is_dielectric() && self.n1 == self.n2
+    }
+
+    /// The ray that goes on through an index-matched interface hit at `t`, the media updated and
+    /// the passage counted, while `passes` is below [`MAX_PASSES`]; `None` for any other surface.
+    pub fn pass_through(
+        &self,
+        material: &Material,
+        ray: &Ray,
+        t: f32,
+        media: &mut Media,
+        passes: &mut u32,
+    ) -> Option<Ray> {
+        if !self.is_index_matched(material) || *passes >= MAX_PASSES {
+            return None;
+        }
+        *passes += 1;
+        *media = media.crossed(self.entering, material.ior);
+        Some(Ray { tmin: t, ..*ray })
     }
 }
 
@@ -349,11 +367,9 @@ fn follow(
         let material = surface.material;
         let wo = -ray.dir;
         let contact = Contact::new(&surface, &hit, &ray, &media);
-        if contact.is_index_matched(material) && passes < MAX_PASSES {
-            passes += 1;
+        if let Some(on) = contact.pass_through(material, &ray, hit.t, &mut media, &mut passes) {
             throughput *= material.transmission;
-            media = media.crossed(contact.entering, material.ior);
-            ray = Ray { tmin: hit.t, ..ray };
+            ray = on;
             continue;
         }
         let Contact {

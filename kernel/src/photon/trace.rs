@@ -25,7 +25,7 @@ use crate::offset::offset_origin;
 use crate::ray::Ray;
 use crate::rng::{Stream, unit_f32};
 use crate::scene::Scene;
-use crate::shade::{Contact, MAX_PASSES, reflect};
+use crate::shade::{Contact, reflect};
 use glam::Vec3;
 
 /// Which map a stored photon goes to.
@@ -176,11 +176,9 @@ pub fn follow_photon(
         };
         let material = surface.material;
         let contact = Contact::new(&surface, &hit, &ray, &media);
-        if contact.is_index_matched(material) && passes < MAX_PASSES {
-            passes += 1;
+        if let Some(on) = contact.pass_through(material, &ray, hit.t, &mut media, &mut passes) {
             power *= material.transmission;
-            media = media.crossed(contact.entering, material.ior);
-            ray = Ray { tmin: hit.t, ..ray };
+            ray = on;
             continue;
         }
         let wd = material.diffuse.max_element();
