@@ -67,21 +67,52 @@ fn compare(a: &Photon, b: &Photon, axis: usize) -> Ordering {
     key(a, axis).cmp(&key(b, axis))
 }
 
+/// The subranges `[lo, hi)` still to visit, on a fixed stack: a walk of the tree's in-order
+/// layout needs at most two entries per level.
+struct Ranges {
+    stack: [(usize, usize); MAX_DEPTH * 2],
+    top: usize,
+}
+
+impl Ranges {
+    /// The whole slice of `len` photons, to visit first.
+    fn new(len: usize) -> Self {
+        let mut r = Self {
+            stack: [(0, 0); MAX_DEPTH * 2],
+            top: 0,
+        };
+        r.push((0, len));
+        r
+    }
+
+    /// Adds a subrange; one beyond the stack (deeper than any `u32` count of photons makes) is
+    /// dropped.
+    fn push(&mut self, range: (usize, usize)) {
+        if let Some(slot) = self.stack.get_mut(self.top) {
+            *slot = range;
+            self.top += 1;
+        }
+    }
+
+    /// The next non-empty subrange to visit.
+    fn pop(&mut self) -> Option<(usize, usize)> {
+        while self.top > 0 {
+            self.top -= 1;
+            let (lo, hi) = self.stack[self.top];
+            if hi > lo {
+                return Some((lo, hi));
+            }
+        }
+        None
+    }
+}
+
 /// Builds the tree in place: permutes `photons` and sets each one's split axis. Non-finite
 /// positions are not rejected here; they sort by their bits and a query never reaches them by
 /// distance.
 pub fn build(photons: &mut [Photon]) {
-    // An explicit stack of subranges (the depth is logarithmic).
-    let mut stack = [(0usize, 0usize); MAX_DEPTH * 2];
-    let mut top = 0usize;
-    stack[top] = (0, photons.len());
-    top += 1;
-    while top > 0 {
-        top -= 1;
-        let (lo, hi) = stack[top];
-        if hi - lo == 0 {
-            continue;
-        }
+    let mut ranges = Ranges::new(photons.len());
+    while let Some((lo, hi)) = ranges.pop() {
         let range = &mut photons[lo..hi];
         let (mut min, mut max) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
         for p in range.iter() {
@@ -101,11 +132,8 @@ pub fn build(photons: &mut [Photon]) {
         let mid = left_size(hi - lo);
         range.select_nth_unstable_by(mid, |a, b| compare(a, b, axis));
         range[mid].axis = axis as u8;
-        if top + 2 <= stack.len() {
-            stack[top] = (lo, lo + mid);
-            stack[top + 1] = (lo + mid + 1, hi);
-            top += 2;
-        }
+        ranges.push((lo, lo + mid));
+        ranges.push((lo + mid + 1, hi));
     }
 }
 
@@ -135,16 +163,8 @@ pub fn within(
     mut visit: impl FnMut(u32, f32) -> f32,
 ) {
     let mut radius2 = max_dist2;
-    let mut stack = [(0usize, 0usize); MAX_DEPTH * 2];
-    let mut top = 0usize;
-    stack[top] = (0, photons.len());
-    top += 1;
-    while top > 0 {
-        top -= 1;
-        let (lo, hi) = stack[top];
-        if hi <= lo {
-            continue;
-        }
+    let mut ranges = Ranges::new(photons.len());
+    while let Some((lo, hi)) = ranges.pop() {
         let mid = lo + left_size(hi - lo);
         let Some(p) = photons.get(mid) else {
             continue;
@@ -161,17 +181,12 @@ pub fn within(
             ((mid + 1, hi), (lo, mid))
         };
         // The far side first on the stack, so the near side is walked first; the far side is
-        // walked only if the splitting plane is within the radius.
-        if top + 2 > stack.len() {
-            continue;
-        }
-        // A NaN coordinate cannot prune.
+        // walked only if the splitting plane is within the radius (a NaN coordinate cannot
+        // prune).
         if !(delta * delta >= radius2) {
-            stack[top] = far;
-            top += 1;
+            ranges.push(far);
         }
-        stack[top] = near;
-        top += 1;
+        ranges.push(near);
     }
 }
 
