@@ -9,7 +9,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use fuji_harness::accel::BuiltGrid;
-use fuji_harness::study::{bounds, camera_rays, chords, shared_model};
+use fuji_harness::study::{bounds, camera_rays, chords, model};
 use fuji_kernel::Vec3;
 use fuji_kernel::brute;
 use fuji_kernel::grid::GridParams;
@@ -57,7 +57,7 @@ fn bvh_any(bvh: &CwBvh, tris: &[Triangle], r: &Ray) -> bool {
 }
 
 fn throughput(c: &mut Criterion) {
-    let tris = shared_model("stanford-bunny.obj").expect("the bunny loads");
+    let tris = model("stanford-bunny.obj").expect("the bunny loads");
     let b = bounds(&tris);
     let grid = BuiltGrid::build(&tris, &GridParams::DEFAULT).expect("grid");
     let g = grid.grid();

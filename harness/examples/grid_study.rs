@@ -10,7 +10,7 @@
 //! box and coherent camera rays at it.
 
 use fuji_harness::accel::BuiltGrid;
-use fuji_harness::study::{bounds, camera_rays, chords, shared_model};
+use fuji_harness::study::{bounds, camera_rays, chords, model as load_model};
 use fuji_kernel::Vec3;
 use fuji_kernel::grid::GridParams;
 use fuji_kernel::ray::Ray;
@@ -19,7 +19,7 @@ use fuji_kernel::triangle::Triangle;
 use std::time::Instant;
 
 fn model(name: &str) -> Vec<Triangle> {
-    shared_model(name).expect("model loads")
+    load_model(name).expect("model loads")
 }
 
 struct Measure {

@@ -14,12 +14,11 @@ use fuji_harness::render::{self, Options};
 use fuji_harness::study::median;
 use fuji_kernel::motion::{MotionStats, Stages};
 use fuji_kernel::scene::{Scene, Settings};
-use std::path::PathBuf;
 use std::time::Instant;
 
 fn scene(motion: &str) -> String {
     let bunny =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/models/stanford-bunny.obj");
+        fuji_harness::study::models_dir().join("stanford-bunny.obj");
     format!(
         r#"
 [render]

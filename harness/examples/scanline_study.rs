@@ -10,12 +10,11 @@ use fuji_harness::build::{Built, Source};
 use fuji_harness::render::{scanline_visibility, traced_visibility};
 use fuji_harness::study::median;
 use fuji_kernel::scene::Scene;
-use std::path::PathBuf;
 use std::time::Instant;
 
 fn scene_text(copies: u32) -> String {
     let bunny =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/models/stanford-bunny.obj");
+        fuji_harness::study::models_dir().join("stanford-bunny.obj");
     let side = (copies as f32).sqrt().ceil() as u32;
     let mut objects = String::new();
     for k in 0..copies {

@@ -8,13 +8,16 @@ use fuji_kernel::camera::Camera;
 use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
 use fuji_kernel::triangle::Triangle;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-/// The triangles of `name` in `../shared/models/` (object space).
-pub fn shared_model(name: &str) -> Result<Vec<Triangle>, String> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/models")
-        .join(name);
+/// The repository's folder of public meshes, `assets/models/` (see its `README.md`).
+pub fn models_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/models")
+}
+
+/// The triangles of the mesh `name` in [`models_dir`] (object space).
+pub fn model(name: &str) -> Result<Vec<Triangle>, String> {
+    let path = models_dir().join(name);
     let m = mesh::load_obj(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(mesh::triangles(&m))
 }

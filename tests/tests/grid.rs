@@ -3,7 +3,7 @@
 //! stadium, and rays chosen to run along cell faces, edges and corners.
 
 use fuji_harness::accel::BuiltGrid;
-use fuji_harness::study::{bounds, shared_model};
+use fuji_harness::study::{bounds, model as load_model};
 use fuji_kernel::Vec3;
 use fuji_kernel::aabb::Aabb;
 use fuji_kernel::brute;
@@ -15,7 +15,7 @@ use proptest::prelude::*;
 use std::sync::OnceLock;
 
 fn model(name: &str) -> Vec<Triangle> {
-    shared_model(name).unwrap_or_else(|e| panic!("{e}"))
+    load_model(name).unwrap_or_else(|e| panic!("{e}"))
 }
 
 struct Fixture {
