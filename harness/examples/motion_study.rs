@@ -17,8 +17,7 @@ use fuji_kernel::scene::{Scene, Settings};
 use std::time::Instant;
 
 fn scene(motion: &str) -> String {
-    let bunny =
-        fuji_harness::study::models_dir().join("stanford-bunny.obj");
+    let bunny = fuji_harness::study::models_dir().join("stanford-bunny.obj");
     format!(
         r#"
 [render]

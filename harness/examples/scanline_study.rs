@@ -13,8 +13,7 @@ use fuji_kernel::scene::Scene;
 use std::time::Instant;
 
 fn scene_text(copies: u32) -> String {
-    let bunny =
-        fuji_harness::study::models_dir().join("stanford-bunny.obj");
+    let bunny = fuji_harness::study::models_dir().join("stanford-bunny.obj");
     let side = (copies as f32).sqrt().ceil() as u32;
     let mut objects = String::new();
     for k in 0..copies {

@@ -55,7 +55,7 @@ impl BuiltGrid {
 
     /// Counts, allocates and fills a grid over any primitives (static or moving triangles).
     pub fn build_over<P: Listing + ?Sized>(triangles: &P, params: &GridParams) -> Result<Self> {
-        let fail = |e| Error::Render(format!("grid build: {e:?}"));
+        let fail = |e| Error::Render(format!("grid build: {e}"));
         let start = Instant::now();
         let plan = GridPlan::new(triangles, params).map_err(fail)?;
         let mut scratch = vec![0u32; plan.count_scratch_len(triangles)];
@@ -169,6 +169,6 @@ impl Accels {
     pub fn scene<'a>(&'a self, built: &'a Built) -> Result<Scene<'a>> {
         self.traced(built)?
             .with_photons(self.photons.maps())
-            .map_err(|e| Error::Render(format!("photon maps: {e:?}")))
+            .map_err(|e| Error::Render(format!("photon maps: {e}")))
     }
 }

@@ -206,7 +206,7 @@ impl MotionParts {
             &self.segments,
             &self.spans,
         )
-        .map_err(|e| Error::Render(format!("{e:?}")))
+        .map_err(|e| Error::Render(format!("{e}")))
     }
 }
 
@@ -247,7 +247,7 @@ impl Built {
         accel: Accel<'a>,
         motion_accel: Accel<'a>,
     ) -> Result<Scene<'a>> {
-        let fail = |e| Error::Render(format!("{e:?}"));
+        let fail = |e| Error::Render(format!("{e}"));
         Scene::new(
             &self.triangles,
             &self.shading,
@@ -702,7 +702,7 @@ impl Geometry {
         let smooth = object.smooth.unwrap_or(!flat_shape);
         let tf = pose.transform;
         let t = Transform::from_srt(vec3(tf.scale.0), vec3(tf.rotate.0), vec3(tf.translate.0))
-            .map_err(|e| src.at(shape_span.clone(), format!("bad transform: {e:?}")))?;
+            .map_err(|e| src.at(shape_span.clone(), format!("bad transform: {e}")))?;
         match shape {
             Shape::Quad => {
                 self.reserve(2, src, shape_span)?;
@@ -792,8 +792,7 @@ impl Geometry {
                     faces.iter_mut().for_each(|f| f.swap(1, 2));
                 }
                 let mut out = vec![Vec3::ZERO; world.len()];
-                vertex_normals(&world, &faces, &mut out)
-                    .map_err(|e| mesh_error(format!("{e:?}")))?;
+                vertex_normals(&world, &faces, &mut out).map_err(|e| mesh_error(format!("{e}")))?;
                 Some(out)
             }
         };

@@ -132,7 +132,9 @@ impl BuiltPhotons {
         out.trace_ms = start.elapsed().as_secs_f64() * 1e3;
         let start = Instant::now();
         let (caustic, global) = (&mut out.caustic, &mut out.global);
-        rayon::join(|| kdtree::build(caustic), || kdtree::build(global));
+        let (a, b) = rayon::join(|| kdtree::build(caustic), || kdtree::build(global));
+        a.and(b)
+            .map_err(|e| Error::Render(format!("photon maps: {e}")))?;
         out.build_ms = start.elapsed().as_secs_f64() * 1e3;
         Ok(out)
     }

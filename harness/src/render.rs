@@ -135,7 +135,7 @@ pub fn scanline_visibility(scene: &Scene) -> Result<Vec<u32>> {
         };
         let candidates = bins.get(i).map_or(&[][..], Vec::as_slice);
         raster::rasterize_tile(scene, &tile, candidates, &mut buf)
-            .map_err(|e| Error::Render(format!("{e:?}")))?;
+            .map_err(|e| Error::Render(format!("{e}")))?;
         all.extend_from_slice(&visible);
     }
     Ok(all)
@@ -148,7 +148,7 @@ pub fn traced_visibility(scene: &Scene) -> Result<Vec<u32>> {
     for tile in tiles(s.width, s.height, TILE_SIZE) {
         let mut visible = vec![0; raster::buffer_len(&tile, s.spp)];
         fuji_kernel::render::traced_visibility(scene, tile, &mut visible)
-            .map_err(|e| Error::Render(format!("{e:?}")))?;
+            .map_err(|e| Error::Render(format!("{e}")))?;
         all.extend(visible);
     }
     Ok(all)
@@ -177,7 +177,7 @@ fn render_one(
             render_tile_scanline(scene, tile, candidates, &mut buffers, &mut buf)
         }
     }
-    .map_err(|e| Error::Render(format!("{e:?}")))?;
+    .map_err(|e| Error::Render(format!("{e}")))?;
     Ok((buf, stats))
 }
 

@@ -28,7 +28,7 @@ pub fn closest_with<I: Intersector>(prims: &mut I, ray: &Ray, best: Option<Hit>)
         if let Some(hit) = prims.intersect(&sheared, i) {
             if best.is_none_or(|b| hit.is_closer_than(&b)) {
                 best = Some(hit);
-                sheared = sheared.with_tmax(next_up(hit.t));
+                sheared = sheared.with_tmax(libm::nextafterf(hit.t, f32::INFINITY));
             }
         }
     }
@@ -42,19 +42,6 @@ pub fn any_with<I: Intersector>(prims: &mut I, ray: &Ray) -> bool {
         .any(|i| prims.intersect(&sheared, i).is_some())
 }
 
-/// The smallest `f32` greater than a finite, non-negative-or-negative `x`; `x` itself for
-/// infinities and NaN.
-pub fn next_up(x: f32) -> f32 {
-    if !x.is_finite() {
-        return x;
-    }
-    if x == 0.0 {
-        return f32::from_bits(1);
-    }
-    let bits = x.to_bits();
-    f32::from_bits(if x > 0.0 { bits + 1 } else { bits - 1 })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -62,6 +49,8 @@ mod tests {
 
     #[test]
     fn next_up_steps_one_ulp() {
+        // What shrinking the interval past a hit relies on.
+        let next_up = |x: f32| libm::nextafterf(x, f32::INFINITY);
         assert_eq!(next_up(1.0), 1.0 + f32::EPSILON);
         assert_eq!(next_up(-1.0), -1.0 + f32::EPSILON / 2.0);
         assert_eq!(next_up(0.0), f32::from_bits(1));
@@ -85,7 +74,7 @@ mod tests {
         assert!(first.is_closer_than(&second) && !second.is_closer_than(&first));
         // A strictly smaller t wins whatever the index.
         let later = Hit {
-            t: next_up(first.t),
+            t: libm::nextafterf(first.t, f32::INFINITY),
             ..first
         };
         assert!(second.is_closer_than(&later));

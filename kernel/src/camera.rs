@@ -35,6 +35,31 @@ pub enum CameraError {
     LensDisabled,
 }
 
+impl core::fmt::Display for CameraError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::NotFinite => f.write_str("a camera coordinate or angle is NaN or infinite"),
+            Self::NoDirection => f.write_str("the camera looks at its own position"),
+            Self::DegenerateUp => {
+                f.write_str("the up vector is zero or parallel to the viewing direction")
+            }
+            Self::FieldOfView => {
+                f.write_str("the field of view is not strictly between 0 and 180 degrees")
+            }
+            Self::EmptyImage => f.write_str("the image width or height is zero"),
+            Self::Shutter => f.write_str("the shutter closes before it opens"),
+            Self::Lens => f.write_str(
+                "the lens radius is negative or not finite, or the focal distance is not above 0",
+            ),
+            Self::LensDisabled => {
+                f.write_str("depth of field is not in this kernel (feature `dof` off)")
+            }
+        }
+    }
+}
+
+impl core::error::Error for CameraError {}
+
 /// A pinhole camera bound to an image size.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
@@ -52,6 +77,7 @@ pub struct Camera {
     half_width: f32,
     half_height: f32,
     size: [f32; 2],
+    pixels: [u32; 2],
 }
 
 impl Camera {
@@ -108,6 +134,7 @@ impl Camera {
             half_width: half * aspect,
             half_height: half,
             size: [width as f32, height as f32],
+            pixels: [width, height],
         })
     }
 
@@ -186,6 +213,11 @@ impl Camera {
     /// The image size in pixels, as numbers.
     pub fn image_size(&self) -> [f32; 2] {
         self.size
+    }
+
+    /// The width and height of the image the camera was made for, in pixels.
+    pub fn pixels(&self) -> [u32; 2] {
+        self.pixels
     }
 
     /// The primary ray through raster position `(x, y)` (pixel units, `y` down) at shutter

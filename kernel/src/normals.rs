@@ -16,6 +16,17 @@ pub enum NormalsError {
     IndexOutOfRange(usize),
 }
 
+impl core::fmt::Display for NormalsError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::OutputLength => f.write_str("the normals output has not one entry per position"),
+            Self::IndexOutOfRange(i) => write!(f, "face {i} names a vertex that does not exist"),
+        }
+    }
+}
+
+impl core::error::Error for NormalsError {}
+
 /// Area-weighted vertex normals of the mesh `(positions, faces)` into `out`.
 pub fn vertex_normals(
     positions: &[Vec3],

@@ -35,10 +35,11 @@
 //! specular), the two integrators return the same bits.
 
 use crate::basis::Basis;
-use crate::disc::concentric;
+use crate::contact::Contact;
 use crate::fresnel;
 use crate::integrator::PathSettings;
 use crate::light::Light;
+use crate::media::Media;
 use crate::offset::offset_origin;
 use crate::ray::Ray;
 use crate::rng::unit_f32;
@@ -46,8 +47,8 @@ use crate::sampler::{
     BOUNCE_PATH_DIRECTION, BOUNCE_PATH_FRESNEL, BOUNCE_PATH_LIGHT, BOUNCE_PATH_LOBE,
     BOUNCE_PATH_ROULETTE, PixelSampler,
 };
+use crate::scatter::{cosine_around, glossy, mirror, reflect};
 use crate::scene::Scene;
-use crate::shade::{Contact, Media, glossy, reflect};
 use crate::stats::RayStats;
 use core::f32::consts::FRAC_1_PI;
 use glam::Vec3;
@@ -205,7 +206,7 @@ pub fn radiance(
     let settings = scene.settings();
     let mut ray = ray;
     let mut throughput = Vec3::ONE;
-    let mut media = Media::AIR;
+    let mut media = Media::air();
     let mut result = Vec3::ZERO;
     // Diffuse bounces taken: after one, lights are emitters and the background lights nothing;
     // after more than `diffuse_bounces`, no point gathers light.
@@ -294,9 +295,7 @@ pub fn radiance(
         let u = unit_f32(stream.bits(PixelSampler::bounce_dim(bounce, BOUNCE_PATH_LOBE)));
         if u * (wd + ws) < wd {
             let bits = stream.bits(PixelSampler::bounce_dim(bounce, BOUNCE_PATH_DIRECTION));
-            let [x, y] = concentric(unit_f32(bits), unit_f32(bits << 24));
-            let z = libm::sqrtf((1.0 - x * x - y * y).max(0.0));
-            let dir = Basis::from_normal(ns).to_world(Vec3::new(x, y, z));
+            let dir = cosine_around(ns, unit_f32(bits), unit_f32(bits << 24));
             if !(dir.dot(ng) > 0.0) {
                 return result;
             }
@@ -319,26 +318,28 @@ pub fn radiance(
                 Some(dir) if choice >= reflectance => {
                     stats.refraction += 1;
                     throughput *= material.transmission * scale;
-                    media = media.crossed(entering, material.ior);
+                    media.cross(entering, material.ior);
                     let dir = glossy(dir.normalize_or_zero(), -ng, material, sampler, bounce);
                     ray = Ray::new(offset_origin(p, -ng), dir).at_time(ray.time);
                 }
                 _ => {
                     stats.reflection += 1;
                     throughput *= scale;
-                    let mirror = reflect(ray.dir, ng).normalize_or_zero();
-                    ray = Ray::new(origin, mirror)
+                    let reflected = reflect(ray.dir, ng).normalize_or_zero();
+                    ray = Ray::new(origin, reflected)
                         .at_time(ray.time)
                         .culling(media.in_air());
                 }
             }
             specular_since = true;
         } else {
-            let mut r = reflect(ray.dir, ns);
-            if !(r.dot(ng) > 0.0) {
-                r = reflect(ray.dir, ng);
-            }
-            let dir = glossy(r.normalize_or_zero(), ng, material, sampler, bounce);
+            let dir = glossy(
+                mirror(ray.dir, ns, ng).normalize_or_zero(),
+                ng,
+                material,
+                sampler,
+                bounce,
+            );
             throughput *= material.mirror * ((wd + ws) / ws);
             stats.reflection += 1;
             specular_since = true;

@@ -6,6 +6,7 @@
 //! motion blur existed, and pays nothing for it.
 
 use crate::aabb::Aabb;
+use crate::motion::bound::SphereRay;
 use crate::motion::{Motion, MotionStats, Stages};
 use crate::triangle::{Hit, ShearedRay, Triangle};
 use glam::Vec3;
@@ -97,13 +98,45 @@ pub struct MotionQuery<'m, 's> {
     pub stages: Stages,
     /// Where the stages' counts go.
     pub stats: &'s mut MotionStats,
+    /// The last ray prepared for sphere tests: a query meets many MB triangles per ray, and
+    /// static scenes prepare none.
+    sphere: Option<SphereRay>,
+}
+
+impl<'m, 's> MotionQuery<'m, 's> {
+    /// The query of `motion`'s MB triangles, tagged from `base`, after the sphere `stages`.
+    pub fn new(
+        motion: &'m Motion<'m>,
+        base: u32,
+        stages: Stages,
+        stats: &'s mut MotionStats,
+    ) -> Self {
+        Self {
+            motion,
+            base,
+            stages,
+            stats,
+            sphere: None,
+        }
+    }
+
+    fn sphere_ray(&mut self, ray: &ShearedRay) -> SphereRay {
+        let sphere = match self.sphere {
+            Some(s) if s.is_for(ray.origin(), ray.dir(), ray.tmin()) => s.with_tmax(ray.tmax()),
+            _ => SphereRay::new(ray.origin(), ray.dir(), ray.tmin(), ray.tmax()),
+        };
+        self.sphere = Some(sphere);
+        sphere
+    }
 }
 
 impl Intersector for MotionQuery<'_, '_> {
     #[inline]
     fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit> {
+        let sphere = self.sphere_ray(ray);
+        let tag = self.base.wrapping_add(i);
         self.motion
-            .intersect(ray, i, self.base.wrapping_add(i), self.stages, self.stats)
+            .intersect(ray, &sphere, i, tag, self.stages, self.stats)
     }
 
     fn count(&self) -> usize {

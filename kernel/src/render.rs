@@ -5,6 +5,7 @@
 //! sample count. Tiles therefore compose into the same bits whatever their size, order or thread.
 
 use crate::integrator::Integrator;
+use crate::raster::RasterError;
 use crate::ray::Ray;
 use crate::sampler::{DIM_LENS, DIM_PIXEL, DIM_TIME, PixelSampler};
 use crate::scene::Scene;
@@ -13,44 +14,7 @@ use crate::stats::RayStats;
 use crate::triangle::ShearedRay;
 use glam::Vec3;
 
-/// A rectangle of the image, in pixels.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Tile {
-    /// Left column.
-    pub x: u32,
-    /// Top row.
-    pub y: u32,
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-}
-
-impl Tile {
-    /// The number of `f32` a buffer for this tile holds: three per pixel.
-    pub fn buffer_len(&self) -> usize {
-        self.width as usize * self.height as usize * 3
-    }
-}
-
-/// The tiles of at most `size x size` pixels that cover a `width x height` image, row by row.
-pub fn tiles(width: u32, height: u32, size: u32) -> impl Iterator<Item = Tile> {
-    let size = size.max(1);
-    let rows = height.div_ceil(size);
-    let cols = width.div_ceil(size);
-    (0..rows).flat_map(move |r| {
-        (0..cols).map(move |c| {
-            let x = c * size;
-            let y = r * size;
-            Tile {
-                x,
-                y,
-                width: size.min(width - x),
-                height: size.min(height - y),
-            }
-        })
-    })
-}
+pub use crate::tile::{Tile, tiles};
 
 /// Why a tile could not be rendered.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,6 +22,8 @@ pub fn tiles(width: u32, height: u32, size: u32) -> impl Iterator<Item = Tile> {
 pub enum RenderError {
     /// The tile reaches outside the image.
     TileOutOfImage,
+    /// The scanline pass refused its buffers.
+    Raster(RasterError),
     /// The buffer does not hold exactly three `f32` per tile pixel.
     BufferLength {
         /// What the tile needs.
@@ -65,6 +31,28 @@ pub enum RenderError {
         /// What was given.
         actual: usize,
     },
+}
+
+impl core::fmt::Display for RenderError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::TileOutOfImage => f.write_str("the tile reaches outside the image"),
+            Self::Raster(e) => write!(f, "scanline pass: {e}"),
+            Self::BufferLength { expected, actual } => write!(
+                f,
+                "the tile's buffer must hold {expected} floats (three per pixel), not {actual}"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for RenderError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Self::Raster(e) => Some(e),
+            _ => None,
+        }
+    }
 }
 
 /// The lens and time samples per pixel sample that this scene uses: the settings' for a camera
@@ -196,7 +184,7 @@ pub fn render_tile_scanline(
     }
     check(scene, &tile, out)?;
     crate::raster::rasterize_tile(scene, &tile, candidates, buffers)
-        .map_err(|_| RenderError::TileOutOfImage)?;
+        .map_err(RenderError::Raster)?;
     let mut stats = RayStats::default();
     let spp = scene.settings().spp as usize;
     let mut pixels = out.chunks_exact_mut(3);
@@ -220,11 +208,14 @@ pub fn render_tile_scanline(
     Ok(stats)
 }
 
-/// Whether the scanline pass can find this scene's primary visibility: a pinhole camera, no
+/// Whether the scanline pass can find this scene's primary visibility: an image of at most
+/// [`MAX_SCANLINE_SIZE`](crate::raster::MAX_SCANLINE_SIZE) pixels a side, a pinhole camera, no
 /// moving triangles (depth of field and motion blur are traced) and the ray tracer (the path
 /// tracer is a reference, traced throughout).
 pub fn scanline_applies(scene: &Scene) -> bool {
-    !scene.camera().has_lens()
+    let s = scene.settings();
+    s.width.max(s.height) <= crate::raster::MAX_SCANLINE_SIZE
+        && !scene.camera().has_lens()
         && scene.motion().is_empty()
         && scene.settings().integrator == Integrator::Whitted
 }

@@ -63,12 +63,6 @@ impl Stream {
     pub const fn bits_at(&self, dimension: u32, item: u64) -> u64 {
         mix64(self.bits(dimension) ^ item.wrapping_mul(0x9E37_79B9_7F4A_7C15))
     }
-
-    /// 32 random bits shared by every sample of this pixel, for dimension `dimension`: the
-    /// scrambling key of a stratified pattern that spans the pixel's samples.
-    pub const fn pixel_pattern(&self, dimension: u32) -> u32 {
-        (hash(self.seed, self.pixel, u32::MAX, dimension) >> 32) as u32
-    }
 }
 
 #[cfg(test)]

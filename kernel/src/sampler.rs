@@ -7,9 +7,26 @@
 //! of the pattern is computed directly from `s`, so no table is stored and any subset of samples
 //! can be evaluated in any order.
 //!
-//! Dimensions are assigned once, here, so that no two effects ever share random numbers.
+//! Every key is assigned once, here, so that no two purposes ever share random numbers. A key is
+//! (seed, pixel, sample, dimension) ([`rng::hash`](crate::rng::hash)); its sample part tells the
+//! purposes apart ([`KEY_SPACES`]):
+//! - camera ray `s` of a pixel: sample `s`, below [`MAX_CAMERA_SAMPLES`], every dimension;
+//! - the pattern scrambles a pixel's samples share: sample [`PATTERN_SAMPLE`];
+//! - photon `i`: "pixel" `i` of sample [`PHOTON_SAMPLE`] ([`photon_stream`]).
+//!
+//! Within a key, the dimensions below name each random decision: [`DIM_PIXEL`] and its siblings
+//! for the camera, `BOUNCE_*` for the choices of each bounce ([`PixelSampler::bounce_dim`]),
+//! `PHOTON_*` for a photon's emission and bounces ([`photon_dim`]).
 
 use crate::rng::{ONE_MINUS_EPSILON, Stream};
+use core::ops::RangeInclusive;
+
+/// The most camera rays per pixel: camera ray `s` is keyed by sample `s`, below this.
+pub const MAX_CAMERA_SAMPLES: u32 = 1 << 20;
+/// The sample key of the scrambles shared by all the samples of a pixel.
+pub const PATTERN_SAMPLE: u32 = u32::MAX;
+/// The sample key of photon streams: photon `i` is keyed as pixel `i` of this sample.
+pub const PHOTON_SAMPLE: u32 = u32::MAX - 1;
 
 /// Dimension of the subpixel position (a 2D pattern).
 pub const DIM_PIXEL: u32 = 0;
@@ -36,6 +53,63 @@ pub const BOUNCE_PATH_DIRECTION: u32 = 5;
 pub const BOUNCE_PATH_FRESNEL: u32 = 6;
 /// Within a bounce of a path-traced sample: Russian roulette.
 pub const BOUNCE_PATH_ROULETTE: u32 = 7;
+
+/// Photon emission: the point of a ball light's sphere, or a point light's direction (two
+/// dimensions from here).
+pub const PHOTON_EMIT_POINT: u32 = 0;
+/// Photon emission: a ball light's cosine-distributed direction (two dimensions from here).
+pub const PHOTON_EMIT_DIRECTION: u32 = 2;
+/// Within a photon bounce: which lobe goes on (Russian roulette among the lobes).
+pub const PHOTON_BOUNCE_LOBE: u32 = 0;
+/// Within a photon bounce: the diffuse direction (two dimensions from here).
+pub const PHOTON_BOUNCE_DIRECTION: u32 = 1;
+/// Within a photon bounce: reflection or refraction at a dielectric.
+pub const PHOTON_BOUNCE_FRESNEL: u32 = 3;
+
+// The camera's dimensions and a photon's emission end before the first bounce's.
+const _: () = assert!(DIM_LENS < DIM_BOUNCE && PHOTON_EMIT_DIRECTION + 2 <= DIM_BOUNCE);
+
+/// The dimension of a photon's bounce `bounce`'s choice `k` (`k < 16`), past its emission's.
+pub const fn photon_dim(bounce: u32, k: u32) -> u32 {
+    DIM_BOUNCE
+        .saturating_add(bounce.saturating_mul(16))
+        .saturating_add(k)
+}
+
+/// The random stream of photon `index` under `seed`.
+pub const fn photon_stream(seed: u64, index: u32) -> Stream {
+    Stream::new(seed, index, PHOTON_SAMPLE)
+}
+
+/// The keys one purpose uses: its sample parts and its dimensions.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct KeySpace {
+    /// What the random numbers are for.
+    pub purpose: &'static str,
+    /// The sample parts of its keys.
+    pub samples: RangeInclusive<u32>,
+    /// The dimensions of its keys.
+    pub dims: RangeInclusive<u32>,
+}
+
+/// Every purpose random numbers serve, with the keys it uses: no two overlap.
+pub const KEY_SPACES: [KeySpace; 3] = [
+    KeySpace {
+        purpose: "camera rays",
+        samples: 0..=MAX_CAMERA_SAMPLES - 1,
+        dims: 0..=u32::MAX,
+    },
+    KeySpace {
+        purpose: "pixel pattern scrambles",
+        samples: PATTERN_SAMPLE..=PATTERN_SAMPLE,
+        dims: 0..=u32::MAX,
+    },
+    KeySpace {
+        purpose: "photons",
+        samples: PHOTON_SAMPLE..=PHOTON_SAMPLE,
+        dims: 0..=u32::MAX,
+    },
+];
 
 /// Kensler's hashed permutation of `[0, len)`: `permute(i, len, key)` for `i` in `[0, len)` visits
 /// every element of `[0, len)` once. Returns 0 for `len == 0`.
@@ -155,6 +229,7 @@ pub fn stratified_1d(s: u32, count: u32, key: u32) -> f32 {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PixelSampler {
     stream: Stream,
+    pattern: Stream,
     index: u32,
     count: u32,
 }
@@ -164,20 +239,27 @@ impl PixelSampler {
     pub const fn new(seed: u64, pixel: u32, index: u32, count: u32) -> Self {
         Self {
             stream: Stream::new(seed, pixel, index),
+            pattern: Stream::new(seed, pixel, PATTERN_SAMPLE),
             index,
             count,
         }
     }
 
+    /// 32 random bits shared by every sample of this pixel, for dimension `dim`: the scrambling
+    /// key of a stratified pattern that spans the pixel's samples.
+    pub const fn pattern_key(&self, dim: u32) -> u32 {
+        (self.pattern.bits(dim) >> 32) as u32
+    }
+
     /// A stratified 2D point for dimension `dim`: the pixel's `count` samples are stratified among
     /// themselves in that dimension.
     pub fn stratified_2d(&self, dim: u32) -> [f32; 2] {
-        cmj_2d(self.index, self.count, self.stream.pixel_pattern(dim))
+        cmj_2d(self.index, self.count, self.pattern_key(dim))
     }
 
     /// A stratified 1D value for dimension `dim`.
     pub fn stratified_1d(&self, dim: u32) -> f32 {
-        stratified_1d(self.index, self.count, self.stream.pixel_pattern(dim))
+        stratified_1d(self.index, self.count, self.pattern_key(dim))
     }
 
     /// An independent uniform value for dimension `dim` (no stratification across samples).
@@ -207,7 +289,7 @@ impl PixelSampler {
         let spiral = crate::disc::spiral_for(self.count);
         let turn = 2.0
             * core::f32::consts::PI
-            * crate::rng::unit_f32(u64::from(self.stream.pixel_pattern(dim)) << 32);
+            * crate::rng::unit_f32(u64::from(self.pattern_key(dim)) << 32);
         let bits = self.stream.bits(dim);
         let [x, y] = crate::disc::point(
             spiral,
@@ -323,6 +405,75 @@ mod tests {
                 seen[i] = true;
             }
         }
+    }
+
+    /// No two purposes share a key: their sample parts (or dimensions) are disjoint.
+    #[test]
+    fn no_two_purposes_share_a_key() {
+        let disjoint = |a: &RangeInclusive<u32>, b: &RangeInclusive<u32>| {
+            a.end() < b.start() || b.end() < a.start()
+        };
+        for (i, a) in KEY_SPACES.iter().enumerate() {
+            for b in &KEY_SPACES[i + 1..] {
+                assert!(
+                    disjoint(&a.samples, &b.samples) || disjoint(&a.dims, &b.dims),
+                    "{} and {} share keys",
+                    a.purpose,
+                    b.purpose
+                );
+            }
+        }
+        // The key spaces are those the code uses: the streams built here.
+        for pixel in [0u32, 1, 77, u32::MAX] {
+            let photon = photon_stream(5, pixel);
+            let pattern = PixelSampler::new(5, pixel, 0, 1).pattern;
+            let last_camera = PixelSampler::new(5, pixel, MAX_CAMERA_SAMPLES - 1, 1).stream;
+            for dim in 0..64 {
+                let p = photon.bits(dim);
+                assert_ne!(p, pattern.bits(dim), "photon {pixel} dim {dim} = pattern");
+                assert_ne!(
+                    p,
+                    last_camera.bits(dim),
+                    "photon {pixel} dim {dim} = camera"
+                );
+                assert_ne!(pattern.bits(dim), last_camera.bits(dim));
+            }
+        }
+        // Within a bounce, the choices are distinct and below 16.
+        let bounce = [
+            BOUNCE_DISC_ROTATION,
+            BOUNCE_DISC_JITTER,
+            BOUNCE_GLOSS,
+            BOUNCE_PATH_LIGHT,
+            BOUNCE_PATH_LOBE,
+            BOUNCE_PATH_DIRECTION,
+            BOUNCE_PATH_FRESNEL,
+            BOUNCE_PATH_ROULETTE,
+        ];
+        // The photon choices, each with the dimensions it spans.
+        let photon = [
+            (PHOTON_BOUNCE_LOBE, 1),
+            (PHOTON_BOUNCE_DIRECTION, 2),
+            (PHOTON_BOUNCE_FRESNEL, 1),
+        ];
+        let mut used = [0u32; 16];
+        for k in bounce {
+            used[k as usize] += 1;
+        }
+        assert!(
+            used.iter().all(|&n| n <= 1),
+            "bounce choices collide: {used:?}"
+        );
+        let mut used = [0u32; 16];
+        for (k, n) in photon {
+            for d in k..k + n {
+                used[d as usize] += 1;
+            }
+        }
+        assert!(
+            used.iter().all(|&n| n <= 1),
+            "photon choices collide: {used:?}"
+        );
     }
 
     #[test]

@@ -19,7 +19,7 @@ use glam::Vec3;
 /// The deepest mirror recursion a scene may ask for.
 pub const MAX_DEPTH: u32 = 64;
 /// The most samples per pixel a scene may ask for.
-pub const MAX_SPP: u32 = 1 << 20;
+pub const MAX_SPP: u32 = crate::sampler::MAX_CAMERA_SAMPLES;
 /// The most shadow rays a ball light may ask for per shading point.
 pub const MAX_SHADOW_RAYS: u32 = 4096;
 /// The most lens or time samples per pixel sample.
@@ -135,7 +135,77 @@ pub enum SceneError {
     /// A photon lookup gathers no photons, more than the estimate can hold, or has a radius
     /// that is not a positive number.
     BadPhotonGather,
+    /// The camera was made for another image size than the settings'.
+    CameraSize {
+        /// The camera's width and height.
+        camera: [u32; 2],
+        /// The settings' width and height.
+        settings: [u32; 2],
+    },
 }
+
+impl core::fmt::Display for SceneError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::ImageSize => f.write_str(
+                "the image is empty, or its width times height exceeds 4,294,967,295 pixels",
+            ),
+            Self::SampleCount => write!(
+                f,
+                "samples per pixel must be at least 1, lens and time samples from 1 to \
+                 {MAX_SUBSAMPLES}, and their product at most {MAX_SPP}"
+            ),
+            Self::Depth => write!(f, "a bounce limit is above {MAX_DEPTH}"),
+            Self::TooManyTriangles => f.write_str("more triangles than 32-bit indices can count"),
+            Self::ShadingLength => f.write_str("the shading data has not one entry per triangle"),
+            Self::NonFiniteTriangle(i) => {
+                write!(f, "triangle {i} has a non-finite vertex or normal")
+            }
+            Self::MaterialIndex(i) => {
+                write!(f, "triangle {i} names a material that does not exist")
+            }
+            Self::BadMaterial(i) => write!(
+                f,
+                "material {i} has a non-finite or negative component, an index of refraction \
+                 that is not positive, or a gloss angle outside [0, pi/2)"
+            ),
+            Self::BadLight(i) => write!(
+                f,
+                "light {i} has a non-finite position, a negative or non-finite intensity or \
+                 radius, or a shadow-ray count outside 1..={MAX_SHADOW_RAYS}"
+            ),
+            Self::BadBackground => f.write_str("the background is non-finite or negative"),
+            Self::BadJitter => f.write_str("the disc jitter is not a number from 0 to 4"),
+            Self::TooManyMoving => f.write_str(
+                "static and moving triangles together are more than 32-bit indices can count",
+            ),
+            Self::MotionMaterialIndex(i) => {
+                write!(
+                    f,
+                    "moving triangle {i} names a material that does not exist"
+                )
+            }
+            Self::PathDisabled => {
+                f.write_str("the path tracer is not in this kernel (feature `path` off)")
+            }
+            Self::PhotonsDisabled => {
+                f.write_str("photon maps are not in this kernel (feature `photons` off)")
+            }
+            Self::BadPhotonGather => write!(
+                f,
+                "a photon lookup must gather 1 to {} photons within a positive radius",
+                crate::photon::estimate::MAX_GATHER
+            ),
+            Self::CameraSize { camera, settings } => write!(
+                f,
+                "the camera was made for a {} x {} image but the settings ask for {} x {}",
+                camera[0], camera[1], settings[0], settings[1]
+            ),
+        }
+    }
+}
+
+impl core::error::Error for SceneError {}
 
 /// What a hit surface is at the hit's time: the triangle (built at that time if it moves), its
 /// shading data and its material.
@@ -184,6 +254,13 @@ impl<'a> Scene<'a> {
         let pixels = u64::from(settings.width) * u64::from(settings.height);
         if pixels == 0 || pixels > u64::from(u32::MAX) {
             return Err(SceneError::ImageSize);
+        }
+        let size = [settings.width, settings.height];
+        if camera.pixels() != size {
+            return Err(SceneError::CameraSize {
+                camera: camera.pixels(),
+                settings: size,
+            });
         }
         let subsamples = (1..=MAX_SUBSAMPLES).contains(&settings.lens_samples)
             && (1..=MAX_SUBSAMPLES).contains(&settings.time_samples);
@@ -440,12 +517,12 @@ impl<'a> Scene<'a> {
     }
 
     fn motion_query<'s>(&'s self, stats: &'s mut MotionStats) -> MotionQuery<'s, 's> {
-        MotionQuery {
-            motion: &self.motion,
-            base: self.triangles.len() as u32,
-            stages: self.settings.motion_stages,
+        MotionQuery::new(
+            &self.motion,
+            self.triangles.len() as u32,
+            self.settings.motion_stages,
             stats,
-        }
+        )
     }
 
     /// The closest hit of `ray` among static and moving triangles; `stats` counts the MB

@@ -1,58 +1,30 @@
-//! Shading: Lambert diffuse under point lights (hard shadows) and ball lights (soft shadows), plus
-//! mirror reflection, optionally glossy (the mirror direction jittered within a cone).
+//! The ray tracer: Lambert diffuse under point lights (hard shadows) and ball lights (soft
+//! shadows from the disc table), perfect and glossy mirrors, and dielectrics (Snell refraction
+//! with a Fresnel reflection at every refraction hit, total internal reflection, nested media and
+//! the seed's fake caustics on shadow rays), plus the photon maps' estimate where they are given.
 //!
 //! The path of one camera sample is followed iteratively (no recursion): at each hit the direct
-//! light of every light is gathered through a shadow ray, then, if the material is a mirror and
-//! the depth allows, the path continues along the reflected direction with its throughput scaled
-//! by the mirror reflectance. Surfaces are two-sided: normals are turned to face the incoming ray.
+//! light of every light is gathered through a shadow ray, then a mirror continues along the
+//! reflected direction and a dielectric along the refracted one, its Fresnel reflection set aside
+//! on a fixed stack of branches to be followed after. Surfaces are two-sided: normals are turned
+//! to face the incoming ray.
 
 use crate::basis::Basis;
+use crate::contact::Contact;
 use crate::disc;
 use crate::fresnel;
 use crate::light::{DiscSampling, Light};
-use crate::material::Material;
+use crate::media::Media;
 use crate::offset::offset_origin;
 use crate::ray::Ray;
 use crate::rng::unit_f32;
-use crate::sampler::{BOUNCE_DISC_JITTER, BOUNCE_DISC_ROTATION, BOUNCE_GLOSS, PixelSampler};
-use crate::scene::{Scene, Surface};
+use crate::sampler::{BOUNCE_DISC_JITTER, BOUNCE_DISC_ROTATION, PixelSampler};
+use crate::scatter::{glossy, mirror, reflect};
+use crate::scene::Scene;
 use crate::stats::RayStats;
-use crate::triangle::{Facing, Hit, unit_normal};
+use crate::triangle::Hit;
 use core::f32::consts::FRAC_1_PI;
 use glam::Vec3;
-
-/// The unit direction `d` tilted towards the point `p` of the unit disc placed on the plane
-/// orthogonal to `d` and scaled by `tan_angle`: it lies within the cone of that half-angle around
-/// `d` (angular jitter, for glossy reflection and refraction).
-pub fn jitter_direction(d: Vec3, tan_angle: f32, p: [f32; 2]) -> Vec3 {
-    if !(tan_angle > 0.0) {
-        return d;
-    }
-    let frame = Basis::from_normal(d);
-    (d + (frame.tangent * p[0] + frame.bitangent * p[1]) * tan_angle).normalize_or(d)
-}
-
-/// The unit direction `dir` jittered by `material`'s gloss (unchanged without gloss); a
-/// jittered direction that leaves the side `side` points to falls back to `dir`.
-pub(crate) fn glossy(
-    dir: Vec3,
-    side: Vec3,
-    material: &Material,
-    sampler: &PixelSampler,
-    depth: u32,
-) -> Vec3 {
-    if !(material.gloss > 0.0) {
-        return dir;
-    }
-    let p = sampler.disc_point(PixelSampler::bounce_dim(depth, BOUNCE_GLOSS));
-    let tilted = jitter_direction(dir, libm::tanf(material.gloss), p);
-    if tilted.dot(side) > 0.0 { tilted } else { dir }
-}
-
-/// The mirror image of direction `d` about the unit normal `n`.
-pub fn reflect(d: Vec3, n: Vec3) -> Vec3 {
-    d - n * (2.0 * d.dot(n))
-}
 
 /// The fraction of ball light `light` (index `index`) that `origin` sees, by `light.shadow_rays`
 /// shadow rays to points of the disc facing `origin`, whose unit direction to the centre is `l`.
@@ -105,8 +77,6 @@ fn ball_visibility(
     visible / n as f32
 }
 
-/// The most media a path can be nested in (air included); deeper entries overwrite the innermost.
-pub const MAX_MEDIA: usize = 4;
 /// The most branches (Fresnel reflections set aside while their refraction is followed) per
 /// camera sample, waiting or followed: a bound on the work of one sample, however many interfaces
 /// its paths cross. A branch beyond it is dropped.
@@ -114,146 +84,8 @@ pub const MAX_BRANCHES: usize = 64;
 /// A Fresnel reflection carrying less than this (largest channel of its throughput) is dropped
 /// rather than followed.
 pub const MIN_BRANCH_WEIGHT: f32 = 1e-4;
-/// The most index-1 interfaces one path passes straight through.
-const MAX_PASSES: u32 = 1024;
-
-/// The indices of refraction of the media a path is in, the innermost last; air at the bottom.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Media {
-    ior: [f32; MAX_MEDIA],
-    len: usize,
-}
-
-impl Media {
-    /// Air alone.
-    pub const AIR: Self = Self {
-        ior: [1.0; MAX_MEDIA],
-        len: 1,
-    };
-
-    /// The index of the medium the path is in.
-    pub fn current(&self) -> f32 {
-        self.ior[self.len.clamp(1, MAX_MEDIA) - 1]
-    }
-
-    /// The index of the medium around the current one.
-    pub fn outside(&self) -> f32 {
-        if self.len >= 2 {
-            self.ior[self.len.min(MAX_MEDIA) - 2]
-        } else {
-            1.0
-        }
-    }
-
-    /// Whether the path is in air, inside no object.
-    pub fn in_air(&self) -> bool {
-        self.len <= 1
-    }
-
-    /// The media after entering a medium of index `ior`.
-    pub fn entered(mut self, ior: f32) -> Self {
-        if self.len < MAX_MEDIA {
-            self.len += 1;
-        }
-        self.ior[self.len - 1] = ior;
-        self
-    }
-
-    /// The media after leaving the current one.
-    pub fn left(mut self) -> Self {
-        if self.len > 1 {
-            self.len -= 1;
-        }
-        self
-    }
-
-    /// The media after crossing a surface of index `ior`: entering it through its front, leaving
-    /// the current medium through a back.
-    pub fn crossed(self, entering: bool, ior: f32) -> Self {
-        if entering {
-            self.entered(ior)
-        } else {
-            self.left()
-        }
-    }
-}
-
-/// What both integrators need of the surface a ray hit: the point, the geometric normal turned
-/// to face the incoming ray, the shading normal in the same hemisphere, the offset origin of rays
-/// leaving on that side, which side was hit, and the indices on the incident and the far side
-/// (for a dielectric).
-pub(crate) struct Contact {
-    pub p: Vec3,
-    pub ng: Vec3,
-    pub ns: Vec3,
-    pub origin: Vec3,
-    pub entering: bool,
-    pub n1: f32,
-    pub n2: f32,
-}
-
-impl Contact {
-    /// The contact of `ray` with `surface` at `hit`, inside `media`.
-    pub fn new(surface: &Surface, hit: &Hit, ray: &Ray, media: &Media) -> Self {
-        let (tri, shading) = (&surface.triangle, &surface.shading);
-        let wo = -ray.dir;
-        let p = tri.point(hit.b);
-        // A hit triangle has non-zero area along the ray, but its normal can still underflow.
-        let ng = unit_normal(tri).unwrap_or(wo.normalize_or_zero());
-        let ng = if ng.dot(wo) < 0.0 { -ng } else { ng };
-        let entering = hit.facing == Facing::Front;
-        let n2 = if entering {
-            surface.material.ior
-        } else {
-            media.outside()
-        };
-        let ns = if shading.smooth {
-            let n = shading.normals[0] * hit.b[0]
-                + shading.normals[1] * hit.b[1]
-                + shading.normals[2] * hit.b[2];
-            let n = n.try_normalize().unwrap_or(ng);
-            if n.dot(ng) < 0.0 { -n } else { n }
-        } else {
-            ng
-        };
-        Self {
-            p,
-            ng,
-            ns,
-            origin: offset_origin(p, ng),
-            entering,
-            n1: media.current(),
-            n2,
-        }
-    }
-
-    /// Whether the surface is an interface between equal indices, which is none: the ray goes
-    /// on, bit for bit as if the surface were not there.
-    pub fn is_index_matched(&self, material: &Material) -> bool {
-        material.is_dielectric() && self.n1 == self.n2
-    }
-
-    /// The ray that goes on through an index-matched interface hit at `t`, the media updated and
-    /// the passage counted, while `passes` is below [`MAX_PASSES`]; `None` for any other surface.
-    pub fn pass_through(
-        &self,
-        material: &Material,
-        ray: &Ray,
-        t: f32,
-        media: &mut Media,
-        passes: &mut u32,
-    ) -> Option<Ray> {
-        if !self.is_index_matched(material) || *passes >= MAX_PASSES {
-            return None;
-        }
-        *passes += 1;
-        *media = media.crossed(self.entering, material.ior);
-        Some(Ray { tmin: t, ..*ray })
-    }
-}
-
 /// A ray still to be followed, with what it carries.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 struct Path {
     ray: Ray,
     throughput: Vec3,
@@ -291,15 +123,16 @@ fn radiance_after(
     stats: &mut RayStats,
 ) -> Vec3 {
     let mut first = first;
-    let mut pending = [None::<Path>; MAX_BRANCHES];
-    let mut waiting = 0usize;
+    let mut pending: heapless::Vec<Path, MAX_BRANCHES> = heapless::Vec::new();
+    // Branches taken over the whole sample, waiting or followed: the stack alone would allow
+    // more, since followed branches leave it.
     let mut budget = MAX_BRANCHES;
     let mut result = Vec3::ZERO;
     let mut next = Some(Path {
         ray,
         throughput: Vec3::ONE,
         depth: 0,
-        media: Media::AIR,
+        media: Media::air(),
     });
     while let Some(path) = next.take() {
         follow(
@@ -313,21 +146,13 @@ fn radiance_after(
                 if budget == 0 || !(branch.throughput.max_element() >= MIN_BRANCH_WEIGHT) {
                     return false;
                 }
-                match pending.get_mut(waiting) {
-                    Some(slot) => {
-                        *slot = Some(branch);
-                        waiting += 1;
-                        budget -= 1;
-                        true
-                    }
-                    None => false,
-                }
+                // A full stack refuses the branch, which is then not followed (nor counted).
+                let taken = pending.push(branch).is_ok();
+                budget -= usize::from(taken);
+                taken
             },
         );
-        if waiting > 0 {
-            waiting -= 1;
-            next = pending[waiting].take();
-        }
+        next = pending.pop();
     }
     result
 }
@@ -441,15 +266,15 @@ fn follow(
                 Some(_) if material.schlick => fresnel::schlick(cos_i, eta),
                 Some(_) => fresnel::exact(cos_i, eta),
             };
-            let mirror = reflect(ray.dir, ng).normalize_or_zero();
+            let reflected = reflect(ray.dir, ng).normalize_or_zero();
             let reflection = Path {
                 // Inside a medium a reflection must see the inner faces.
-                ray: Ray::new(origin, mirror)
+                ray: Ray::new(origin, reflected)
                     .at_time(ray.time)
                     .culling(media.in_air()),
                 throughput: throughput * reflectance,
                 depth: depth + 1,
-                media,
+                media: media.clone(),
             };
             match refracted {
                 Some(dir) => {
@@ -458,7 +283,7 @@ fn follow(
                     }
                     stats.refraction += 1;
                     throughput = throughput * material.transmission * (1.0 - reflectance);
-                    media = media.crossed(entering, material.ior);
+                    media.cross(entering, material.ior);
                     // Below the surface: the side opposite the geometric normal.
                     let dir = glossy(dir.normalize_or_zero(), -ng, material, sampler, depth);
                     ray = Ray::new(offset_origin(p, -ng), dir).at_time(ray.time);
@@ -475,11 +300,13 @@ fn follow(
         if !material.is_mirror() {
             return;
         }
-        let mut r = reflect(ray.dir, ns);
-        if !(r.dot(ng) > 0.0) {
-            r = reflect(ray.dir, ng);
-        }
-        let dir = glossy(r.normalize_or_zero(), ng, material, sampler, depth);
+        let dir = glossy(
+            mirror(ray.dir, ns, ng).normalize_or_zero(),
+            ng,
+            material,
+            sampler,
+            depth,
+        );
         throughput *= material.mirror;
         stats.reflection += 1;
         ray = Ray::new(origin, dir)

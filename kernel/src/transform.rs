@@ -15,6 +15,17 @@ pub enum TransformError {
     ZeroScale,
 }
 
+impl core::fmt::Display for TransformError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::NotFinite => f.write_str("a transform component is NaN or infinite"),
+            Self::ZeroScale => f.write_str("a scale component is zero: the object would collapse"),
+        }
+    }
+}
+
+impl core::error::Error for TransformError {}
+
 /// An affine transform `p -> R * (S * p) + t`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Transform {

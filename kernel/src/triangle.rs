@@ -125,7 +125,6 @@ pub struct ShearedRay {
     cull_back: bool,
     dir: Vec3,
     time: f32,
-    sphere: crate::motion::bound::SphereRay,
 }
 
 impl ShearedRay {
@@ -158,7 +157,6 @@ impl ShearedRay {
             cull_back: ray.cull_back,
             dir: d,
             time: ray.time,
-            sphere: crate::motion::bound::SphereRay::new(ray.origin, d, ray.tmin, ray.tmax),
         }
     }
 
@@ -270,23 +268,14 @@ impl ShearedRay {
     pub fn beyond(ray: &Ray, best: Option<Hit>) -> Self {
         let sheared = Self::new(ray);
         match best {
-            Some(b) => sheared.with_tmax(crate::brute::next_up(b.t).min(sheared.tmax)),
+            Some(b) => sheared.with_tmax(libm::nextafterf(b.t, f32::INFINITY).min(sheared.tmax)),
             None => sheared,
         }
     }
 
     /// The same prepared ray with a new interval end.
     pub fn with_tmax(self, tmax: f32) -> Self {
-        Self {
-            tmax,
-            sphere: self.sphere.with_tmax(tmax),
-            ..self
-        }
-    }
-
-    /// The ray prepared for bounding-sphere tests, over the same interval.
-    pub fn sphere(&self) -> &crate::motion::bound::SphereRay {
-        &self.sphere
+        Self { tmax, ..self }
     }
 }
 

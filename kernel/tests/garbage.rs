@@ -83,7 +83,7 @@ proptest! {
                 let _ = l.lens_ray(xy.0, xy.1, 0.5, [0.3, -0.2]);
             }
             if let Some(poly) = raster::project(&cam, &q) {
-                prop_assert!(poly.v[..poly.len].iter().flatten().all(|c| c.is_finite()));
+                prop_assert!(poly.vertices().iter().flatten().all(|c| c.is_finite()));
             }
         }
     }
@@ -107,10 +107,9 @@ proptest! {
             .iter()
             .map(|&(position, power)| Photon { position, power, incoming: Vec3::Y, axis: 0 })
             .collect();
-        kdtree::build(&mut photons);
-        let mut out = [kdtree::Found { index: 0, dist2: 0.0 }; 4];
-        let n = kdtree::nearest(&photons, at, r, &mut out);
-        prop_assert!(n <= 4);
+        prop_assert!(kdtree::build(&mut photons).is_ok());
+        let found = kdtree::nearest::<4>(&photons, at, r, 9);
+        prop_assert!(found.len() <= 4);
         kdtree::within(&photons, at, r, |_, d2| { assert!(d2 < r); r });
     }
 

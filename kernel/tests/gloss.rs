@@ -2,7 +2,7 @@
 
 use fuji_kernel::disc::{DISC_POINTS, concentric, point, spiral};
 use fuji_kernel::rng::Stream;
-use fuji_kernel::shade::jitter_direction;
+use fuji_kernel::scatter::jitter_direction;
 use glam::Vec3;
 
 #[test]

@@ -82,7 +82,7 @@ proptest! {
     #[test]
     fn build_is_a_balanced_kd_tree_and_a_permutation(v in photons()) {
         let mut tree = v.clone();
-        build(&mut tree);
+        build(&mut tree).unwrap();
         let mut a: Vec<_> = v.iter().map(bits).collect();
         let mut b: Vec<_> = tree.iter().map(bits).collect();
         a.sort_unstable();
@@ -103,28 +103,27 @@ proptest! {
             shuffled.swap(i, (s >> 33) as usize % (i + 1));
         }
         let (mut a, mut b) = (v, shuffled);
-        build(&mut a);
-        build(&mut b);
+        build(&mut a).unwrap();
+        build(&mut b).unwrap();
         prop_assert_eq!(a.iter().map(bits).collect::<Vec<_>>(), b.iter().map(bits).collect::<Vec<_>>());
     }
 
     #[test]
     fn nearest_equals_brute_force(v in photons(), q in prop::array::uniform3(-9.0f32..9.0), r in 0.0f32..30.0) {
         let mut tree = v;
-        build(&mut tree);
+        build(&mut tree).unwrap();
         let at = Vec3::from_array(q);
         for k in [1usize, 4, 16] {
             let want = brute_nearest(&tree, at, r, k);
-            let mut out = [Found { index: 0, dist2: 0.0 }; 16];
-            let n = nearest(&tree, at, r, &mut out[..k]);
-            prop_assert_eq!(&out[..n], &want[..], "k = {}", k);
+            let found = nearest::<16>(&tree, at, r, k);
+            prop_assert_eq!(&found[..], &want[..], "k = {}", k);
         }
     }
 
     #[test]
     fn within_finds_exactly_the_photons_in_the_ball(v in photons(), q in prop::array::uniform3(-9.0f32..9.0), r in 0.0f32..30.0) {
         let mut tree = v;
-        build(&mut tree);
+        build(&mut tree).unwrap();
         let at = Vec3::from_array(q);
         let mut got = Vec::new();
         within(&tree, at, r, |i, _| { got.push(i); r });

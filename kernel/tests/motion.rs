@@ -2,6 +2,7 @@
 
 use fuji_kernel::accel::Accel;
 use fuji_kernel::grid::{Cell, GridLevel, GridParams, GridPlan, build::build_into};
+use fuji_kernel::motion::bound::SphereRay;
 use fuji_kernel::motion::{
     Motion, MotionStats, MotionTriangle, Segment, Span, Stages, bound_motion, spans_for,
 };
@@ -185,10 +186,11 @@ proptest! {
         let d = if aim { target - origin } else { dir };
         let ray = Ray::new(origin, d).at_time(t);
         let sheared = ShearedRay::new(&ray);
+        let sphere = SphereRay::new(ray.origin, ray.dir, ray.tmin, ray.tmax);
         let expected = sheared.intersect(&tri, 7);
         for stages in [Stages::ALL, Stages::NONE, Stages { whole: true, at_time: false }] {
             let mut stats = MotionStats::default();
-            let got = motion.intersect(&sheared, 0, 7, stages, &mut stats);
+            let got = motion.intersect(&sheared, &sphere, 0, 7, stages, &mut stats);
             prop_assert_eq!(got, expected);
             prop_assert_eq!(stats.tests, 1);
         }
@@ -377,12 +379,7 @@ fn moving_closed_mesh_is_watertight() {
             / 14.0;
         let d = Vec3::new(s.uniform(1) - 0.5, s.uniform(2) - 0.5, s.uniform(3) - 0.5);
         let ray = Ray::new(centre, d).at_time(t);
-        let mut q = MotionQuery {
-            motion: &motion,
-            base: 0,
-            stages: Stages::ALL,
-            stats: &mut stats,
-        };
+        let mut q = MotionQuery::new(&motion, 0, Stages::ALL, &mut stats);
         if accel.closest_with(&mut q, &ray, None).is_none() {
             leaks += 1;
         }
@@ -418,12 +415,7 @@ fn grid_and_spheres_equal_the_oracle() {
                 for accel in [Accel::Grid(grid), Accel::Brute] {
                     for stages in [Stages::ALL, Stages::NONE] {
                         let mut stats = MotionStats::default();
-                        let mut q = MotionQuery {
-                            motion: &motion,
-                            base: 0,
-                            stages,
-                            stats: &mut stats,
-                        };
+                        let mut q = MotionQuery::new(&motion, 0, stages, &mut stats);
                         prop_assert_eq!(accel.closest_with(&mut q, &ray, None), expected);
                         prop_assert_eq!(accel.any_with(&mut q, &ray), expected.is_some());
                     }

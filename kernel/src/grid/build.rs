@@ -32,6 +32,22 @@ pub enum GridError {
     BadParams,
 }
 
+impl core::fmt::Display for GridError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::TooLarge => {
+                f.write_str("the grid needs more triangles, cells or references than 32 bits count")
+            }
+            Self::StorageTooSmall => {
+                f.write_str("a grid storage or scratch slice is shorter than the plan says")
+            }
+            Self::BadParams => f.write_str("a grid parameter is not a positive finite number"),
+        }
+    }
+}
+
+impl core::error::Error for GridError {}
+
 /// The lengths of the three storage slices.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct GridSizes {

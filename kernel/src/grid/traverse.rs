@@ -21,6 +21,7 @@ use crate::primitives::{Intersector, Triangles};
 use crate::ray::Ray;
 use crate::triangle::{Hit, ShearedRay, Triangle};
 use glam::Vec3;
+use heapless::HistoryBuffer;
 
 /// Nesting deeper than the build makes is ignored by the walk, so storage from elsewhere (a
 /// nested cell pointing at its own level, say) cannot make the walk's cost explode.
@@ -193,9 +194,9 @@ impl Grid<'_> {
 /// The last few triangles a ray was tested against. A triangle listed in several cells is
 /// tested once: a second test of the same ray could only repeat the first one's answer (or,
 /// with the interval since shrunk, reject a hit that cannot win), so skipping it changes no bit.
+/// The oldest entry makes way for a new one, which costs at most a repeated test.
 struct Mailbox {
-    recent: [u32; Self::SIZE],
-    next: usize,
+    recent: HistoryBuffer<u32, { Mailbox::SIZE }>,
 }
 
 impl Mailbox {
@@ -203,19 +204,17 @@ impl Mailbox {
 
     fn new() -> Self {
         Self {
-            recent: [u32::MAX; Self::SIZE],
-            next: 0,
+            recent: HistoryBuffer::new(),
         }
     }
 
     /// Whether `r` is not among the recent triangles; remembers it.
     #[inline]
     fn first_visit(&mut self, r: u32) -> bool {
-        if self.recent.contains(&r) {
+        if self.recent.as_slice().contains(&r) {
             return false;
         }
-        self.recent[self.next % Self::SIZE] = r;
-        self.next = self.next.wrapping_add(1);
+        self.recent.write(r);
         true
     }
 }
@@ -257,7 +256,9 @@ impl<I: Intersector> Closest<'_, I> {
         if let Some(hit) = self.prims.intersect(&self.sheared, r) {
             if self.best.is_none_or(|b| hit.is_closer_than(&b)) {
                 self.best = Some(hit);
-                self.sheared = self.sheared.with_tmax(crate::brute::next_up(hit.t));
+                self.sheared = self
+                    .sheared
+                    .with_tmax(libm::nextafterf(hit.t, f32::INFINITY));
             }
         }
     }

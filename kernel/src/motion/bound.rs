@@ -124,7 +124,7 @@ fn round_up(x: f64) -> f32 {
     if f64::from(f) >= x {
         f
     } else {
-        crate::brute::next_up(f)
+        libm::nextafterf(f, f32::INFINITY)
     }
 }
 
@@ -342,6 +342,15 @@ impl SphereRay {
     #[inline]
     pub fn with_tmax(self, tmax: f32) -> Self {
         Self { tmax, ..self }
+    }
+
+    /// Whether this was prepared from the ray `origin + t dir` starting at `tmin` (bit for bit).
+    #[inline]
+    pub fn is_for(&self, origin: Vec3, dir: Vec3, tmin: f32) -> bool {
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        bits(self.origin) == bits(origin)
+            && bits(self.dir) == bits(dir)
+            && self.tmin.to_bits() == tmin.to_bits()
     }
 
     /// [`may_meet`] for this ray. The closest parameter is found with the reciprocal rather than

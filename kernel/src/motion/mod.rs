@@ -42,6 +42,7 @@ pub use bound::{MAX_SPANS, Segment, Span, Sphere, bound_motion, spans_for};
 use crate::aabb::Aabb;
 use crate::ray::Ray;
 use crate::triangle::{Hit, ShearedRay, Triangle};
+use bound::SphereRay;
 use glam::Vec3;
 
 /// The most keys one MB triangle may have.
@@ -84,6 +85,33 @@ pub enum MotionError {
     /// Moving triangles were given to a kernel built without the `motion` feature.
     Disabled,
 }
+
+impl core::fmt::Display for MotionError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Range(i) => write!(
+                f,
+                "moving triangle {i} has fewer than 2 or more than {MAX_KEYS} keys, or keys \
+                 outside their slices"
+            ),
+            Self::NonFinite(i) => {
+                write!(
+                    f,
+                    "moving triangle {i} has a non-finite key, key normal or bound"
+                )
+            }
+            Self::NormalsLength => {
+                f.write_str("the key normals are neither absent nor one per key")
+            }
+            Self::TooMany => f.write_str("more moving triangles than 32-bit indices can count"),
+            Self::Disabled => {
+                f.write_str("motion blur is not in this kernel (feature `motion` off)")
+            }
+        }
+    }
+}
+
+impl core::error::Error for MotionError {}
 
 /// Which sphere stages run before the triangle test.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -409,11 +437,13 @@ impl<'a> Motion<'a> {
     }
 
     /// The hit of the prepared ray with MB triangle `i` at the ray's time, tagged `tag`, after the
-    /// sphere `stages`; `stats` counts what each stage did.
+    /// sphere `stages` (tested with `sphere_ray`, the same ray prepared for spheres); `stats`
+    /// counts what each stage did.
     #[inline]
     pub fn intersect(
         &self,
         ray: &ShearedRay,
+        sphere_ray: &SphereRay,
         i: u32,
         tag: u32,
         stages: Stages,
@@ -421,7 +451,6 @@ impl<'a> Motion<'a> {
     ) -> Option<Hit> {
         let p = self.parts(i)?;
         stats.tests += 1;
-        let sphere_ray = ray.sphere();
         let whole = &p.m.bound;
         if stages.whole && !sphere_ray.may_meet(whole.centre, whole.radius) {
             stats.rejected_whole += 1;
@@ -456,7 +485,7 @@ impl<'a> Motion<'a> {
             if let Some(hit) = sheared.intersect(&tri, base.wrapping_add(i)) {
                 if best.is_none_or(|b| hit.is_closer_than(&b)) {
                     best = Some(hit);
-                    sheared = sheared.with_tmax(crate::brute::next_up(hit.t));
+                    sheared = sheared.with_tmax(libm::nextafterf(hit.t, f32::INFINITY));
                 }
             }
         }

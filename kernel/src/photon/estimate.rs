@@ -8,7 +8,7 @@
 //! thin walls.
 
 use super::Photon;
-use super::kdtree::{Found, nearest};
+use super::kdtree::nearest;
 use glam::Vec3;
 
 /// The most photons one estimate gathers.
@@ -29,24 +29,20 @@ pub fn radiance(map: &[Photon], gather: Gather, p: Vec3, n: Vec3, albedo: Vec3) 
     if map.is_empty() || !(gather.radius > 0.0) {
         return Vec3::ZERO;
     }
-    let mut found = [Found {
-        index: 0,
-        dist2: 0.0,
-    }; MAX_GATHER];
     let k = (gather.k as usize).clamp(1, MAX_GATHER);
     let max2 = gather.radius * gather.radius;
-    let count = nearest(map, p, max2, &mut found[..k]);
-    if count == 0 {
+    let found = nearest::<MAX_GATHER>(map, p, max2, k);
+    let Some(farthest) = found.last() else {
         return Vec3::ZERO;
-    }
-    let r2 = if count == k {
-        found[count - 1].dist2.max(f32::MIN_POSITIVE)
+    };
+    let r2 = if found.len() == k {
+        farthest.dist2.max(f32::MIN_POSITIVE)
     } else {
         max2
     };
     let r = libm::sqrtf(r2);
     let mut sum = Vec3::ZERO;
-    for f in &found[..count] {
+    for f in &found {
         let Some(photon) = map.get(f.index as usize) else {
             continue;
         };

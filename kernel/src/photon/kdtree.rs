@@ -13,6 +13,7 @@
 use super::Photon;
 use core::cmp::Ordering;
 use glam::Vec3;
+use heapless::binary_heap::{BinaryHeap, Max};
 
 /// The deepest tree a query can walk: enough for any `u32` count of photons.
 pub const MAX_DEPTH: usize = 40;
@@ -67,38 +68,35 @@ fn compare(a: &Photon, b: &Photon, axis: usize) -> Ordering {
     key(a, axis).cmp(&key(b, axis))
 }
 
-/// The subranges `[lo, hi)` still to visit, on a fixed stack: a walk of the tree's in-order
-/// layout needs at most two entries per level.
-struct Ranges {
-    stack: [(usize, usize); MAX_DEPTH * 2],
-    top: usize,
+/// The most subranges a walk keeps waiting: a depth-first walk of a tree of depth `d` holds at
+/// most `d + 1` (one sibling per level and the current range), and no slice is deeper than
+/// `usize::BITS` levels, so a walk of this crate's trees never fills it.
+const RANGES: usize = MAX_DEPTH * 2;
+
+/// The subranges `[lo, hi)` still to visit, on a fixed stack of `N`.
+struct Ranges<const N: usize> {
+    stack: heapless::Vec<(usize, usize), N>,
 }
 
-impl Ranges {
+impl<const N: usize> Ranges<N> {
     /// The whole slice of `len` photons, to visit first.
     fn new(len: usize) -> Self {
         let mut r = Self {
-            stack: [(0, 0); MAX_DEPTH * 2],
-            top: 0,
+            stack: heapless::Vec::new(),
         };
-        r.push((0, len));
+        // An empty stack of any capacity above zero takes one range; with none, nothing is walked.
+        let _ = r.push((0, len));
         r
     }
 
-    /// Adds a subrange; one beyond the stack (deeper than any `u32` count of photons makes) is
-    /// dropped.
-    fn push(&mut self, range: (usize, usize)) {
-        if let Some(slot) = self.stack.get_mut(self.top) {
-            *slot = range;
-            self.top += 1;
-        }
+    /// Adds a subrange, or hands it back when the stack is full.
+    fn push(&mut self, range: (usize, usize)) -> Result<(), (usize, usize)> {
+        self.stack.push(range)
     }
 
     /// The next non-empty subrange to visit.
     fn pop(&mut self) -> Option<(usize, usize)> {
-        while self.top > 0 {
-            self.top -= 1;
-            let (lo, hi) = self.stack[self.top];
+        while let Some((lo, hi)) = self.stack.pop() {
             if hi > lo {
                 return Some((lo, hi));
             }
@@ -107,11 +105,35 @@ impl Ranges {
     }
 }
 
+/// Why a tree could not be built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum KdTreeError {
+    /// The tree is deeper than the build's fixed stack can walk (no slice of photons is).
+    TooDeep,
+}
+
+impl core::fmt::Display for KdTreeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::TooDeep => write!(f, "the photon kd-tree is deeper than its build can walk"),
+        }
+    }
+}
+
+impl core::error::Error for KdTreeError {}
+
 /// Builds the tree in place: permutes `photons` and sets each one's split axis. Non-finite
 /// positions are not rejected here; they sort by their bits and a query never reaches them by
-/// distance.
-pub fn build(photons: &mut [Photon]) {
-    let mut ranges = Ranges::new(photons.len());
+/// distance. [`KdTreeError::TooDeep`] cannot happen for a slice in memory: a walk holds one
+/// subrange per level, and no slice is deeper than `usize::BITS` levels.
+pub fn build(photons: &mut [Photon]) -> Result<(), KdTreeError> {
+    build_with::<RANGES>(photons)
+}
+
+/// [`build`] with a stack of `N` subranges.
+fn build_with<const N: usize>(photons: &mut [Photon]) -> Result<(), KdTreeError> {
+    let mut ranges = Ranges::<N>::new(photons.len());
     while let Some((lo, hi)) = ranges.pop() {
         let range = &mut photons[lo..hi];
         let (mut min, mut max) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
@@ -132,13 +154,17 @@ pub fn build(photons: &mut [Photon]) {
         let mid = left_size(hi - lo);
         range.select_nth_unstable_by(mid, |a, b| compare(a, b, axis));
         range[mid].axis = axis as u8;
-        ranges.push((lo, lo + mid));
-        ranges.push((lo + mid + 1, hi));
+        ranges
+            .push((lo, lo + mid))
+            .and_then(|()| ranges.push((lo + mid + 1, hi)))
+            .map_err(|_| KdTreeError::TooDeep)?;
     }
+    Ok(())
 }
 
-/// A photon found by a query: its index in the tree and its squared distance.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A photon found by a query: its index in the tree and its squared distance. Found photons are
+/// ordered nearer first, the lower index on equal distances.
+#[derive(Clone, Copy, Debug)]
 pub struct Found {
     /// Index into the tree's slice.
     pub index: u32,
@@ -146,12 +172,28 @@ pub struct Found {
     pub dist2: f32,
 }
 
-impl Found {
-    /// The total order of results: nearer first, the lower index on equal distances.
-    fn before(&self, other: &Found) -> bool {
-        (self.dist2, self.index) < (other.dist2, other.index)
+impl Ord for Found {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // A query finds only distances below its radius: never NaN, never -0.
+        self.dist2
+            .total_cmp(&other.dist2)
+            .then(self.index.cmp(&other.index))
     }
 }
+
+impl PartialOrd for Found {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl PartialEq for Found {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for Found {}
 
 /// Calls `visit(index, dist2)` for every photon within `sqrt(max_dist2)` of `at` (strictly
 /// closer), in the tree's order; `visit` returns the (possibly shrunk) squared radius to go on
@@ -162,8 +204,33 @@ pub fn within(
     max_dist2: f32,
     mut visit: impl FnMut(u32, f32) -> f32,
 ) {
+    within_with::<RANGES>(photons, at, max_dist2, &mut visit);
+}
+
+/// [`within`] with a stack of `N` subranges: a subrange that does not fit is visited photon by
+/// photon, so the answer is the same, only slower.
+fn within_with<const N: usize>(
+    photons: &[Photon],
+    at: Vec3,
+    max_dist2: f32,
+    visit: &mut impl FnMut(u32, f32) -> f32,
+) {
     let mut radius2 = max_dist2;
-    let mut ranges = Ranges::new(photons.len());
+    let mut ranges = Ranges::<N>::new(photons.len());
+    // A subrange visited photon by photon, for a stack that cannot hold it.
+    let scan =
+        |(lo, hi): (usize, usize), radius2: &mut f32, visit: &mut dyn FnMut(u32, f32) -> f32| {
+            for (p, i) in photons.get(lo..hi).unwrap_or(&[]).iter().zip(lo..) {
+                let d2 = (p.position - at).length_squared();
+                if d2 < *radius2 {
+                    *radius2 = visit(i as u32, d2);
+                }
+            }
+        };
+    if N == 0 {
+        scan((0, photons.len()), &mut radius2, visit);
+        return;
+    }
     while let Some((lo, hi)) = ranges.pop() {
         let mid = lo + left_size(hi - lo);
         let Some(p) = photons.get(mid) else {
@@ -184,73 +251,101 @@ pub fn within(
         // walked only if the splitting plane is within the radius (a NaN coordinate cannot
         // prune).
         if !(delta * delta >= radius2) {
-            ranges.push(far);
+            if let Err(far) = ranges.push(far) {
+                scan(far, &mut radius2, visit);
+            }
         }
-        ranges.push(near);
+        if let Err(near) = ranges.push(near) {
+            scan(near, &mut radius2, visit);
+        }
     }
 }
 
-/// The `out.len()` (at most) nearest photons to `at` within `sqrt(max_dist2)`, nearest first,
-/// ties to the lower index, in `out`; returns how many were found. The candidates are kept in a
-/// max-heap in `out` (the farthest on top, which bounds the search once `out` is full) and sorted
-/// at the end.
-pub fn nearest(photons: &[Photon], at: Vec3, max_dist2: f32, out: &mut [Found]) -> usize {
-    let k = out.len();
+/// The `k` (at most, and at most `N`) nearest photons to `at` within `sqrt(max_dist2)`, nearest
+/// first, ties to the lower index. The candidates are kept in a max-heap (the farthest on top,
+/// which bounds the search once it holds `k`) and sorted at the end.
+pub fn nearest<const N: usize>(
+    photons: &[Photon],
+    at: Vec3,
+    max_dist2: f32,
+    k: usize,
+) -> heapless::Vec<Found, N> {
+    let k = k.min(N);
+    let mut heap = BinaryHeap::<Found, Max, N>::new();
     if k == 0 {
-        return 0;
+        return heap.into_vec();
     }
-    let mut len = 0usize;
     within(photons, at, max_dist2, |index, dist2| {
         let f = Found { index, dist2 };
-        if len < k {
-            // Sift up.
-            let mut i = len;
-            out[i] = f;
-            len += 1;
-            while i > 0 {
-                let parent = (i - 1) / 2;
-                if out[parent].before(&out[i]) {
-                    out.swap(parent, i);
-                    i = parent;
-                } else {
-                    break;
-                }
-            }
-        } else if f.before(&out[0]) {
-            // Replace the farthest and sift down.
-            out[0] = f;
-            let mut i = 0;
-            loop {
-                let (l, r) = (2 * i + 1, 2 * i + 2);
-                let mut top = i;
-                if l < k && out[top].before(&out[l]) {
-                    top = l;
-                }
-                if r < k && out[top].before(&out[r]) {
-                    top = r;
-                }
-                if top == i {
-                    break;
-                }
-                out.swap(i, top);
-                i = top;
+        if heap.len() < k {
+            // Below `k <= N`: the push cannot fail.
+            let _ = heap.push(f);
+        } else if let Some(mut farthest) = heap.peek_mut() {
+            if f < *farthest {
+                *farthest = f;
             }
         }
-        if len == k {
+        match heap.peek() {
             // Photons as far as the farthest kept may still enter with a lower index.
-            libm::nextafterf(out[0].dist2, f32::INFINITY).min(max_dist2)
-        } else {
-            max_dist2
+            Some(farthest) if heap.len() == k => {
+                libm::nextafterf(farthest.dist2, f32::INFINITY).min(max_dist2)
+            }
+            _ => max_dist2,
         }
     });
-    out[..len].sort_unstable_by(|a, b| {
-        if a.before(b) {
-            Ordering::Less
-        } else if b.before(a) {
-            Ordering::Greater
-        } else {
-            Ordering::Equal
+    let mut found = heap.into_vec();
+    found.sort_unstable();
+    found
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cloud(n: u32) -> [Photon; 64] {
+        let mut photons = [Photon::ZERO; 64];
+        for (p, i) in photons.iter_mut().zip(0..n) {
+            let f = i as f32;
+            p.position = Vec3::new(libm::sinf(f * 1.7), libm::cosf(f * 0.3), f * 0.05);
         }
-    });
-    len
+        photons
+    }
+
+    /// A stack too small for the tree is an error of the build, never a half-built tree.
+    #[test]
+    fn a_build_deeper_than_its_stack_is_refused() {
+        let mut photons = cloud(64);
+        assert_eq!(build_with::<3>(&mut photons), Err(KdTreeError::TooDeep));
+        assert_eq!(build_with::<RANGES>(&mut photons), Ok(()));
+    }
+
+    /// A query whose stack overflows visits the rest photon by photon: the same photons.
+    #[test]
+    fn a_query_beyond_its_stack_finds_the_same_photons() {
+        let mut photons = cloud(64);
+        build(&mut photons).unwrap();
+        for q in 0..20 {
+            let at = Vec3::new(q as f32 * 0.1 - 1.0, 0.2, q as f32 * 0.15);
+            let collect = |small: bool| {
+                let mut seen = [false; 64];
+                let mut mark = |i: u32, _| {
+                    seen[i as usize] = true;
+                    0.5
+                };
+                if small {
+                    within_with::<2>(&photons, at, 0.5, &mut mark);
+                } else {
+                    within(&photons, at, 0.5, &mut mark);
+                }
+                seen
+            };
+            assert_eq!(collect(true), collect(false));
+            let mut none = [false; 64];
+            within_with::<0>(&photons, at, 0.5, &mut |i, _| {
+                none[i as usize] = true;
+                0.5
+            });
+            assert_eq!(none, collect(false));
+        }
+    }
 }

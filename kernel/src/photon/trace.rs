@@ -17,15 +17,19 @@
 //! First diffuse hits straight from the light are not stored: direct light is the shadow rays'.
 
 use super::Photon;
-use crate::basis::Basis;
-use crate::disc::concentric;
+use crate::contact::Contact;
 use crate::fresnel;
 use crate::light::Light;
+use crate::media::Media;
 use crate::offset::offset_origin;
 use crate::ray::Ray;
 use crate::rng::{Stream, unit_f32};
+use crate::sampler::{
+    PHOTON_BOUNCE_DIRECTION, PHOTON_BOUNCE_FRESNEL, PHOTON_BOUNCE_LOBE, PHOTON_EMIT_DIRECTION,
+    PHOTON_EMIT_POINT, photon_dim, photon_stream,
+};
+use crate::scatter::{cosine_around, mirror, reflect};
 use crate::scene::Scene;
-use crate::shade::{Contact, reflect};
 use glam::Vec3;
 
 /// Which map a stored photon goes to.
@@ -36,9 +40,6 @@ pub enum Map {
     /// Reached a diffuse surface after a diffuse bounce.
     Global,
 }
-
-/// The sample key of photon streams: no camera sample has it (`spp` is at most 2^20).
-pub const PHOTON_SAMPLE: u32 = u32::MAX;
 
 /// What photon tracing did, in power per channel (`f64`, summed in photon order).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -81,13 +82,6 @@ fn sphere_point(u: f32, v: f32) -> Vec3 {
     Vec3::new(r * libm::cosf(phi), r * libm::sinf(phi), z)
 }
 
-/// A cosine-distributed unit vector around the unit `n`.
-fn cosine_around(n: Vec3, u: f32, v: f32) -> Vec3 {
-    let [x, y] = concentric(u, v);
-    let z = libm::sqrtf((1.0 - x * x - y * y).max(0.0));
-    Basis::from_normal(n).to_world(Vec3::new(x, y, z))
-}
-
 /// Traces photon `index` of `count` (of `seed`) through `scene` for at most `max_bounces`
 /// bounces, handing every photon it stores to `store` and counting into `stats`.
 pub fn trace_photon(
@@ -122,17 +116,18 @@ pub fn trace_photon(
     let Some((light, share)) = chosen else {
         return;
     };
-    let stream = Stream::new(seed, index, PHOTON_SAMPLE);
+    let stream = photon_stream(seed, index);
     let r = |dim: u32| unit_f32(stream.bits(dim));
     let power = light_power(light) / (count as f32 * share);
     stats.emitted += 1;
     add(&mut stats.emitted_power, power);
+    let (e, d) = (PHOTON_EMIT_POINT, PHOTON_EMIT_DIRECTION);
     let (origin, dir) = if light.is_point() {
-        (light.position, sphere_point(r(0), r(1)))
+        (light.position, sphere_point(r(e), r(e + 1)))
     } else {
-        let m = sphere_point(r(0), r(1));
+        let m = sphere_point(r(e), r(e + 1));
         let p = light.position + m * light.radius;
-        (offset_origin(p, m), cosine_around(m, r(2), r(3)))
+        (offset_origin(p, m), cosine_around(m, r(d), r(d + 1)))
     };
     follow_photon(
         scene,
@@ -161,7 +156,7 @@ pub fn follow_photon(
     let r = |dim: u32| unit_f32(stream.bits(dim));
     let mut power = power;
     let mut ray = ray.culling(false);
-    let mut media = crate::shade::Media::AIR;
+    let mut media = Media::air();
     let (mut diffuse_bounces, mut specular_bounces) = (0u32, 0u32);
     let mut passes = 0u32;
     let mut bounce = 0u32;
@@ -214,8 +209,8 @@ pub fn follow_photon(
         // Probabilities of the lobes, scaled down together if they exceed 1.
         let scale = (wd.max(0.0) + ws.max(0.0)).max(1.0);
         let (pd, ps) = (wd.max(0.0) / scale, ws.max(0.0) / scale);
-        let dim = 16 + 16 * bounce;
-        let choice = r(dim);
+        let dim = |k| photon_dim(bounce, k);
+        let choice = r(dim(PHOTON_BOUNCE_LOBE));
         let (ng, ns, p) = (contact.ng, contact.ns, contact.p);
         let eta = contact.n1 / contact.n2;
         let cos_i = (-ray.dir.normalize_or_zero()).dot(ng).clamp(0.0, 1.0);
@@ -232,7 +227,8 @@ pub fn follow_photon(
             power * (Vec3::ONE - kept).max(Vec3::ZERO),
         );
         if choice < pd {
-            let d = cosine_around(ns, r(dim + 1), r(dim + 2));
+            let k = PHOTON_BOUNCE_DIRECTION;
+            let d = cosine_around(ns, r(dim(k)), r(dim(k + 1)));
             if !(d.dot(ng) > 0.0) {
                 return;
             }
@@ -244,9 +240,9 @@ pub fn follow_photon(
             if material.is_dielectric() {
                 power /= ps;
                 match refracted {
-                    Some(t) if r(dim + 3) >= reflectance => {
+                    Some(t) if r(dim(PHOTON_BOUNCE_FRESNEL)) >= reflectance => {
                         power *= material.transmission;
-                        media = media.crossed(contact.entering, material.ior);
+                        media.cross(contact.entering, material.ior);
                         ray = Ray::new(offset_origin(p, -ng), t.normalize_or_zero())
                             .at_time(ray.time);
                     }
@@ -257,11 +253,8 @@ pub fn follow_photon(
                 }
             } else {
                 power *= material.mirror / ps;
-                let mut m = reflect(ray.dir, ns);
-                if !(m.dot(ng) > 0.0) {
-                    m = reflect(ray.dir, ng);
-                }
-                ray = Ray::new(contact.origin, m.normalize_or_zero()).at_time(ray.time);
+                let m = mirror(ray.dir, ns, ng).normalize_or_zero();
+                ray = Ray::new(contact.origin, m).at_time(ray.time);
             }
         } else {
             return;

@@ -19,9 +19,9 @@
 pub mod clip;
 
 use crate::camera::Camera;
-use crate::render::Tile;
 use crate::sampler::{DIM_PIXEL, PixelSampler};
 use crate::scene::Scene;
+use crate::tile::Tile;
 use crate::triangle::Triangle;
 use clip::Polygon;
 
@@ -29,8 +29,14 @@ use clip::Polygon;
 pub const SUBPIXEL_BITS: u32 = 8;
 const ONE: f64 = (1u32 << SUBPIXEL_BITS) as f64;
 /// The guard band, in pixels on every side of the image: geometry beyond it is clipped away, so
-/// fixed-point coordinates stay below `2^29` and edge functions fit `i64`.
+/// raster coordinates stay within [`MAX_RASTER`].
 pub const GUARD: f64 = 1_048_576.0;
+/// The largest raster coordinate, in pixels, that a scanned polygon may have: `2^22`, twice the
+/// guard band around the largest image the pass takes ([`MAX_SCANLINE_SIZE`]), so fixed-point
+/// coordinates stay within `2^30` and edge functions fit `i64` exactly.
+pub const MAX_RASTER: f64 = 4_194_304.0;
+/// The widest or tallest image the scanline pass renders, in pixels; larger images are traced.
+pub const MAX_SCANLINE_SIZE: u32 = 1 << 20;
 /// The near plane's distance in front of the camera, along the viewing direction.
 pub const NEAR: f64 = 1e-9;
 /// The visible-triangle entry of a sample that sees nothing.
@@ -57,9 +63,32 @@ pub fn buffer_len(tile: &Tile, spp: u32) -> usize {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum RasterError {
-    /// A buffer is not [`buffer_len`] long, or the tile reaches outside the image.
-    Buffers,
+    /// The tile reaches outside the image.
+    TileOutOfImage,
+    /// A buffer is not [`buffer_len`] long.
+    BufferLength {
+        /// What the tile needs.
+        expected: usize,
+        /// The lengths given: samples, depths, visible triangles.
+        actual: [usize; 3],
+    },
 }
+
+impl core::fmt::Display for RasterError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::TileOutOfImage => f.write_str("the tile reaches outside the image"),
+            Self::BufferLength { expected, actual } => write!(
+                f,
+                "the scanline buffers must hold {expected} samples each, not {} / {} / {} \
+                 (positions / depths / visible triangles)",
+                actual[0], actual[1], actual[2]
+            ),
+        }
+    }
+}
+
+impl core::error::Error for RasterError {}
 
 /// Triangle `tri` as the rasterizer takes it: culled if it faces away from the camera, clipped,
 /// projected to raster space (`x`, `y`, `1 / z`); `None` if nothing of it can be seen.
@@ -86,32 +115,34 @@ pub fn project_with(camera: &Camera, tri: &Triangle, cull: bool) -> Option<Polyg
         [f64::from(v.x), f64::from(v.y), f64::from(v.z)]
     });
     let mut poly = Polygon::triangle(view[0], view[1], view[2]);
-    // Clipping only what crosses a plane: most triangles are wholly in front and on screen.
+    // Clipping only what crosses a plane: most triangles are wholly in front and on screen. A
+    // triangle clipped by the five planes has at most eight vertices, so no clip here fails.
     if view.iter().any(|v| v[2] < NEAR) {
-        poly = poly.clip(|v| v[2] - NEAR);
-        if poly.len < 3 {
+        poly = poly.clip(|v| v[2] - NEAR).ok()?;
+        if poly.len() < 3 {
             return None;
         }
     }
-    for k in 0..poly.len {
-        let v = poly.v[k];
+    let poly = poly.map(|&v| {
         let iz = 1.0 / v[2];
         let [x, y] = camera.view_to_raster_inv(v, iz);
-        poly.v[k] = [x, y, iz];
-    }
+        [x, y, iz]
+    });
     let [w, h] = camera.image_size();
     let (w, h) = (f64::from(w), f64::from(h));
     let outside = |v: &clip::Vertex| {
         !(v[0] >= -GUARD && v[0] <= w + GUARD && v[1] >= -GUARD && v[1] <= h + GUARD)
     };
-    if poly.v[..poly.len].iter().any(outside) {
-        poly = poly
-            .clip(|v| v[0] + GUARD)
-            .clip(|v| w + GUARD - v[0])
-            .clip(|v| v[1] + GUARD)
-            .clip(|v| h + GUARD - v[1]);
-    }
-    (poly.len >= 3).then_some(poly)
+    let poly = if poly.vertices().iter().any(outside) {
+        poly.clip(|v| v[0] + GUARD)
+            .and_then(|p| p.clip(|v| w + GUARD - v[0]))
+            .and_then(|p| p.clip(|v| v[1] + GUARD))
+            .and_then(|p| p.clip(|v| h + GUARD - v[1]))
+            .ok()?
+    } else {
+        poly
+    };
+    (poly.len() >= 3).then_some(poly)
 }
 
 /// The pixels `[x0, x1] x [y0, y1]` (inclusive, inside the image) that triangle `index` of the
@@ -120,7 +151,7 @@ pub fn screen_rect(scene: &Scene, index: u32) -> Option<[u32; 4]> {
     let tri = scene.triangles().get(index as usize)?;
     let poly = project(scene.camera(), tri)?;
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for v in &poly.v[..poly.len] {
+    for v in poly.vertices() {
         for a in 0..2 {
             lo[a] = lo[a].min(v[a]);
             hi[a] = hi[a].max(v[a]);
@@ -193,8 +224,15 @@ pub fn rasterize_tile(
     let n = buffer_len(tile, s.spp);
     let inside = u64::from(tile.x) + u64::from(tile.width) <= u64::from(s.width)
         && u64::from(tile.y) + u64::from(tile.height) <= u64::from(s.height);
-    if !inside || buf.samples.len() != n || buf.depth.len() != n || buf.visible.len() != n {
-        return Err(RasterError::Buffers);
+    if !inside {
+        return Err(RasterError::TileOutOfImage);
+    }
+    let actual = [buf.samples.len(), buf.depth.len(), buf.visible.len()];
+    if actual != [n; 3] {
+        return Err(RasterError::BufferLength {
+            expected: n,
+            actual,
+        });
     }
     reset(scene, tile, buf);
     for &index in candidates {
@@ -247,15 +285,12 @@ pub fn scan(
     samples: &[[i64; 2]],
     mut covered: impl FnMut(usize, f64),
 ) {
-    let p0 = poly.v[0];
-    for k in 1..poly.len.saturating_sub(1) {
-        fill(
-            tile,
-            spp,
-            [p0, poly.v[k], poly.v[k + 1]],
-            samples,
-            &mut covered,
-        );
+    let v = poly.vertices();
+    let Some(&p0) = v.first() else {
+        return;
+    };
+    for pair in v.get(1..).unwrap_or(&[]).windows(2) {
+        fill(tile, spp, [p0, pair[0], pair[1]], samples, &mut covered);
     }
 }
 
@@ -267,6 +302,11 @@ fn fill(
     samples: &[[i64; 2]],
     covered: &mut impl FnMut(usize, f64),
 ) {
+    // Beyond the guard band's reach (a polygon a caller made), edge functions could overflow.
+    let reach = |q: &clip::Vertex| q[0].abs() <= MAX_RASTER && q[1].abs() <= MAX_RASTER;
+    if !v.iter().all(reach) {
+        return;
+    }
     let mut p = v.map(|q| [snap(q[0]), snap(q[1])]);
     let mut iz = v.map(|q| q[2]);
     let mut area = edge(p[0], p[1], p[2]);

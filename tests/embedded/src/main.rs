@@ -75,8 +75,6 @@ const SIDE: u32 = 32;
 const RGB_LEN: usize = (SIDE * SIDE * 3) as usize;
 
 /// Why a scene could not be rendered.
-#[derive(Debug)]
-#[allow(dead_code)] // read through Debug
 enum Failure {
     Camera(CameraError),
     Grid(GridError),
@@ -85,6 +83,20 @@ enum Failure {
     Motion(MotionError),
     Render(RenderError),
     Storage,
+}
+
+impl core::fmt::Display for Failure {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Camera(e) => write!(f, "camera: {e}"),
+            Self::Grid(e) => write!(f, "grid: {e}"),
+            Self::Scene(e) => write!(f, "scene: {e}"),
+            #[cfg(feature = "motion")]
+            Self::Motion(e) => write!(f, "motion: {e}"),
+            Self::Render(e) => write!(f, "render: {e}"),
+            Self::Storage => f.write_str("the static buffers are too small"),
+        }
+    }
 }
 
 impl From<CameraError> for Failure {
@@ -272,7 +284,7 @@ fn main() -> ! {
                 }
                 Err(e) => {
                     failed = true;
-                    hprintln!("scene {} failed: {:?}", data.name, e);
+                    hprintln!("scene {} failed: {}", data.name, e);
                 }
             }
         }

@@ -1,0 +1,58 @@
+//! Directions leaving a surface, shared by the ray tracer, the path tracer and photon tracing:
+//! mirror reflection (about the shading normal, or the geometric one where the shading normal
+//! would send the ray below the surface), angular jitter for gloss, and cosine-distributed
+//! diffuse directions.
+
+use crate::basis::Basis;
+use crate::disc::concentric;
+use crate::material::Material;
+use crate::sampler::{BOUNCE_GLOSS, PixelSampler};
+use glam::Vec3;
+
+/// The mirror image of direction `d` about the unit normal `n`.
+pub fn reflect(d: Vec3, n: Vec3) -> Vec3 {
+    d.reflect(n)
+}
+
+/// The mirror direction of `d` about the shading normal `ns`, or about the geometric normal `ng`
+/// (both facing the incoming side) when the first would leave below the surface; not normalized.
+pub fn mirror(d: Vec3, ns: Vec3, ng: Vec3) -> Vec3 {
+    let r = reflect(d, ns);
+    if r.dot(ng) > 0.0 { r } else { reflect(d, ng) }
+}
+
+/// The unit direction `d` tilted towards the point `p` of the unit disc placed on the plane
+/// orthogonal to `d` and scaled by `tan_angle`: it lies within the cone of that half-angle around
+/// `d` (angular jitter, for glossy reflection and refraction).
+pub fn jitter_direction(d: Vec3, tan_angle: f32, p: [f32; 2]) -> Vec3 {
+    if !(tan_angle > 0.0) {
+        return d;
+    }
+    let frame = Basis::from_normal(d);
+    (d + (frame.tangent * p[0] + frame.bitangent * p[1]) * tan_angle).normalize_or(d)
+}
+
+/// The unit direction `dir` jittered by `material`'s gloss (unchanged without gloss); a
+/// jittered direction that leaves the side `side` points to falls back to `dir`.
+pub(crate) fn glossy(
+    dir: Vec3,
+    side: Vec3,
+    material: &Material,
+    sampler: &PixelSampler,
+    depth: u32,
+) -> Vec3 {
+    if !(material.gloss > 0.0) {
+        return dir;
+    }
+    let p = sampler.disc_point(PixelSampler::bounce_dim(depth, BOUNCE_GLOSS));
+    let tilted = jitter_direction(dir, libm::tanf(material.gloss), p);
+    if tilted.dot(side) > 0.0 { tilted } else { dir }
+}
+
+/// A cosine-distributed unit vector around the unit `n`, from two uniform numbers in `[0, 1)`
+/// (Malley's method: a concentric disc point lifted to the hemisphere).
+pub fn cosine_around(n: Vec3, u: f32, v: f32) -> Vec3 {
+    let [x, y] = concentric(u, v);
+    let z = libm::sqrtf((1.0 - x * x - y * y).max(0.0));
+    Basis::from_normal(n).to_world(Vec3::new(x, y, z))
+}
