@@ -3,8 +3,8 @@
 //! reference render of the same scene with every knob at its most accurate, written as a CSV and
 //! an SVG plot of error against time with the Pareto front marked.
 //!
-//! The reference is rendered by fuji itself and cached under the output folder's `cache/`, keyed
-//! by the scene text and the reference settings.
+//! The reference is rendered by fuji itself and cached under the output folder's `cache/`, named
+//! by the SHA-256 of the versions, the scene text and the reference settings.
 
 use crate::accel::Accels;
 use crate::build::{self, Built, Overrides, Source};
@@ -14,7 +14,7 @@ use crate::image;
 use crate::knobs::{Knob, Vary, apply};
 use crate::render::{self, Frame, Options};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::hash::{Hash, Hasher};
+use sha2::{Digest, Sha256};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -179,19 +179,10 @@ pub fn run(study: &Study) -> Result<Vec<Row>> {
         ProgressBar::hidden()
     };
 
-    // The reference, cached by scene text and reference settings.
-    let mut key = std::collections::hash_map::DefaultHasher::new();
-    (
-        &src.text,
-        src.dir.to_string_lossy(),
-        format!("{reference:?}"),
-        format!("{:?}", study.overrides),
-    )
-        .hash(&mut key);
-    let cache = study
-        .out
-        .join("cache")
-        .join(format!("{:016x}.exr", key.finish()));
+    let cache = study.out.join("cache").join(format!(
+        "{}.exr",
+        reference_key(&src, &reference, &study.overrides)
+    ));
     let reference_frame = match image::read(&cache) {
         Ok(frame) => frame,
         Err(_) => {
@@ -259,28 +250,97 @@ fn write_outputs(study: &Study, src: &Source, rows: &[Row], points: &[(f64, f64)
         path: study.out.clone(),
         source,
     })?;
-    let mut csv = String::new();
-    for v in &study.vary {
-        csv += v.knob.name();
-        csv += ",";
-    }
-    csv += "seconds,rmse,psnr,max_abs,pareto\n";
+    let path = study.out.join("study.csv");
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    let fail = |e: csv::Error| Error::Render(format!("{}: {e}", path.display()));
+    let header = study.vary.iter().map(|v| v.knob.name().to_string());
+    let columns = ["seconds", "rmse", "psnr", "max_abs", "pareto"].map(String::from);
+    csv.write_record(header.chain(columns)).map_err(fail)?;
     for r in rows {
-        for v in &r.values {
-            csv += v;
-            csv += ",";
-        }
-        csv += &format!(
-            "{:.6},{:.6e},{},{:.6e},{}\n",
-            r.seconds,
-            r.rmse,
+        let measured = [
+            format!("{:.6}", r.seconds),
+            format!("{:.6e}", r.rmse),
             r.psnr.map_or(String::new(), |p| format!("{p:.3}")),
-            r.max_abs,
-            u8::from(r.pareto)
-        );
+            format!("{:.6e}", r.max_abs),
+            u8::from(r.pareto).to_string(),
+        ];
+        csv.write_record(r.values.iter().cloned().chain(measured))
+            .map_err(fail)?;
     }
-    image::write_bytes(&study.out.join("study.csv"), csv.as_bytes())?;
+    let bytes = csv
+        .into_inner()
+        .map_err(|e| Error::Render(format!("{}: {e}", path.display())))?;
+    image::write_bytes(&path, &bytes)?;
     let front: Vec<bool> = rows.iter().map(|r| r.pareto).collect();
     let title = format!("{}: error against time", src.path.display());
     crate::plot::error_against_time(&study.out.join("study.svg"), &title, points, &front)
+}
+
+/// The name of the cached reference: SHA-256 (hex) of a canonical encoding of everything the
+/// reference render depends on: the kernel's and the harness's versions, the scene text and
+/// folder, the reference knob values and the overrides. Each field is its length then its bytes,
+/// so no two inputs share an encoding, and nothing depends on the Rust release.
+fn reference_key(src: &Source, reference: &[(Knob, String)], overrides: &Overrides) -> String {
+    let mut h = Sha256::new();
+    let mut field = |bytes: &[u8]| {
+        h.update((bytes.len() as u64).to_le_bytes());
+        h.update(bytes);
+    };
+    field(b"fuji study reference");
+    field(fuji_kernel::VERSION.as_bytes());
+    field(env!("CARGO_PKG_VERSION").as_bytes());
+    field(src.text.as_bytes());
+    field(src.dir.to_string_lossy().as_bytes());
+    for (knob, value) in reference {
+        field(knob.name().as_bytes());
+        field(value.as_bytes());
+    }
+    let opt = |v: Option<u64>| v.map_or(String::from("-"), |v| v.to_string());
+    let o = overrides;
+    let stages = o.motion_stages.map_or(String::from("-"), |s| {
+        format!("{}{}", u8::from(s.whole), u8::from(s.at_time))
+    });
+    for v in [
+        opt(o.width.map(u64::from)),
+        opt(o.height.map(u64::from)),
+        opt(o.spp.map(u64::from)),
+        opt(o.seed),
+        o.grid_density
+            .map_or(String::from("-"), |d| d.to_bits().to_string()),
+        stages,
+    ] {
+        field(v.as_bytes());
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The key tells apart what the reference depends on, and only that.
+    #[test]
+    fn reference_key_changes_with_each_input() {
+        let src = Source::inline("a.toml", "[render]\n");
+        let reference = vec![(Knob::Spp, "64".to_string())];
+        let none = Overrides::default();
+        let key = reference_key(&src, &reference, &none);
+        assert_eq!(key.len(), 64);
+        assert_eq!(key, reference_key(&src.clone(), &reference.clone(), &none));
+        let other_text = Source::inline("a.toml", "[render]\nspp = 2\n");
+        let other_value = vec![(Knob::Spp, "65".to_string())];
+        let split = vec![(Knob::Spp, "6".to_string()), (Knob::Spp, "4".to_string())];
+        let seeded = Overrides {
+            seed: Some(1),
+            ..none
+        };
+        for other in [
+            reference_key(&other_text, &reference, &none),
+            reference_key(&src, &other_value, &none),
+            reference_key(&src, &split, &none),
+            reference_key(&src, &reference, &seeded),
+        ] {
+            assert_ne!(other, key);
+        }
+    }
 }

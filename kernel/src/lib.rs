@@ -19,17 +19,25 @@
 //!   by the lower triangle index ([`triangle::Hit::is_closer_than`]).
 //!
 //! ## Map
-//! - [`rng`], [`sampler`]: counter-based random numbers and stratified, jittered sample patterns.
-//! - [`ray`], [`aabb`], [`basis`], [`offset`]: geometric building blocks.
+//! - [`rng`], [`sampler`]: counter-based random numbers, stratified and jittered sample patterns,
+//!   and the one place every random key and dimension is assigned.
+//! - [`ray`], [`aabb`], [`basis`], [`offset`], [`disc`]: geometric building blocks, and the evenly
+//!   spread disc table of ball lights and lenses.
 //! - [`triangle`], [`brute`], [`accel`]: watertight intersection and the closest/any-hit queries.
 //! - [`grid`], [`overlap`], [`primitives`]: the Fuji grid, the cell tests it is filled by, and
 //!   what it needs of the (static or moving) triangles it holds.
 //! - [`motion`]: motion blur of deforming triangles — keys, splines, bounding spheres, swept
 //!   prisms.
-//! - [`camera`], [`material`], [`light`], [`scene`], [`shade`], [`render`]: the renderer.
+//! - [`camera`], [`material`], [`light`], [`scene`], [`tile`], [`render`]: the renderer's inputs
+//!   and the rendering of a tile.
+//! - [`raster`]: the scanline pass for primary visibility.
+//! - [`shade`], [`integrator`], `path` (feature `path`), [`photon`]: the ray tracer, the choice
+//!   of integrator, the reference path tracer and photon maps, sharing [`media`] (nested
+//!   indices), [`scatter`] (reflection, gloss, diffuse directions) and [`fresnel`].
 //! - [`shapes`], [`transform`], [`normals`]: built-in primitives, object transforms and vertex
 //!   normals, so that geometry is produced by the same bits everywhere.
 //! - [`srgb`], [`stats`]: output encoding and ray counters.
+//! - [`prelude`]: the types an embedder needs to render a scene.
 //!
 //! ## Example
 //! A grey floor under one light, rendered into a buffer the caller owns:
@@ -81,6 +89,7 @@ pub mod overlap;
 #[cfg(feature = "path")]
 pub mod path;
 pub mod photon;
+pub mod prelude;
 pub mod primitives;
 pub mod raster;
 pub mod ray;
@@ -98,3 +107,6 @@ pub mod transform;
 pub mod triangle;
 
 pub use glam::Vec3;
+
+/// This kernel's version: part of every cache key of results it computed.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

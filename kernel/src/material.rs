@@ -1,8 +1,9 @@
-//! Surface materials: Lambert diffuse plus a mirror, perfect or glossy.
+//! Surface materials: Lambert diffuse, a mirror (perfect or glossy) and a dielectric.
 //!
 //! A material reflects `diffuse` of the incident light diffusely and `mirror` specularly, per RGB
-//! channel; `gloss` widens the mirror's reflection into a cone. Later materials (dielectrics, gloss) extend this struct with fields whose defaults
-//! keep today's behaviour.
+//! channel; `gloss` widens the specular direction into a cone. A material with `transmission`
+//! is a dielectric of index `ior`: it refracts by Snell's law with a Fresnel reflection (exact
+//! or Schlick's), and may cast the seed's fake caustics on shadow rays (`caustics`).
 
 use glam::Vec3;
 

@@ -88,6 +88,36 @@ proptest! {
         }
     }
 
+    /// A polygon made by the caller, of any vertices, scanned over any sample positions: huge
+    /// coordinates once overflowed the edge functions.
+    #[test]
+    fn scanning_any_polygon(
+        vertices in prop::collection::vec((any_f32(), any_f32(), any_f32()), 0..12),
+        scale in prop_oneof![Just(1.0f64), Just(1e6), Just(1e12), Just(1e300)],
+        samples in prop::collection::vec((any::<i64>(), any::<i64>()), 0..8),
+        spp in 0u32..4,
+    ) {
+        let v: Vec<[f64; 3]> = vertices
+            .iter()
+            .map(|&(x, y, z)| [f64::from(x) * scale, f64::from(y) * scale, f64::from(z)])
+            .collect();
+        let poly = raster::clip::Polygon::from_vertices(&v);
+        prop_assert_eq!(poly.is_some(), v.len() <= raster::clip::MAX_VERTICES);
+        if let Some(poly) = poly {
+            // Samples at the vertices too, inside the polygon's box, where edge functions run.
+            let at_vertices = v.iter().map(|p| [(p[0] * 256.0) as i64, (p[1] * 256.0) as i64]);
+            let samples: Vec<[i64; 2]> =
+                samples.iter().map(|&(x, y)| [x, y]).chain(at_vertices).take(8).collect();
+            let tile = Tile { x: 0, y: 0, width: 2, height: 2 };
+            let mut covered = 0usize;
+            raster::scan(&tile, spp, &poly, &samples, |k, _| {
+                assert!(k < samples.len());
+                covered += 1;
+            });
+            prop_assert!(covered <= samples.len() * v.len());
+        }
+    }
+
     #[test]
     fn optics_and_discs(cos in any_f32(), eta in any_f32(), d in v3(), n in v3(), u in any_f32(), v in any_f32(), k in any::<u32>()) {
         let _ = fresnel::refract(d, n, eta);

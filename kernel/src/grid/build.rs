@@ -436,3 +436,64 @@ pub fn build_into<'a, P: Listing + ?Sized>(
         &refs[..sizes.refs],
     ))
 }
+
+/// Caller-owned storage for one grid: the counting pass's scratch and the three slices the grid
+/// lives in. [`GridStorage::build`] plans, counts and fills in one call; storage shorter than the
+/// counting pass asks for is refused ([`GridError::StorageTooSmall`]), never overrun. Callers that
+/// size their storage from the count instead use [`GridPlan`] step by step, as this does.
+///
+/// A grid over a cube, in fixed arrays, without an allocator:
+/// ```
+/// use fuji_kernel::prelude::*;
+///
+/// let tris = fuji_kernel::shapes::cube();
+/// let (mut scratch, mut levels) = ([0u32; 4096], [GridLevel::EMPTY; 16]);
+/// let (mut cells, mut refs) = ([Cell::default(); 4096], [0u32; 8192]);
+/// let storage = GridStorage {
+///     scratch: &mut scratch,
+///     levels: &mut levels,
+///     cells: &mut cells,
+///     refs: &mut refs,
+/// };
+/// let grid = storage.build(&tris[..], &GridParams::DEFAULT)?;
+/// let ray = Ray::new(Vec3::new(0.1, 0.2, 5.0), Vec3::NEG_Z);
+/// let hit = grid.closest_hit(&tris, &ray);
+/// assert_eq!(hit, fuji_kernel::brute::closest_hit(&tris, &ray));
+/// assert!(hit.is_some());
+/// # Ok::<(), GridError>(())
+/// ```
+#[derive(Debug)]
+pub struct GridStorage<'a> {
+    /// The counting pass's scratch ([`GridPlan::count_scratch_len`] values at least).
+    pub scratch: &'a mut [u32],
+    /// The levels.
+    pub levels: &'a mut [GridLevel],
+    /// The cells of all levels.
+    pub cells: &'a mut [Cell],
+    /// The triangle references of all leaf cells.
+    pub refs: &'a mut [u32],
+}
+
+impl<'a> GridStorage<'a> {
+    /// The grid over `triangles` (static or moving) with `params`, in this storage.
+    pub fn build<P: Listing + ?Sized>(
+        self,
+        triangles: &P,
+        params: &GridParams,
+    ) -> Result<Grid<'a>, GridError> {
+        let plan = GridPlan::new(triangles, params)?;
+        let scratch = self
+            .scratch
+            .get_mut(..plan.count_scratch_len(triangles))
+            .ok_or(GridError::StorageTooSmall)?;
+        let sizes = plan.count(triangles, scratch)?;
+        let too_small = GridError::StorageTooSmall;
+        build_into(
+            &plan,
+            triangles,
+            self.levels.get_mut(..sizes.levels).ok_or(too_small)?,
+            self.cells.get_mut(..sizes.cells).ok_or(too_small)?,
+            self.refs.get_mut(..sizes.refs).ok_or(too_small)?,
+        )
+    }
+}

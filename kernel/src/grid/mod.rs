@@ -31,7 +31,7 @@ pub mod build;
 pub mod level;
 pub mod traverse;
 
-pub use build::{GridError, GridPlan, GridSizes};
+pub use build::{GridError, GridPlan, GridSizes, GridStorage};
 pub use level::GridLevel;
 
 /// How finely to divide space.

@@ -1,4 +1,4 @@
-//! Photon maps (issue 9, in progress): photons traced from the lights ([`trace`]) and stored
+//! Photon maps: photons traced from the lights ([`trace`]) and stored
 //! where they land, in a kd-tree built in the caller's storage ([`kdtree`]).
 //!
 //! The ray tracer adds the maps' radiance estimate ([`estimate`]) at every diffuse point it shades

@@ -16,8 +16,8 @@ use cortex_m_semihosting::{debug, hprintln};
 use fuji_kernel::Vec3;
 use fuji_kernel::accel::Accel;
 use fuji_kernel::camera::{Camera, CameraError};
-use fuji_kernel::grid::build::build_into;
-use fuji_kernel::grid::{Cell, GridError, GridLevel, GridParams, GridPlan};
+
+use fuji_kernel::grid::{Cell, GridError, GridLevel, GridParams, GridStorage};
 // The generated scenes name these only when a scene needs them.
 #[allow(unused_imports)]
 use fuji_kernel::integrator::{Integrator, PathSettings};
@@ -82,7 +82,6 @@ enum Failure {
     #[cfg(feature = "motion")]
     Motion(MotionError),
     Render(RenderError),
-    Storage,
 }
 
 impl core::fmt::Display for Failure {
@@ -94,7 +93,6 @@ impl core::fmt::Display for Failure {
             #[cfg(feature = "motion")]
             Self::Motion(e) => write!(f, "motion: {e}"),
             Self::Render(e) => write!(f, "render: {e}"),
-            Self::Storage => f.write_str("the static buffers are too small"),
         }
     }
 }
@@ -141,25 +139,13 @@ impl GridStore<'_> {
         p: &P,
         params: &GridParams,
     ) -> Result<fuji_kernel::grid::Grid<'s>, Failure> {
-        let plan = GridPlan::new(p, params)?;
-        let scratch = self
-            .scratch
-            .get_mut(..plan.count_scratch_len(p))
-            .ok_or(Failure::Storage)?;
-        let sizes = plan.count(p, scratch)?;
-        if sizes.levels > self.levels.len()
-            || sizes.cells > self.cells.len()
-            || sizes.refs > self.refs.len()
-        {
-            return Err(Failure::Storage);
-        }
-        Ok(build_into(
-            &plan,
-            p,
-            &mut self.levels[..sizes.levels],
-            &mut self.cells[..sizes.cells],
-            &mut self.refs[..sizes.refs],
-        )?)
+        let storage = GridStorage {
+            scratch: &mut *self.scratch,
+            levels: &mut *self.levels,
+            cells: &mut *self.cells,
+            refs: &mut *self.refs,
+        };
+        Ok(storage.build(p, params)?)
     }
 }
 
