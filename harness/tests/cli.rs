@@ -748,7 +748,7 @@ fn stats_report_photon_maps() {
     assert!(photons["caustic"].as_u64().unwrap() > 0 && photons["global"].as_u64().unwrap() > 0);
     assert_eq!(
         report["memory"]["photons"].as_u64().unwrap(),
-        stored * 40,
+        stored * std::mem::size_of::<fuji_kernel::photon::Photon>() as u64,
         "{report}"
     );
     assert!(

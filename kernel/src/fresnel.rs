@@ -11,8 +11,9 @@
 //! cos_t)`, `R = (r_s^2 + r_p^2) / 2`. Schlick's approximation is
 //! `R0 + (1 - R0)(1 - c)^5` with `R0 = ((1 - eta) / (1 + eta))^2`, where `c` is `cos_i` going
 //! from the denser medium's outside and `cos_t` from inside (so that it, too, reaches 1 at the
-//! critical angle). Its largest error against the exact term for glass (n = 1.5, either side,
-//! incidence sampled every 0.01 degree) is 0.0357, at 85 degrees from air.
+//! critical angle). Its error against the exact term for glass (n = 1.5, either side) stays
+//! below 0.04 at every angle of incidence; the largest, sampled every 0.01 degree, is 0.0357, at
+//! 85 degrees from air.
 
 use glam::Vec3;
 
@@ -200,7 +201,7 @@ mod tests {
                 worst = worst.max((schlick(c, eta) - exact(c, eta)).abs());
             }
         }
-        // Measured: 0.0357, from air into glass at 85 degrees (near grazing).
-        assert!((worst - 0.0357).abs() < 5e-4, "{worst}");
+        // The bound the module promises (measured: 0.0357, from air at 85 degrees).
+        assert!(worst < 0.04, "{worst}");
     }
 }

@@ -107,7 +107,9 @@ pub fn camera_sample(scene: &Scene, x: u32, y: u32, s: u32) -> (Ray, PixelSample
 }
 
 /// Pixel `(x, y)` from its samples' radiances given by `sample(s, ray, sampler)`: summed in
-/// sample order, non-finite ones counted and replaced by black, divided by the count.
+/// sample order, non-finite ones counted and replaced by black, divided by the count. Samples so
+/// bright that their sum overflows are averaged term by term instead, so a pixel is always
+/// finite.
 fn pixel_of(
     scene: &Scene,
     x: u32,
@@ -116,18 +118,27 @@ fn pixel_of(
     mut sample: impl FnMut(u32, Ray, &PixelSampler, &mut RayStats) -> Vec3,
 ) -> Vec3 {
     let rays = rays_per_pixel(scene);
+    let inv = 1.0 / rays as f32;
     let mut sum = Vec3::ZERO;
+    // The mean summed term by term, for the pixel whose plain sum overflows.
+    let mut scaled = Vec3::ZERO;
     for s in 0..rays {
         let (ray, sampler) = camera_sample(scene, x, y, s);
         stats.camera += 1;
         let l = sample(s, ray, &sampler, stats);
         if l.is_finite() {
             sum += l;
+            scaled += l * inv;
         } else {
             stats.non_finite_samples += 1;
         }
     }
-    sum / rays as f32
+    let mean = sum / rays as f32;
+    if mean.is_finite() {
+        mean
+    } else {
+        scaled.min(Vec3::splat(f32::MAX))
+    }
 }
 
 /// The linear RGB value of pixel `(x, y)`, every camera ray traced.

@@ -142,44 +142,216 @@ proptest! {
         prop_assert!(found.len() <= 4);
         kdtree::within(&photons, at, r, |_, d2| { assert!(d2 < r); r });
     }
+}
 
-    #[test]
-    fn motion_bounds(keys in prop::collection::vec(tri(), 0..5), time in any_f32()) {
-        let per = spans_for(&keys);
-        let n = keys.len().max(1);
-        let mut seg = vec![Segment::ZERO; n - 1];
-        let mut spans = vec![Span::ZERO; (n - 1) * per as usize];
-        if let Some(bound) = bound_motion(&keys, per, &mut seg, &mut spans) {
-            let m = [MotionTriangle { first_key: 0, keys: keys.len() as u32, first_segment: 0, first_span: 0, spans: per, bound, material: 0, smooth: false }];
-            if let Ok(motion) = Motion::new(&m, &keys, &[], &seg, &spans) {
-                let _ = motion.triangle_at(0, time);
-                let _ = motion.bounds(0);
+/// A float in `lo..hi`.
+fn valid(lo: f32, hi: f32) -> impl Strategy<Value = f32> {
+    lo..hi
+}
+
+/// Runs `cases` cases of `strategy` through `check`, which says whether the case reached what it
+/// tests; fails unless at least `share` of them did.
+fn reaching<S: Strategy>(
+    cases: u32,
+    share: f64,
+    strategy: S,
+    check: impl Fn(S::Value) -> Result<bool, TestCaseError>,
+) where
+    S::Value: std::fmt::Debug,
+{
+    let reached = std::cell::Cell::new(0u32);
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
+        cases,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    });
+    runner
+        .run(&strategy, |v| {
+            if check(v)? {
+                reached.set(reached.get() + 1);
             }
-        }
-    }
+            Ok(())
+        })
+        .unwrap();
+    let got = f64::from(reached.get()) / f64::from(cases);
+    assert!(
+        got >= share,
+        "only {:.0} % of the cases reached the check",
+        got * 100.0
+    );
+}
 
-    /// A scene from arbitrary numbers is refused, or renders finite pixels.
-    #[test]
-    fn scenes_render_finite_or_are_refused(
-        tris in prop::collection::vec(tri(), 1..6),
-        light in (v3(), v3(), any_f32()),
-        m in (v3(), v3(), any_f32(), v3(), any_f32()),
-        bg in v3(),
-    ) {
+/// A valid scene with one field (or none, `corrupt == 0`) replaced by any float: refused with
+/// an error value, or rendered to finite pixels; an uncorrupted scene is always accepted.
+#[test]
+fn scenes_render_finite_or_are_refused() {
+    let v3 = |lo, hi| {
+        (valid(lo, hi), valid(lo, hi), valid(lo, hi)).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+    };
+    let tris = prop::collection::vec((v3(-3.0, 3.0), v3(-3.0, 3.0), v3(-3.0, 3.0)), 1..6);
+    let light = (v3(-5.0, 5.0), v3(0.0, 10.0), valid(0.0, 1.0));
+    let material = (
+        v3(0.0, 1.0),
+        v3(0.0, 1.0),
+        valid(0.0, 1.5),
+        v3(0.0, 1.0),
+        valid(1.0, 2.5),
+    );
+    let strategy = (tris, light, material, v3(0.0, 1.0), 0usize..12, any_f32());
+    reaching(256, 0.25, strategy, |(tris, light, m, bg, corrupt, bad)| {
+        let mut tris: Vec<Triangle> = tris
+            .iter()
+            .map(|&(a, b, c)| Triangle::new(a, b, c))
+            .collect();
+        let (mut light, mut m, mut bg) = (light, m, bg);
+        match corrupt {
+            1 => tris[0].v[0].x = bad,
+            2 => light.0.y = bad,
+            3 => light.1.z = bad,
+            4 => light.2 = bad,
+            5 => m.0.x = bad,
+            6 => m.1.y = bad,
+            7 => m.2 = bad,
+            8 => m.3.z = bad,
+            9 => m.4 = bad,
+            10 => bg.x = bad,
+            11 => {
+                let last = tris.len() - 1;
+                tris[last].v[2].z = bad;
+            }
+            _ => {}
+        }
         let shading = vec![Shading::flat(0); tris.len()];
-        let material = Material { diffuse: m.0, mirror: m.1, gloss: m.2, transmission: m.3, ior: m.4, ..Material::DEFAULT };
+        let material = Material {
+            diffuse: m.0,
+            mirror: m.1,
+            gloss: m.2,
+            transmission: m.3,
+            ior: m.4,
+            ..Material::DEFAULT
+        };
         let lights = [Light::ball(light.0, light.1, light.2, 2)];
-        let path = Integrator::Path(PathSettings { diffuse_bounces: 2, max_bounces: 8 });
+        let path = Integrator::Path(PathSettings {
+            diffuse_bounces: 2,
+            max_bounces: 8,
+        });
+        let mut rendered = false;
         for integrator in [Integrator::Whitted, path] {
-            let settings = Settings { width: 3, height: 2, spp: 2, max_depth: 3, background: bg, integrator, ..Settings::DEFAULT };
-            let cam = Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 40.0, 3, 2, [0.0; 2]).unwrap();
+            let settings = Settings {
+                width: 3,
+                height: 2,
+                spp: 2,
+                max_depth: 3,
+                background: bg,
+                integrator,
+                ..Settings::DEFAULT
+            };
+            let cam = Camera::look_at(
+                Vec3::new(0.0, 0.0, 5.0),
+                Vec3::ZERO,
+                Vec3::Y,
+                40.0,
+                3,
+                2,
+                [0.0; 2],
+            )
+            .unwrap();
             let materials = [material];
-            if let Ok(scene) = Scene::new(&tris, &shading, &materials, &lights, cam, settings, Accel::Brute) {
-                let mut out = [0.0f32; 18];
-                let stats = render_tile(&scene, Tile { x: 0, y: 0, width: 3, height: 2 }, &mut out).unwrap();
-                prop_assert!(out.iter().all(|v| v.is_finite()), "{:?} {:?}", out, stats);
-                let _ = render_pixel(&scene, 1, 1, &mut RayStats::default());
+            match Scene::new(
+                &tris,
+                &shading,
+                &materials,
+                &lights,
+                cam,
+                settings,
+                Accel::Brute,
+            ) {
+                Ok(scene) => {
+                    let mut out = [0.0f32; 18];
+                    let stats = render_tile(
+                        &scene,
+                        Tile {
+                            x: 0,
+                            y: 0,
+                            width: 3,
+                            height: 2,
+                        },
+                        &mut out,
+                    )
+                    .unwrap();
+                    prop_assert!(out.iter().all(|v| v.is_finite()), "{:?} {:?}", out, stats);
+                    let _ = render_pixel(&scene, 1, 1, &mut RayStats::default());
+                    rendered = true;
+                }
+                Err(e) => prop_assert!(corrupt != 0, "a valid scene was refused: {e}"),
             }
         }
-    }
+        Ok(rendered)
+    });
+}
+
+/// Valid keys with one coordinate (or none) replaced by any float: bounded or refused, never a
+/// panic; where bounded, the triangle at any time lies inside the whole-motion sphere.
+#[test]
+fn motion_bounds() {
+    let v3 = || {
+        (valid(-3.0, 3.0), valid(-3.0, 3.0), valid(-3.0, 3.0))
+            .prop_map(|(x, y, z)| Vec3::new(x, y, z))
+    };
+    let key = (v3(), v3(), v3()).prop_map(|(a, b, c)| Triangle::new(a, b, c));
+    let strategy = (
+        prop::collection::vec(key, 2..5),
+        0usize..4,
+        any_f32(),
+        valid(0.0, 1.0),
+        any_f32(),
+    );
+    reaching(
+        256,
+        0.25,
+        strategy,
+        |(keys, corrupt, bad, time, any_time)| {
+            let mut keys = keys;
+            let last = keys.len() - 1;
+            match corrupt {
+                1 => keys[0].v[0].x = bad,
+                2 => keys[last].v[2].y = bad,
+                3 => keys[last / 2].v[1].z = bad,
+                _ => {}
+            }
+            let per = spans_for(&keys);
+            let mut seg = vec![Segment::ZERO; keys.len() - 1];
+            let mut spans = vec![Span::ZERO; (keys.len() - 1) * per as usize];
+            let Some(bound) = bound_motion(&keys, per, &mut seg, &mut spans) else {
+                prop_assert!(corrupt != 0, "valid keys were not bounded");
+                return Ok(false);
+            };
+            let m = [MotionTriangle {
+                first_key: 0,
+                keys: keys.len() as u32,
+                first_segment: 0,
+                first_span: 0,
+                spans: per,
+                bound,
+                material: 0,
+                smooth: false,
+            }];
+            let motion = Motion::new(&m, &keys, &[], &seg, &spans);
+            let Ok(motion) = motion else {
+                prop_assert!(corrupt != 0, "valid keys were refused");
+                return Ok(false);
+            };
+            let _ = motion.triangle_at(0, any_time);
+            let _ = motion.bounds(0);
+            let tri = motion.triangle_at(0, time);
+            prop_assert!(tri.is_some());
+            for p in tri.unwrap().v {
+                let e = (p - bound.centre).to_array();
+                let d = libm::sqrt(e.iter().map(|&c| f64::from(c) * f64::from(c)).sum::<f64>());
+                let r = f64::from(bound.radius);
+                prop_assert!(d <= r * (1.0 + 1e-5) + 1e-5, "{d} outside {bound:?}");
+            }
+            Ok(true)
+        },
+    );
 }
