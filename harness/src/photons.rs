@@ -5,8 +5,8 @@
 use crate::error::{Error, Result};
 use fuji_kernel::photon::estimate::{Gather, MAX_GATHER};
 use fuji_kernel::photon::kdtree;
-use fuji_kernel::photon::trace::{Map, PhotonStats, trace_photon};
 use fuji_kernel::photon::{Photon, PhotonMaps};
+use fuji_kernel::photon_tracing::{Map, PhotonStats, trace_photon};
 use fuji_kernel::scene::Scene;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -70,12 +70,6 @@ pub struct BuiltPhotons {
     pub build_ms: f64,
 }
 
-fn add(a: &mut [f64; 3], b: [f64; 3]) {
-    for (x, y) in a.iter_mut().zip(b) {
-        *x += y;
-    }
-}
-
 impl BuiltPhotons {
     /// Traces `settings.count` photons through `scene` (seeded by its seed) and builds both maps.
     pub fn build(scene: &Scene, settings: &PhotonSettings) -> Result<Self> {
@@ -124,10 +118,10 @@ impl BuiltPhotons {
             t.rays += s.rays;
             t.caustic += s.caustic;
             t.global += s.global;
-            add(&mut t.emitted_power, s.emitted_power);
-            add(&mut t.absorbed_power, s.absorbed_power);
-            add(&mut t.escaped_power, s.escaped_power);
-            add(&mut t.truncated_power, s.truncated_power);
+            t.emitted_power += s.emitted_power;
+            t.absorbed_power += s.absorbed_power;
+            t.escaped_power += s.escaped_power;
+            t.truncated_power += s.truncated_power;
         }
         out.trace_ms = start.elapsed().as_secs_f64() * 1e3;
         let start = Instant::now();

@@ -2,7 +2,7 @@
 
 use crate::accel::{BuiltGrid, GridStats};
 use fuji_kernel::motion::{Motion, MotionStats};
-use fuji_kernel::photon::trace::PhotonStats;
+use fuji_kernel::photon_tracing::PhotonStats;
 use fuji_kernel::stats::RayStats;
 use serde::Serialize;
 
@@ -84,10 +84,10 @@ impl PhotonReport {
             trace_ms: built.trace_ms,
             build_ms: built.build_ms,
             power: [
-                s.emitted_power.iter().sum(),
-                s.absorbed_power.iter().sum(),
-                s.escaped_power.iter().sum(),
-                s.truncated_power.iter().sum(),
+                s.emitted_power.element_sum(),
+                s.absorbed_power.element_sum(),
+                s.escaped_power.element_sum(),
+                s.truncated_power.element_sum(),
             ],
         })
     }

@@ -21,11 +21,8 @@ impl Basis {
     /// The frame around the unit vector `n`. `n` must be normalized for the frame to be
     /// orthonormal; any finite input still yields finite output.
     pub fn from_normal(n: Vec3) -> Self {
-        let sign = libm::copysignf(1.0, n.z);
-        let a = -1.0 / (sign + n.z);
-        let b = n.x * n.y * a;
-        let tangent = Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-        let bitangent = Vec3::new(b, sign + n.y * n.y * a, -n.y);
+        // glam's construction is this paper's, sign for sign.
+        let (tangent, bitangent) = n.any_orthonormal_pair();
         Self {
             tangent,
             bitangent,

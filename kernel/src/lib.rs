@@ -31,8 +31,9 @@
 //! - [`camera`], [`material`], [`light`], [`scene`], [`tile`], [`render`]: the renderer's inputs
 //!   and the rendering of a tile.
 //! - [`raster`]: the scanline pass for primary visibility.
-//! - [`shade`], [`integrator`], `path` (feature `path`), [`photon`]: the ray tracer, the choice
-//!   of integrator, the reference path tracer and photon maps, sharing [`media`] (nested
+//! - [`shade`], [`integrator`], `path` (feature `path`), [`photon`], [`photon_tracing`]: the ray
+//!   tracer, the choice of integrator, the reference path tracer, photon maps and the tracing that
+//!   fills them, sharing [`media`] (nested
 //!   indices), [`scatter`] (reflection, gloss, diffuse directions) and [`fresnel`].
 //! - [`shapes`], [`transform`], [`normals`]: built-in primitives, object transforms and vertex
 //!   normals, so that geometry is produced by the same bits everywhere.
@@ -89,6 +90,7 @@ pub mod overlap;
 #[cfg(feature = "path")]
 pub mod path;
 pub mod photon;
+pub mod photon_tracing;
 pub mod prelude;
 pub mod primitives;
 pub mod raster;

@@ -7,7 +7,7 @@ use fuji_kernel::camera::Camera;
 use fuji_kernel::light::Light;
 use fuji_kernel::material::Material;
 use fuji_kernel::photon::Photon;
-use fuji_kernel::photon::trace::{Map, PhotonStats, light_power, trace_photon};
+use fuji_kernel::photon_tracing::{Map, PhotonStats, light_power, trace_photon};
 use fuji_kernel::scene::{Scene, Settings, Shading};
 use fuji_kernel::shapes::cube;
 use fuji_kernel::triangle::Triangle;
@@ -88,7 +88,7 @@ fn power_is_emitted_and_conserved() {
     let n = 20_000;
     let (stats, caustic, global, power) = closed_box(a, n, false);
     // The photons carry the light's power.
-    for (e, p) in stats.emitted_power.iter().zip(power.to_array()) {
+    for (e, p) in stats.emitted_power.to_array().iter().zip(power.to_array()) {
         assert!(
             (e - f64::from(p)).abs() < 1e-3 * f64::from(p),
             "{e} against {p}"
@@ -96,7 +96,7 @@ fn power_is_emitted_and_conserved() {
     }
     // A closed box: nothing escapes, so what is emitted is absorbed (or still in flight at the
     // bounce limit), within the noise of Russian roulette.
-    assert_eq!(stats.escaped_power, [0.0; 3]);
+    assert_eq!(stats.escaped_power, glam::DVec3::ZERO);
     for c in 0..3 {
         let out = stats.absorbed_power[c] + stats.truncated_power[c];
         let sigma = (f64::from(a) / f64::from(n)).sqrt() / f64::from(1.0 - a);
@@ -111,7 +111,7 @@ fn power_is_emitted_and_conserved() {
     assert!(caustic.is_empty());
     let stored = sum(&global);
     let expected = f64::from(a / (1.0 - a));
-    for (s, e) in stored.iter().zip(stats.emitted_power) {
+    for (s, e) in stored.iter().zip(stats.emitted_power.to_array()) {
         let ratio = s / e;
         // One photon's stored count has standard deviation sqrt(a) / (1 - a): 4 sigma.
         let sigma = f64::from(a.sqrt() / (1.0 - a)) / f64::from(n).sqrt();

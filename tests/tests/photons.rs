@@ -101,7 +101,7 @@ fn photon_maps_do_not_depend_on_threads() {
 #[test]
 fn a_glass_ball_focuses_a_beam_at_its_paraxial_focus() {
     use fuji_kernel::Vec3;
-    use fuji_kernel::photon::trace::{Map, PhotonStats, follow_photon};
+    use fuji_kernel::photon_tracing::{Map, PhotonStats, follow_photon};
     use fuji_kernel::ray::Ray;
     use fuji_kernel::rng::{Stream, unit_f32};
     let (n, r) = (1.5f32, 0.5f32);

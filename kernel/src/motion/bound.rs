@@ -38,7 +38,7 @@
 
 use super::spline;
 use crate::triangle::Triangle;
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// A ball.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,15 +103,14 @@ pub const MAX_SPANS: u32 = 16;
 /// Relative margin for rounding (see the module documentation).
 const MARGIN: f64 = 1.0 / 65_536.0;
 
-type P64 = [f64; 3];
+type P64 = DVec3;
 
 fn f64s(v: Vec3) -> P64 {
-    [f64::from(v.x), f64::from(v.y), f64::from(v.z)]
+    v.as_dvec3()
 }
 
 fn dist(a: P64, b: P64) -> f64 {
-    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    libm::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    a.distance(b)
 }
 
 fn max_abs(v: Vec3) -> f64 {
@@ -129,7 +128,7 @@ fn round_up(x: f64) -> f32 {
 }
 
 fn round_centre(c: P64) -> Vec3 {
-    Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32)
+    c.as_vec3()
 }
 
 /// The Bézier control points of vertex `i` on segment `s` of `keys`.
@@ -141,7 +140,7 @@ pub(crate) fn vertex_controls(keys: &[Triangle], s: usize, i: usize) -> Option<[
 /// with a different parameter at each level. The sub-curve over `[a, b]` has control points
 /// `P(a,a,a), P(a,a,b), P(a,b,b), P(b,b,b)`.
 fn blossom(c: &[P64; 4], u: [f64; 3]) -> P64 {
-    let lerp = |p: P64, q: P64, w: f64| [0, 1, 2].map(|k| p[k] + (q[k] - p[k]) * w);
+    let lerp = |p: P64, q: P64, w: f64| p + (q - p) * w;
     let l1 = [
         lerp(c[0], c[1], u[0]),
         lerp(c[1], c[2], u[0]),
@@ -175,7 +174,7 @@ fn curves(keys: &[Triangle]) -> Option<impl Iterator<Item = [[P64; 4]; 3]> + '_>
             let c = vertex_controls(keys, s, i).unwrap_or([keys[s].v[i]; 4]);
             if n == 2 {
                 let (p, q) = (f64s(c[0]), f64s(c[3]));
-                let third = |w: f64| [0, 1, 2].map(|k| p[k] + (q[k] - p[k]) * w);
+                let third = |w: f64| p + (q - p) * w;
                 [p, third(1.0 / 3.0), third(2.0 / 3.0), q]
             } else {
                 c.map(f64s)
@@ -194,7 +193,7 @@ pub fn spans_for(keys: &[Triangle]) -> u32 {
     let size = keys
         .iter()
         .map(|t| {
-            let c = [0, 1, 2].map(|a| (f64s(t.v[0])[a] + f64s(t.v[1])[a] + f64s(t.v[2])[a]) / 3.0);
+            let c = (f64s(t.v[0]) + f64s(t.v[1]) + f64s(t.v[2])) / 3.0;
             t.v.iter().map(|&v| dist(f64s(v), c)).fold(0.0, f64::max)
         })
         .fold(f64::INFINITY, f64::min);
@@ -249,15 +248,15 @@ pub fn bound_motion(
         };
         out.inner = [[c0[1], c1[1], c2[1]], [c0[2], c1[2], c2[2]]];
     }
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut lo = DVec3::INFINITY;
+    let mut hi = DVec3::NEG_INFINITY;
     let h = 1.0 / f64::from(spans_per_segment);
     for (s, paths) in curves(keys)?.enumerate() {
         // The largest coordinate among the control points: the scale of the rounding.
         let magnitude = paths
             .iter()
             .flatten()
-            .flatten()
+            .flat_map(|p| p.to_array())
             .fold(0.0f64, |m, x| m.max(x.abs()));
         for j in 0..per {
             let (a, b) = (j as f64 * h, (j + 1) as f64 * h);
@@ -268,15 +267,13 @@ pub fn bound_motion(
             let mut radius = [0.0f32; 2];
             for (k, end) in [0, 3].into_iter().enumerate() {
                 let v = [sub[0][end], sub[1][end], sub[2][end]];
-                let exact = [0, 1, 2].map(|a| (v[0][a] + v[1][a] + v[2][a]) / 3.0);
+                let exact = (v[0] + v[1] + v[2]) / 3.0;
                 centre[k] = round_centre(exact);
                 let cf = f64s(centre[k]);
                 let r = v.iter().map(|&p| dist(p, cf)).fold(0.0, f64::max) + pad;
                 radius[k] = round_up(r);
-                for a in 0..3 {
-                    lo[a] = lo[a].min(cf[a] - f64::from(radius[k]));
-                    hi[a] = hi[a].max(cf[a] + f64::from(radius[k]));
-                }
+                lo = lo.min(cf - f64::from(radius[k]));
+                hi = hi.max(cf + f64::from(radius[k]));
             }
             *spans.get_mut(s * per + j)? = Span {
                 centre,
@@ -285,7 +282,7 @@ pub fn bound_motion(
             };
         }
     }
-    let centre = round_centre([0, 1, 2].map(|a| (lo[a] + hi[a]) * 0.5));
+    let centre = round_centre((lo + hi) * 0.5);
     let cf = f64s(centre);
     let mut r = 0.0f64;
     for span in spans.iter() {

@@ -16,7 +16,7 @@
 //! [`deviation`] — `3/4` of the larger distance of the inner control points from the chord's
 //! thirds — which is how far a Catmull-Rom segment can overshoot.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// `a + (b - a) * w`: exactly `a` when `a == b`.
 #[inline]
@@ -92,22 +92,15 @@ pub fn bezier(c: &[Vec3; 4], w: f32) -> Vec3 {
 /// so the difference is `(c_1 - L_1) b_1(w) + (c_2 - L_2) b_2(w)` with the Bernstein weights
 /// `b_1 + b_2 = 3 w (1 - w) <= 3/4`.
 pub fn deviation(c: &[Vec3; 4]) -> f64 {
-    let p = |v: Vec3| [f64::from(v.x), f64::from(v.y), f64::from(v.z)];
-    deviation64(&c.map(p))
+    deviation64(&c.map(Vec3::as_dvec3))
 }
 
 /// [`deviation`] for control points in `f64`.
-pub fn deviation64(c: &[[f64; 3]; 4]) -> f64 {
+pub fn deviation64(c: &[DVec3; 4]) -> f64 {
     let (c0, c1, c2, c3) = (c[0], c[1], c[2], c[3]);
-    let mut d1 = 0.0f64;
-    let mut d2 = 0.0f64;
-    for a in 0..3 {
-        let l1 = c0[a] + (c3[a] - c0[a]) / 3.0;
-        let l2 = c0[a] + (c3[a] - c0[a]) * 2.0 / 3.0;
-        d1 += (c1[a] - l1) * (c1[a] - l1);
-        d2 += (c2[a] - l2) * (c2[a] - l2);
-    }
-    0.75 * libm::sqrt(d1.max(d2))
+    let l1 = c0 + (c3 - c0) / 3.0;
+    let l2 = c0 + (c3 - c0) * 2.0 / 3.0;
+    0.75 * libm::sqrt(c1.distance_squared(l1).max(c2.distance_squared(l2)))
 }
 
 /// The point at frame time `time` of the path through `keys`: linear for two keys, Catmull-Rom

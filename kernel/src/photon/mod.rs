@@ -1,12 +1,13 @@
-//! Photon maps: photons traced from the lights ([`trace`]) and stored
-//! where they land, in a kd-tree built in the caller's storage ([`kdtree`]).
+//! Photon maps: photons traced from the lights
+//! ([`photon_tracing`](crate::photon_tracing)) and stored where they land, in a kd-tree built in
+//! the caller's storage ([`kdtree`]). This module holds the maps and their lookup only, so the
+//! scene can carry them without depending on the tracing, which needs the scene.
 //!
 //! The ray tracer adds the maps' radiance estimate ([`estimate`]) at every diffuse point it shades
 //! ([`PhotonMaps`]).
 
 pub mod estimate;
 pub mod kdtree;
-pub mod trace;
 
 use glam::Vec3;
 

@@ -16,12 +16,12 @@
 //! bounces brought it there from the light, in the global map if it bounced diffusely before.
 //! First diffuse hits straight from the light are not stored: direct light is the shadow rays'.
 
-use super::Photon;
 use crate::contact::Contact;
 use crate::fresnel;
 use crate::light::Light;
 use crate::media::Media;
 use crate::offset::offset_origin;
+use crate::photon::Photon;
 use crate::ray::Ray;
 use crate::rng::{Stream, unit_f32};
 use crate::sampler::{
@@ -30,7 +30,7 @@ use crate::sampler::{
 };
 use crate::scatter::{cosine_around, mirror, reflect};
 use crate::scene::Scene;
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// Which map a stored photon goes to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -53,20 +53,18 @@ pub struct PhotonStats {
     /// Photons stored in the global map.
     pub global: u64,
     /// Power emitted.
-    pub emitted_power: [f64; 3],
+    pub emitted_power: DVec3,
     /// Power absorbed: at each surface a photon meets, the part of its power that the surface
     /// does not reflect or transmit (the expectation; Russian roulette only samples it).
-    pub absorbed_power: [f64; 3],
+    pub absorbed_power: DVec3,
     /// Power that left the scene.
-    pub escaped_power: [f64; 3],
+    pub escaped_power: DVec3,
     /// Power still carried when a photon reached the bounce limit.
-    pub truncated_power: [f64; 3],
+    pub truncated_power: DVec3,
 }
 
-fn add(sum: &mut [f64; 3], v: Vec3) {
-    for (s, c) in sum.iter_mut().zip(v.to_array()) {
-        *s += f64::from(c);
-    }
+fn add(sum: &mut DVec3, v: Vec3) {
+    *sum += v.as_dvec3();
 }
 
 /// The power a light emits, per channel.

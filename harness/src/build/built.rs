@@ -1,0 +1,92 @@
+//! A built scene: the arrays the kernel's scene borrows, and its views of them.
+
+use super::MotionParts;
+use crate::error::{Error, Result};
+use crate::photons::PhotonSettings;
+use fuji_kernel::Vec3;
+use fuji_kernel::accel::Accel;
+use fuji_kernel::camera::Camera;
+use fuji_kernel::grid::GridParams;
+use fuji_kernel::light::Light;
+use fuji_kernel::material::Material;
+use fuji_kernel::motion::Motion;
+use fuji_kernel::scene::{Scene, Settings, Shading};
+use fuji_kernel::triangle::Triangle;
+
+/// A scene ready for the kernel: it owns the arrays the kernel's [`Scene`] borrows.
+#[derive(Clone, Debug)]
+pub struct Built {
+    /// Triangles, world space.
+    pub triangles: Vec<Triangle>,
+    /// One entry per triangle.
+    pub shading: Vec<Shading>,
+    /// Materials: the scene's, sorted by name, then the default grey.
+    pub materials: Vec<Material>,
+    /// Lights.
+    pub lights: Vec<Light>,
+    /// The camera.
+    pub camera: Camera,
+    /// Render settings.
+    pub settings: Settings,
+    /// How finely the grid divides space.
+    pub grid: GridParams,
+    /// Photon maps to build.
+    pub photons: PhotonSettings,
+    /// Moving triangles; scene triangle `triangles.len() + i` is MB triangle `i`.
+    pub motion: MotionParts,
+}
+
+impl Built {
+    /// The kernel's view of this scene, static triangles traced with `accel`, moving ones by
+    /// brute force.
+    pub fn scene<'a>(&'a self, accel: Accel<'a>) -> Result<Scene<'a>> {
+        self.scene_with(accel, Accel::Brute)
+    }
+
+    /// The kernel's view of this scene, static triangles traced with `accel`, moving ones with
+    /// `motion_accel` (built over [`Built::motion`]).
+    pub fn scene_with<'a>(
+        &'a self,
+        accel: Accel<'a>,
+        motion_accel: Accel<'a>,
+    ) -> Result<Scene<'a>> {
+        let fail = |e| Error::Render(format!("{e}"));
+        Scene::new(
+            &self.triangles,
+            &self.shading,
+            &self.materials,
+            &self.lights,
+            self.camera,
+            self.settings,
+            accel,
+        )
+        .and_then(|s| {
+            let m = &self.motion;
+            let motion = Motion::new(&m.triangles, &m.keys, &m.normals, &m.segments, &m.spans)
+                .map_err(|_| fuji_kernel::scene::SceneError::TooManyMoving)?;
+            s.with_motion(motion, motion_accel)
+        })
+        .map_err(fail)
+    }
+
+    /// The same scene frozen at frame time `time`: every MB triangle built at that time and
+    /// appended, static, after the static triangles (so it keeps its scene index).
+    pub fn posed(&self, time: f32) -> Result<Built> {
+        let motion = self.motion.motion()?;
+        let mut out = self.clone();
+        out.motion = MotionParts::default();
+        for (m, i) in motion.triangles().iter().zip(0u32..) {
+            let tri = motion
+                .triangle_at(i, time)
+                .ok_or_else(|| Error::Render(format!("MB triangle {i} has no keys")))?;
+            let normals = m.smooth.then(|| motion.normals_at(i, time)).flatten();
+            out.triangles.push(tri);
+            out.shading.push(Shading {
+                normals: normals.unwrap_or([Vec3::ZERO; 3]),
+                smooth: normals.is_some(),
+                material: m.material,
+            });
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,352 @@
+//! The objects of a scene file turned into triangles: primitives and meshes, posed by their
+//! transforms, static or moving (a pose per key), counted against the triangle limit first.
+
+use super::{DEFAULT_SUBDIVISIONS, MAX_TRIANGLES, vec3};
+use super::{MotionParts, Source};
+use crate::error::{Error, Result};
+use crate::format::{self, ObjectDef, Shape, TransformDef};
+use crate::mesh::{self, Mesh};
+use fuji_kernel::Vec3;
+use fuji_kernel::motion::MAX_KEYS;
+use fuji_kernel::normals::vertex_normals;
+use fuji_kernel::scene::Shading;
+use fuji_kernel::shapes;
+use fuji_kernel::transform::{self as tf, Transform};
+use fuji_kernel::triangle::Triangle;
+use std::ops::Range;
+use std::path::Path;
+
+/// One pose of an object: its transform, mesh file and twist at one key (or for good).
+pub(super) struct Pose<'o> {
+    transform: &'o TransformDef,
+    mesh: Option<&'o toml::Spanned<String>>,
+    twist: Option<f32>,
+}
+
+#[derive(Default)]
+pub(super) struct Geometry {
+    pub(super) triangles: Vec<Triangle>,
+    pub(super) shading: Vec<Shading>,
+    pub(super) motion: MotionParts,
+    /// The twist of the pose being added, radians per unit of height.
+    twist: Option<f32>,
+}
+
+static IDENTITY: TransformDef = TransformDef {
+    translate: format::Point([0.0; 3]),
+    rotate: format::Point([0.0; 3]),
+    scale: format::Scale([1.0; 3]),
+};
+
+impl Geometry {
+    fn reserve(&mut self, count: usize, src: &Source, span: Range<usize>) -> Result<()> {
+        let total = self
+            .triangles
+            .len()
+            .saturating_add(self.motion.keys.len())
+            .saturating_add(count);
+        if total > MAX_TRIANGLES {
+            return Err(src.at(
+                span,
+                format!(
+                    "the scene would have {total} triangles, above the limit of {MAX_TRIANGLES}"
+                ),
+            ));
+        }
+        self.triangles.reserve(count);
+        self.shading.reserve(count);
+        Ok(())
+    }
+
+    fn push(&mut self, t: &Transform, v: [Vec3; 3], n: Option<[Vec3; 3]>, material: u32) {
+        // Built-in shapes are centred on the origin: they twist about the y axis.
+        let (v, n) = match self.twist {
+            Some(rate) => (
+                v.map(|p| tf::twist(p, Vec3::ZERO, rate)),
+                n.map(|n| [0, 1, 2].map(|i| tf::twist_normal(n[i], v[i], Vec3::ZERO, rate))),
+            ),
+            None => (v, n),
+        };
+        let v = v.map(|p| t.point(p));
+        let n = n.map(|n| n.map(|x| t.normal(x)));
+        self.push_world(v, n, t.flips_winding(), material);
+    }
+
+    /// Pushes a world-space triangle; `flip` restores counter-clockwise winding after a mirroring
+    /// transform.
+    fn push_world(
+        &mut self,
+        mut v: [Vec3; 3],
+        mut n: Option<[Vec3; 3]>,
+        flip: bool,
+        material: u32,
+    ) {
+        if flip {
+            v.swap(1, 2);
+            if let Some(n) = n.as_mut() {
+                n.swap(1, 2);
+            }
+        }
+        self.triangles.push(Triangle { v });
+        self.shading.push(match n {
+            Some(normals) => Shading {
+                normals,
+                smooth: true,
+                material,
+            },
+            None => Shading::flat(material),
+        });
+    }
+
+    pub(super) fn add(&mut self, object: &ObjectDef, material: u32, src: &Source) -> Result<()> {
+        let transform = object.transform.as_ref().map_or(&IDENTITY, |t| t.get_ref());
+        let Some(motion) = &object.motion else {
+            let pose = Pose {
+                transform,
+                mesh: object.path.as_ref(),
+                twist: None,
+            };
+            return self.add_pose(object, &pose, material, src);
+        };
+        let span = motion.span();
+        let m = motion.get_ref();
+        let lists = [
+            m.transforms.is_some(),
+            m.meshes.is_some(),
+            m.twist.is_some(),
+        ];
+        if lists.iter().filter(|&&l| l).count() != 1 {
+            return Err(src.at(
+                span,
+                "`motion` takes exactly one of `transforms`, `meshes` and `twist`",
+            ));
+        }
+        let mut poses = Vec::new();
+        let list_span;
+        if let Some(ts) = &m.transforms {
+            if let Some(t) = &object.transform {
+                return Err(src.at(
+                    t.span(),
+                    "an object with `motion.transforms` takes its transform from its keys",
+                ));
+            }
+            list_span = ts.span();
+            for t in ts.get_ref() {
+                poses.push(Pose {
+                    transform: t,
+                    mesh: object.path.as_ref(),
+                    twist: None,
+                });
+            }
+        } else if let Some(ms) = &m.meshes {
+            if object.path.is_some() || *object.shape.get_ref() != Shape::Mesh {
+                return Err(src.at(
+                    ms.span(),
+                    "`motion.meshes` belongs to meshes without `path`: it gives the OBJ at each key",
+                ));
+            }
+            list_span = ms.span();
+            for path in ms.get_ref() {
+                poses.push(Pose {
+                    transform,
+                    mesh: Some(path),
+                    twist: None,
+                });
+            }
+        } else if let Some(tw) = &m.twist {
+            list_span = tw.span();
+            for a in tw.get_ref() {
+                poses.push(Pose {
+                    transform,
+                    mesh: object.path.as_ref(),
+                    twist: Some(a.0.to_radians()),
+                });
+            }
+        } else {
+            return Err(src.at(span, "`motion` needs keys"));
+        }
+        if poses.len() < 2 || poses.len() > MAX_KEYS as usize {
+            return Err(src.at(
+                list_span,
+                format!(
+                    "motion needs from 2 to {MAX_KEYS} keys, found {}",
+                    poses.len()
+                ),
+            ));
+        }
+        let mut keys = Vec::with_capacity(poses.len());
+        for pose in &poses {
+            let mut g = Geometry {
+                twist: pose.twist,
+                ..Geometry::default()
+            };
+            g.add_pose(object, pose, material, src)?;
+            if keys
+                .first()
+                .is_some_and(|k: &Geometry| k.triangles.len() != g.triangles.len())
+            {
+                return Err(src.at(
+                    list_span,
+                    "every key must have the same triangles (the same faces in every OBJ)",
+                ));
+            }
+            keys.push(g);
+        }
+        // An object whose keys are all equal does not move: it is stored as a static object.
+        let first = &keys[0];
+        if keys
+            .iter()
+            .all(|k| k.triangles == first.triangles && k.shading == first.shading)
+        {
+            self.reserve(first.triangles.len(), src, list_span)?;
+            self.triangles.extend_from_slice(&first.triangles);
+            self.shading.extend_from_slice(&first.shading);
+            return Ok(());
+        }
+        self.reserve(first.triangles.len() * keys.len(), src, list_span)?;
+        self.add_moving(&keys)
+    }
+
+    /// Appends one MB triangle per triangle of `keys` (the object's geometry at each key).
+    fn add_moving(&mut self, keys: &[Geometry]) -> Result<()> {
+        for (j, sh) in keys[0].shading.iter().enumerate() {
+            let tri_keys: Vec<Triangle> = keys.iter().map(|k| k.triangles[j]).collect();
+            let normals: Vec<[Vec3; 3]> = keys.iter().map(|k| k.shading[j].normals).collect();
+            self.motion
+                .push(&tri_keys, &normals, sh.material, sh.smooth)?;
+        }
+        Ok(())
+    }
+
+    fn add_pose(
+        &mut self,
+        object: &ObjectDef,
+        pose: &Pose,
+        material: u32,
+        src: &Source,
+    ) -> Result<()> {
+        let shape = *object.shape.get_ref();
+        let shape_span = object.shape.span();
+        if let (Some(path), false) = (&object.path, shape == Shape::Mesh) {
+            return Err(src.at(path.span(), "`path` belongs to meshes only"));
+        }
+        if let (Some(sub), false) = (&object.subdivisions, shape == Shape::Icosphere) {
+            return Err(src.at(sub.span(), "`subdivisions` belongs to icospheres only"));
+        }
+        let flat_shape = matches!(shape, Shape::Quad | Shape::Cube);
+        if object.smooth == Some(true) && flat_shape {
+            return Err(src.at(
+                shape_span,
+                "quads and cubes are flat: `smooth` cannot be true",
+            ));
+        }
+        let smooth = object.smooth.unwrap_or(!flat_shape);
+        let tf = pose.transform;
+        let t = Transform::from_srt(vec3(tf.scale.0), vec3(tf.rotate.0), vec3(tf.translate.0))
+            .map_err(|e| src.at(shape_span.clone(), format!("bad transform: {e}")))?;
+        match shape {
+            Shape::Quad => {
+                self.reserve(2, src, shape_span)?;
+                for tri in shapes::quad() {
+                    self.push(&t, tri.v, None, material);
+                }
+            }
+            Shape::Cube => {
+                self.reserve(12, src, shape_span)?;
+                for tri in shapes::cube() {
+                    self.push(&t, tri.v, None, material);
+                }
+            }
+            Shape::Icosphere => {
+                let (level, span) = match &object.subdivisions {
+                    Some(s) => (s.get_ref().0, s.span()),
+                    None => (DEFAULT_SUBDIVISIONS, shape_span),
+                };
+                let count = shapes::icosphere_len(level)
+                    .ok_or_else(|| src.at(span.clone(), "subdivision level too high"))?;
+                self.reserve(count, src, span)?;
+                for k in 0..count {
+                    if let Some(tri) = shapes::icosphere_triangle(level, k) {
+                        // On the unit sphere the position is the normal.
+                        self.push(&t, tri.v, smooth.then_some(tri.v), material);
+                    }
+                }
+            }
+            Shape::Mesh => {
+                let Some(rel) = pose.mesh else {
+                    return Err(src.at(shape_span, "a mesh needs `path`, the OBJ file"));
+                };
+                let path = src.dir.join(rel.get_ref());
+                let mesh = mesh::load_obj(&path).map_err(|message| Error::Mesh {
+                    scene: src.path.clone(),
+                    mesh: path.clone(),
+                    message,
+                })?;
+                self.reserve(mesh.faces.len(), src, rel.span())?;
+                self.add_mesh(&mesh, &t, smooth, material, src, &path)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn add_mesh(
+        &mut self,
+        mesh: &Mesh,
+        t: &Transform,
+        smooth: bool,
+        material: u32,
+        src: &Source,
+        path: &Path,
+    ) -> Result<()> {
+        let mesh_error = |message: String| Error::Mesh {
+            scene: src.path.clone(),
+            mesh: path.to_path_buf(),
+            message,
+        };
+        // A mesh twists about the vertical through the centre of its bounds.
+        let (lo, hi) = mesh.positions.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), &p| (lo.min(p), hi.max(p)),
+        );
+        let centre = (lo + hi) * 0.5;
+        let twist = |p: Vec3| self.twist.map_or(p, |rate| tf::twist(p, centre, rate));
+        let world: Vec<Vec3> = mesh.positions.iter().map(|&p| t.point(twist(p))).collect();
+        let normals: Option<Vec<Vec3>> = match (smooth, mesh.normals.is_empty()) {
+            (false, _) => None,
+            // OBJ normals turn with the twist at their vertex's height (normals are per vertex
+            // in tobj's single-index layout).
+            (true, false) => Some(
+                mesh.normals
+                    .iter()
+                    .zip(&mesh.positions)
+                    .map(|(&n, p)| {
+                        t.normal(
+                            self.twist
+                                .map_or(n, |rate| tf::twist_normal(n, *p, centre, rate)),
+                        )
+                    })
+                    .collect(),
+            ),
+            (true, true) => {
+                let mut faces = mesh.faces.clone();
+                if t.flips_winding() {
+                    faces.iter_mut().for_each(|f| f.swap(1, 2));
+                }
+                let mut out = vec![Vec3::ZERO; world.len()];
+                vertex_normals(&world, &faces, &mut out).map_err(|e| mesh_error(format!("{e}")))?;
+                Some(out)
+            }
+        };
+        for (f, face) in mesh.faces.iter().enumerate() {
+            let get = |i: u32| world.get(i as usize).copied();
+            let (Some(a), Some(b), Some(c)) = (get(face[0]), get(face[1]), get(face[2])) else {
+                return Err(mesh_error(format!("face {} is out of range", f + 1)));
+            };
+            let n = normals
+                .as_ref()
+                .map(|ns| face.map(|i| ns.get(i as usize).copied().unwrap_or(Vec3::ZERO)));
+            self.push_world([a, b, c], n, t.flips_winding(), material);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,232 @@
+//! From a parsed scene file to the kernel's flat arrays: triangles, shading, materials, lights,
+//! camera and settings.
+//!
+//! Limits are checked here, before anything large is allocated: the image size
+//! ([`MAX_PIXELS`]) and the triangle count ([`MAX_TRIANGLES`], counted before a primitive is
+//! generated). Geometry is computed by the kernel (shapes, transforms, vertex normals) so that it
+//! is bit-identical on every target.
+//!
+//! Each job in its own file: [`Source`] reads the text, [`Overrides`] checks the command line's
+//! values, `geometry` turns objects into triangles, [`MotionParts`] holds moving ones, [`Built`]
+//! is the result and the kernel's view of it; [`build`] and [`load`] tie them together.
+
+mod built;
+mod geometry;
+mod motion;
+mod overrides;
+mod source;
+
+pub use built::Built;
+pub use motion::MotionParts;
+pub use overrides::Overrides;
+pub use source::Source;
+
+use geometry::Geometry;
+use overrides::check_override;
+
+use crate::error::{Error, Result};
+use crate::format::{CausticsDef, DiscSamplingDef, FresnelDef, IntegratorDef, MAX_SIDE, SceneFile};
+use crate::photons::PhotonSettings;
+use fuji_kernel::Vec3;
+use fuji_kernel::camera::{Camera, CameraError};
+use fuji_kernel::grid::GridParams;
+use fuji_kernel::integrator::{Integrator, PathSettings};
+use fuji_kernel::light::{DiscSampling, Light};
+use fuji_kernel::material::{Caustics, Material};
+use fuji_kernel::motion::Stages;
+use fuji_kernel::scene::{MAX_SPP, Settings};
+use std::path::Path;
+
+/// The most pixels an image may have (64 Mi, a 768 MiB linear RGB buffer).
+pub const MAX_PIXELS: u64 = 1 << 26;
+/// The most triangles a scene may have.
+pub const MAX_TRIANGLES: usize = 1 << 26;
+/// The icosphere subdivision level used when a scene does not give one.
+pub const DEFAULT_SUBDIVISIONS: u32 = 2;
+
+pub(crate) fn vec3(p: [f32; 3]) -> Vec3 {
+    Vec3::from_array(p)
+}
+
+/// Builds `file` (parsed from `src`) with `overrides` applied.
+pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Built> {
+    check_override("--width", overrides.width, MAX_SIDE)?;
+    check_override("--height", overrides.height, MAX_SIDE)?;
+    check_override("--spp", overrides.spp, MAX_SPP)?;
+    if let Some(d) = overrides.grid_density {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(Error::Argument {
+                flag: "--grid-density",
+                message: format!("expected a positive number, found {d}"),
+            });
+        }
+    }
+    let r = &file.render;
+    let width = overrides.width.unwrap_or(r.width.get_ref().0);
+    let height = overrides.height.unwrap_or(r.height.get_ref().0);
+    let pixels = u64::from(width) * u64::from(height);
+    if pixels > MAX_PIXELS {
+        let message = format!(
+            "an image of {width} x {height} = {pixels} pixels exceeds the limit of {MAX_PIXELS}"
+        );
+        return Err(match (overrides.width, overrides.height) {
+            (None, None) if !r.width.span().is_empty() => src.at(r.width.span(), message),
+            (None, None) => src.whole(message),
+            _ => Error::Argument {
+                flag: "--width/--height",
+                message,
+            },
+        });
+    }
+    let settings = Settings {
+        width,
+        height,
+        spp: overrides.spp.unwrap_or(r.spp.0),
+        seed: overrides.seed.unwrap_or(r.seed.0),
+        max_depth: r.max_depth.0,
+        background: vec3(r.background.0),
+        disc_sampling: match r.disc_sampling {
+            DiscSamplingDef::Table => DiscSampling::Table,
+            DiscSamplingDef::Random => DiscSampling::Random,
+        },
+        motion_stages: overrides.motion_stages.unwrap_or(Stages::ALL),
+        disc_jitter: 1.0,
+        lens_samples: r.lens_samples.0,
+        time_samples: r.time_samples.0,
+        integrator: match r.integrator {
+            IntegratorDef::Whitted => Integrator::Whitted,
+            IntegratorDef::Path => Integrator::Path(PathSettings {
+                diffuse_bounces: r.diffuse_bounces.0,
+                max_bounces: r.path_bounces.0,
+            }),
+        },
+    };
+
+    let c = &file.camera;
+    let shutter = [c.shutter.get_ref()[0].0, c.shutter.get_ref()[1].0];
+    let camera = Camera::look_at(
+        vec3(c.position.0),
+        vec3(c.look_at.0),
+        vec3(c.up.0),
+        c.fov.get_ref().0,
+        width,
+        height,
+        shutter,
+    )
+    .map_err(|e| match e {
+        CameraError::FieldOfView => src.at(
+            c.fov.span(),
+            format!(
+                "field of view must be between 0 and 180 degrees, found {}",
+                c.fov.get_ref().0
+            ),
+        ),
+        CameraError::Shutter => src.at(
+            c.shutter.span(),
+            "the shutter closes before it opens".to_string(),
+        ),
+        CameraError::NoDirection => src.whole("camera: position and look_at are the same point"),
+        CameraError::DegenerateUp => {
+            src.whole("camera: up is zero or parallel to the viewing direction")
+        }
+        other => src.whole(format!("camera: {other}")),
+    })?;
+    let focal = c.focal_distance.as_ref().map_or_else(
+        || (vec3(c.look_at.0) - vec3(c.position.0)).length(),
+        |f| f.get_ref().0,
+    );
+    let camera = camera.with_lens(c.lens_radius.0, focal).map_err(|_| {
+        src.whole(format!(
+            "camera: a lens of radius {} cannot focus at distance {focal}",
+            c.lens_radius.0
+        ))
+    })?;
+
+    let names: Vec<&String> = file.materials.keys().collect();
+    let mut materials: Vec<Material> = file
+        .materials
+        .values()
+        .map(|m| Material {
+            diffuse: vec3(m.diffuse.0),
+            mirror: vec3(m.mirror.0),
+            gloss: m.gloss.0.to_radians(),
+            transmission: vec3(m.transmission.0),
+            ior: m.ior.0,
+            schlick: m.fresnel == FresnelDef::Schlick,
+            caustics: match m.caustics {
+                CausticsDef::None => Caustics::None,
+                CausticsDef::One => Caustics::Normal,
+                CausticsDef::Two => Caustics::Refracted,
+            },
+        })
+        .collect();
+    let default_material = materials.len() as u32;
+    materials.push(Material::DEFAULT);
+
+    let mut geometry = Geometry::default();
+    for object in &file.objects {
+        let material = match &object.material {
+            None => default_material,
+            Some(name) => match names.iter().position(|n| *n == name.get_ref()) {
+                Some(i) => i as u32,
+                None => {
+                    let known = if names.is_empty() {
+                        "none are defined".to_string()
+                    } else {
+                        names
+                            .iter()
+                            .map(|n| n.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    };
+                    return Err(src.at(
+                        name.span(),
+                        format!("unknown material '{}' (known: {known})", name.get_ref()),
+                    ));
+                }
+            },
+        };
+        geometry.add(object, material, src)?;
+    }
+
+    let lights = file
+        .lights
+        .iter()
+        .map(|l| {
+            Light::ball(
+                vec3(l.position.0),
+                vec3(l.intensity.0),
+                l.radius.0,
+                l.shadow_rays.0,
+            )
+        })
+        .collect();
+
+    Ok(Built {
+        triangles: geometry.triangles,
+        shading: geometry.shading,
+        materials,
+        lights,
+        camera,
+        settings,
+        grid: GridParams::scaled(overrides.grid_density.unwrap_or(file.grid.density.0)),
+        motion: geometry.motion,
+        photons: PhotonSettings {
+            count: file.photons.count.0,
+            gather: file.photons.gather.0,
+            radius: file.photons.radius.0,
+            max_bounces: file.photons.max_bounces.0,
+            global: true,
+        },
+    })
+}
+
+/// Reads, parses and builds the scene at `path`, or the built-in scene for `None`.
+pub fn load(path: Option<&Path>, overrides: &Overrides) -> Result<Built> {
+    let src = match path {
+        Some(p) => Source::read(p)?,
+        None => Source::builtin(),
+    };
+    let file = src.parse()?;
+    build(&file, &src, overrides)
+}
