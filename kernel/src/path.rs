@@ -47,7 +47,7 @@ use crate::sampler::{
     BOUNCE_PATH_DIRECTION, BOUNCE_PATH_FRESNEL, BOUNCE_PATH_LIGHT, BOUNCE_PATH_LOBE,
     BOUNCE_PATH_ROULETTE, PixelSampler,
 };
-use crate::scatter::{cosine_around, glossy, mirror, reflect};
+use crate::scatter::{cosine_around, glossy, glossy_mirror, reflect};
 use crate::scene::Scene;
 use crate::stats::RayStats;
 use core::f32::consts::FRAC_1_PI;
@@ -333,13 +333,7 @@ pub fn radiance(
             }
             specular_since = true;
         } else {
-            let dir = glossy(
-                mirror(ray.dir, ns, ng).normalize_or_zero(),
-                ng,
-                material,
-                sampler,
-                bounce,
-            );
+            let dir = glossy_mirror(ray.dir, ns, ng, material, sampler, bounce);
             throughput *= material.mirror * ((wd + ws) / ws);
             stats.reflection += 1;
             specular_since = true;

@@ -49,6 +49,25 @@ pub(crate) fn glossy(
     if tilted.dot(side) > 0.0 { tilted } else { dir }
 }
 
+/// The unit mirror direction of `d` ([`mirror`]) jittered by `material`'s gloss, staying above
+/// the surface of geometric normal `ng`: what a mirror sends a ray on along at bounce `depth`.
+pub(crate) fn glossy_mirror(
+    d: Vec3,
+    ns: Vec3,
+    ng: Vec3,
+    material: &Material,
+    sampler: &PixelSampler,
+    depth: u32,
+) -> Vec3 {
+    glossy(
+        mirror(d, ns, ng).normalize_or_zero(),
+        ng,
+        material,
+        sampler,
+        depth,
+    )
+}
+
 /// A cosine-distributed unit vector around the unit `n`, from two uniform numbers in `[0, 1)`
 /// (Malley's method: a concentric disc point lifted to the hemisphere).
 pub fn cosine_around(n: Vec3, u: f32, v: f32) -> Vec3 {

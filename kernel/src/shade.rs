@@ -19,7 +19,7 @@ use crate::offset::offset_origin;
 use crate::ray::Ray;
 use crate::rng::unit_f32;
 use crate::sampler::{BOUNCE_DISC_JITTER, BOUNCE_DISC_ROTATION, PixelSampler};
-use crate::scatter::{glossy, mirror, reflect};
+use crate::scatter::{glossy, glossy_mirror, reflect};
 use crate::scene::Scene;
 use crate::stats::RayStats;
 use crate::triangle::Hit;
@@ -300,13 +300,7 @@ fn follow(
         if !material.is_mirror() {
             return;
         }
-        let dir = glossy(
-            mirror(ray.dir, ns, ng).normalize_or_zero(),
-            ng,
-            material,
-            sampler,
-            depth,
-        );
+        let dir = glossy_mirror(ray.dir, ns, ng, material, sampler, depth);
         throughput *= material.mirror;
         stats.reflection += 1;
         ray = Ray::new(origin, dir)
