@@ -120,6 +120,7 @@ impl<'m, 's> MotionQuery<'m, 's> {
         }
     }
 
+    #[inline(always)]
     fn sphere_ray(&mut self, ray: &ShearedRay) -> SphereRay {
         let sphere = match self.sphere {
             Some(s) if s.is_for(ray.origin(), ray.dir(), ray.tmin()) => s.with_tmax(ray.tmax()),

@@ -195,23 +195,35 @@ impl Grid<'_> {
 /// tested once: a second test of the same ray could only repeat the first one's answer (or,
 /// with the interval since shrunk, reject a hit that cannot win), so skipping it changes no bit.
 /// The oldest entry makes way for a new one, which costs at most a repeated test.
+///
+/// The buffer starts full of `u32::MAX`, so that membership is one fixed-width comparison of all
+/// [`Mailbox::SIZE`] entries (the walk's hottest test); `u32::MAX` itself is never remembered,
+/// so no reference is ever skipped for matching an empty entry.
 struct Mailbox {
     recent: HistoryBuffer<u32, { Mailbox::SIZE }>,
 }
 
 impl Mailbox {
     const SIZE: usize = 16;
+    const EMPTY: u32 = u32::MAX;
 
     fn new() -> Self {
         Self {
-            recent: HistoryBuffer::new(),
+            recent: HistoryBuffer::new_with(Self::EMPTY),
         }
     }
 
     /// Whether `r` is not among the recent triangles; remembers it.
-    #[inline]
+    #[inline(always)]
     fn first_visit(&mut self, r: u32) -> bool {
-        if self.recent.as_slice().contains(&r) {
+        if r == Self::EMPTY {
+            return true;
+        }
+        let seen = match <&[u32; Self::SIZE]>::try_from(self.recent.as_slice()) {
+            Ok(all) => all.contains(&r),
+            Err(_) => self.recent.as_slice().contains(&r),
+        };
+        if seen {
             return false;
         }
         self.recent.write(r);

@@ -342,7 +342,7 @@ impl SphereRay {
     }
 
     /// Whether this was prepared from the ray `origin + t dir` starting at `tmin` (bit for bit).
-    #[inline]
+    #[inline(always)]
     pub fn is_for(&self, origin: Vec3, dir: Vec3, tmin: f32) -> bool {
         let bits = |v: Vec3| v.to_array().map(f32::to_bits);
         bits(self.origin) == bits(origin)
