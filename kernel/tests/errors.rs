@@ -1,0 +1,210 @@
+//! Errors that explain themselves: every kernel error prints one line of its own words, and the
+//! renderer reports the real cause of a refusal.
+
+use fuji_kernel::accel::Accel;
+use fuji_kernel::camera::{Camera, CameraError};
+use fuji_kernel::grid::GridError;
+use fuji_kernel::light::Light;
+use fuji_kernel::material::Material;
+use fuji_kernel::motion::MotionError;
+use fuji_kernel::normals::NormalsError;
+use fuji_kernel::photon::kdtree::KdTreeError;
+use fuji_kernel::raster::{RasterError, TileBuffers};
+use fuji_kernel::render::{RenderError, Tile, render_tile_scanline};
+use fuji_kernel::scene::{Scene, SceneError, Settings, Shading};
+use fuji_kernel::shapes::quad;
+use fuji_kernel::transform::TransformError;
+use glam::Vec3;
+
+#[track_caller]
+fn one_line(e: &dyn core::error::Error) {
+    let text = e.to_string();
+    let debug = format!("{e:?}");
+    assert!(
+        !text.is_empty() && !text.contains('\n'),
+        "{debug}: {text:?}"
+    );
+    assert_ne!(text, debug, "{debug} prints its Debug form");
+    assert!(text.len() > 12, "{debug}: {text:?} says too little");
+}
+
+#[test]
+fn every_error_prints_one_line_of_words() {
+    let scene = [
+        SceneError::ImageSize,
+        SceneError::SampleCount,
+        SceneError::Depth,
+        SceneError::TooManyTriangles,
+        SceneError::ShadingLength,
+        SceneError::NonFiniteTriangle(3),
+        SceneError::MaterialIndex(3),
+        SceneError::BadMaterial(3),
+        SceneError::BadLight(3),
+        SceneError::BadBackground,
+        SceneError::BadJitter,
+        SceneError::TooManyMoving,
+        SceneError::MotionMaterialIndex(3),
+        SceneError::PathDisabled,
+        SceneError::PhotonsDisabled,
+        SceneError::BadPhotonGather,
+        SceneError::CameraSize {
+            camera: [4, 4],
+            settings: [8, 2],
+        },
+    ];
+    for e in &scene {
+        one_line(e);
+    }
+    assert!(SceneError::NonFiniteTriangle(37).to_string().contains("37"));
+    let camera = [
+        CameraError::NotFinite,
+        CameraError::NoDirection,
+        CameraError::DegenerateUp,
+        CameraError::FieldOfView,
+        CameraError::EmptyImage,
+        CameraError::Shutter,
+        CameraError::Lens,
+        CameraError::LensDisabled,
+    ];
+    for e in &camera {
+        one_line(e);
+    }
+    let raster = RasterError::BufferLength {
+        expected: 16,
+        actual: [16, 3, 16],
+    };
+    for e in [RasterError::TileOutOfImage, raster] {
+        one_line(&e);
+    }
+    for e in [
+        RenderError::TileOutOfImage,
+        RenderError::Raster(raster),
+        RenderError::BufferLength {
+            expected: 12,
+            actual: 5,
+        },
+    ] {
+        one_line(&e);
+    }
+    for e in [
+        GridError::TooLarge,
+        GridError::StorageTooSmall,
+        GridError::BadParams,
+    ] {
+        one_line(&e);
+    }
+    for e in [
+        MotionError::Range(2),
+        MotionError::NonFinite(2),
+        MotionError::NormalsLength,
+        MotionError::TooMany,
+        MotionError::Disabled,
+    ] {
+        one_line(&e);
+    }
+    for e in [NormalsError::OutputLength, NormalsError::IndexOutOfRange(9)] {
+        one_line(&e);
+    }
+    for e in [TransformError::NotFinite, TransformError::ZeroScale] {
+        one_line(&e);
+    }
+    one_line(&KdTreeError::TooDeep);
+    // The scanline pass's cause is the source of the render error.
+    let e = RenderError::Raster(raster);
+    let source = core::error::Error::source(&e).map(ToString::to_string);
+    assert_eq!(source, Some(raster.to_string()));
+}
+
+fn floor_scene<'a>(
+    tris: &'a [fuji_kernel::triangle::Triangle],
+    shading: &'a [Shading],
+    materials: &'a [Material],
+    lights: &'a [Light],
+    camera_size: [u32; 2],
+    settings: Settings,
+) -> Result<Scene<'a>, SceneError> {
+    let [w, h] = camera_size;
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 1.0, 0.01),
+        Vec3::ZERO,
+        Vec3::Y,
+        40.0,
+        w,
+        h,
+        [0.0; 2],
+    )
+    .unwrap();
+    Scene::new(
+        tris,
+        shading,
+        materials,
+        lights,
+        camera,
+        settings,
+        Accel::Brute,
+    )
+}
+
+/// The camera and the settings must agree on the image size.
+#[test]
+fn a_camera_for_another_image_size_is_refused() {
+    let floor = quad();
+    let shading = [Shading::flat(0); 2];
+    let materials = [Material::DEFAULT];
+    let lights = [Light::point(Vec3::new(0.0, 2.0, 0.0), Vec3::splat(4.0))];
+    let settings = Settings {
+        width: 8,
+        height: 4,
+        spp: 1,
+        ..Settings::DEFAULT
+    };
+    let wrong = floor_scene(&floor, &shading, &materials, &lights, [4, 8], settings);
+    assert_eq!(
+        wrong.err(),
+        Some(SceneError::CameraSize {
+            camera: [4, 8],
+            settings: [8, 4],
+        })
+    );
+    assert!(floor_scene(&floor, &shading, &materials, &lights, [8, 4], settings).is_ok());
+}
+
+/// Scanline buffers of the wrong length are reported as such, not as a tile outside the image.
+#[test]
+fn the_scanline_pass_reports_its_own_cause() {
+    let floor = quad();
+    let shading = [Shading::flat(0); 2];
+    let materials = [Material::DEFAULT];
+    let lights = [Light::point(Vec3::new(0.0, 2.0, 0.0), Vec3::splat(4.0))];
+    let settings = Settings {
+        width: 4,
+        height: 4,
+        spp: 2,
+        max_depth: 0,
+        ..Settings::DEFAULT
+    };
+    let scene = floor_scene(&floor, &shading, &materials, &lights, [4, 4], settings).unwrap();
+    let tile = Tile {
+        x: 0,
+        y: 0,
+        width: 4,
+        height: 4,
+    };
+    let n = 4 * 4 * 2;
+    let (mut samples, mut depth, mut visible) =
+        (vec![[0i64; 2]; n], vec![0.0f64; n - 1], vec![0u32; n]);
+    let mut buffers = TileBuffers {
+        samples: &mut samples,
+        depth: &mut depth,
+        visible: &mut visible,
+    };
+    let mut out = vec![0.0f32; tile.buffer_len()];
+    let result = render_tile_scanline(&scene, tile, &[0, 1], &mut buffers, &mut out);
+    assert_eq!(
+        result.err(),
+        Some(RenderError::Raster(RasterError::BufferLength {
+            expected: n,
+            actual: [n, n - 1, n],
+        }))
+    );
+}
