@@ -57,10 +57,7 @@ impl BuiltGrid {
     pub fn build_over<P: Listing + ?Sized>(triangles: &P, params: &GridParams) -> Result<Self> {
         let fail = |e| Error::Render(format!("grid build: {e}"));
         let start = Instant::now();
-        let plan = GridPlan::new(triangles, params).map_err(fail)?;
-        let mut scratch = vec![0u32; plan.count_scratch_len(triangles)];
-        let sizes = plan.count(triangles, &mut scratch).map_err(fail)?;
-        drop(scratch);
+        let (plan, sizes) = GridPlan::sized(triangles, params, |n| vec![0u32; n]).map_err(fail)?;
         let count_ms = start.elapsed().as_secs_f64() * 1e3;
         let start = Instant::now();
         let mut levels = vec![GridLevel::EMPTY; sizes.levels];

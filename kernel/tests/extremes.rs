@@ -38,9 +38,7 @@ fn sphere(scale: f32, offset: Vec3) -> Vec<Triangle> {
 /// Rays from the centre of a closed sphere, in random and in axis directions: every one hits,
 /// and the grid agrees with brute force.
 fn no_leaks(tris: &[Triangle], centre: Vec3) {
-    let plan = GridPlan::new(tris, &GridParams::DEFAULT).unwrap();
-    let mut scratch = vec![0u32; plan.count_scratch_len(tris)];
-    let sizes = plan.count(tris, &mut scratch).unwrap();
+    let (plan, sizes) = GridPlan::sized(tris, &GridParams::DEFAULT, |n| vec![0u32; n]).unwrap();
     let (mut l, mut c, mut r) = (
         vec![GridLevel::EMPTY; sizes.levels],
         vec![Cell::default(); sizes.cells],
@@ -95,9 +93,8 @@ fn cell_boundary_rays_equal_brute_force() {
             }));
         }
     }
-    let plan = GridPlan::new(&tris[..], &GridParams::DEFAULT).unwrap();
-    let mut scratch = vec![0u32; plan.count_scratch_len(&tris[..])];
-    let sizes = plan.count(&tris[..], &mut scratch).unwrap();
+    let (plan, sizes) =
+        GridPlan::sized(&tris[..], &GridParams::DEFAULT, |n| vec![0u32; n]).unwrap();
     let (mut l, mut c, mut r) = (
         vec![GridLevel::EMPTY; sizes.levels],
         vec![Cell::default(); sizes.cells],
@@ -145,9 +142,8 @@ fn zero_area_triangles_are_never_hit() {
         assert_eq!(brute::closest_hit(&flat, &ray), None);
     }
     // The grid over them is empty of references, and answers misses.
-    let plan = GridPlan::new(&flat[..], &GridParams::DEFAULT).unwrap();
-    let mut scratch = vec![0u32; plan.count_scratch_len(&flat[..])];
-    assert_eq!(plan.count(&flat[..], &mut scratch).unwrap().refs, 0);
+    let (_, sizes) = GridPlan::sized(&flat[..], &GridParams::DEFAULT, |n| vec![0u32; n]).unwrap();
+    assert_eq!(sizes.refs, 0);
 }
 
 #[test]

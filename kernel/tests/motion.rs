@@ -227,9 +227,7 @@ proptest! {
 
 /// Builds a grid over `motion` in fresh vectors.
 fn grid_storage(motion: &Motion) -> (Vec<GridLevel>, Vec<Cell>, Vec<u32>, GridPlan) {
-    let plan = GridPlan::new(motion, &GridParams::DEFAULT).unwrap();
-    let mut scratch = vec![0u32; plan.count_scratch_len(motion)];
-    let sizes = plan.count(motion, &mut scratch).unwrap();
+    let (plan, sizes) = GridPlan::sized(motion, &GridParams::DEFAULT, |n| vec![0u32; n]).unwrap();
     (
         vec![GridLevel::EMPTY; sizes.levels],
         vec![Cell::default(); sizes.cells],

@@ -64,10 +64,13 @@ fn grid_needs<P: fuji_kernel::primitives::Listing + ?Sized>(
     p: &P,
     params: &GridParams,
 ) -> [usize; 4] {
-    let plan = GridPlan::new(p, params).expect("a grid plan");
-    let mut scratch = vec![0u32; plan.count_scratch_len(p)];
-    let sizes = plan.count(p, &mut scratch).expect("a grid count");
-    [scratch.len(), sizes.levels, sizes.cells, sizes.refs]
+    let mut scratch = 0;
+    let (_, sizes) = GridPlan::sized(p, params, |n| {
+        scratch = n;
+        vec![0u32; n]
+    })
+    .expect("a grid count");
+    [scratch, sizes.levels, sizes.cells, sizes.refs]
 }
 
 /// The camera arguments of `name`'s file, checked to give the harness's camera.

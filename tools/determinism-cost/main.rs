@@ -68,9 +68,8 @@ fn main() {
         max_depth: 2,
         ..Settings::DEFAULT
     };
-    let plan = GridPlan::new(&tris[..], &GridParams::DEFAULT).expect("plan");
-    let mut scratch = vec![0u32; plan.count_scratch_len(&tris[..])];
-    let sizes = plan.count(&tris[..], &mut scratch).expect("count");
+    let (plan, sizes) =
+        GridPlan::sized(&tris[..], &GridParams::DEFAULT, |n| vec![0u32; n]).expect("grid sizes");
     let (mut l, mut c, mut r) = (
         vec![GridLevel::EMPTY; sizes.levels],
         vec![Cell::default(); sizes.cells],

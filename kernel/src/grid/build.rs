@@ -102,6 +102,21 @@ impl GridPlan {
         })
     }
 
+    /// Plans a grid over `triangles` and counts the storage it needs, the counting pass's scratch
+    /// made by `scratch(len)` (a `Vec`, for a caller that allocates): the plan, and the slice
+    /// lengths that [`GridPlan::fill`] and [`build_into`] then take. A caller with fixed buffers
+    /// uses [`GridStorage`] instead.
+    pub fn sized<P: Listing + ?Sized, S: AsMut<[u32]>>(
+        triangles: &P,
+        params: &GridParams,
+        scratch: impl FnOnce(usize) -> S,
+    ) -> Result<(Self, GridSizes), GridError> {
+        let plan = Self::new(triangles, params)?;
+        let mut scratch = scratch(plan.count_scratch_len(triangles));
+        let sizes = plan.count(triangles, scratch.as_mut())?;
+        Ok((plan, sizes))
+    }
+
     /// The root level.
     pub fn root(&self) -> &GridLevel {
         &self.root
