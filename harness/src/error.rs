@@ -98,6 +98,14 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A ray file could not be read or is not a ray array.
+    #[error("{}: {message}", path.display())]
+    Rays {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// Something the kernel refused (a bug in the harness if it ever shows).
     #[error("render failed: {0}")]
     Render(String),

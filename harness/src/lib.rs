@@ -12,6 +12,7 @@
 //! - [`render`]: parallel tile rendering with `rayon` and an `indicatif` progress bar.
 //! - [`image`]: PNG and OpenEXR files, written atomically.
 //! - [`compare`]: image differences and heat-map diff images.
+//! - [`rays`]: `fuji rays`, ray queries from a NumPy array to an NPZ archive.
 //! - [`stats`]: the `--stats` JSON report.
 //! - [`study`]: the workloads shared by benchmarks and studies.
 //! - [`sweep`], [`knobs`], [`pareto`], [`plot`]: `fuji study`, the speed–accuracy trade measured:
@@ -30,6 +31,7 @@ pub mod mesh;
 pub mod pareto;
 pub mod photons;
 pub mod plot;
+pub mod rays;
 pub mod render;
 pub mod stats;
 pub mod study;

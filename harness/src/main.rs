@@ -34,6 +34,29 @@ enum Command {
     /// Measure the speed–accuracy trade: render every combination of the knobs, time it, measure
     /// its error against a converged reference; write study.csv and study.svg (Pareto front).
     Study(StudyArgs),
+    /// Trace the rays of a NumPy array through a mesh or a scene's static triangles; print rays
+    /// per second, the hit rate and the build time; write the hits as NPZ.
+    Rays(RaysArgs),
+}
+
+#[derive(Args, Debug)]
+struct RaysArgs {
+    /// The geometry: a Wavefront OBJ mesh, or a scene file (.toml) whose static triangles are
+    /// traced in world space.
+    geometry: PathBuf,
+    /// The rays: a float32 .npy of shape (n, 6) (origin, direction) or (n, 8) (plus tmin, tmax).
+    #[arg(long, value_name = "RAYS.npy")]
+    rays: PathBuf,
+    /// Whether each ray hits anything (occlusion), rather than its closest hit.
+    #[arg(long)]
+    any: bool,
+    /// Write the answers: index (int32, -1 for a miss), t, u, v (float32); with --any, hit
+    /// (uint8).
+    #[arg(long, value_name = "HITS.npz")]
+    out: Option<PathBuf>,
+    /// Worker threads (default: one per core). The answers do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
 }
 
 #[derive(Args, Debug)]
@@ -353,7 +376,39 @@ fn run(cli: &Cli) -> Result<()> {
         }
         Some(Command::Compare(args)) => run_compare(args),
         Some(Command::Study(args)) => run_study(args),
+        Some(Command::Rays(args)) => run_rays(args),
     }
+}
+
+fn run_rays(args: &RaysArgs) -> Result<()> {
+    let threads = args
+        .threads
+        .map(usize::from)
+        .unwrap_or_else(rayon::current_num_threads);
+    let s = fuji_harness::rays::run(
+        &args.geometry,
+        &args.rays,
+        args.any,
+        args.out.as_deref(),
+        threads,
+    )?;
+    let query = if args.any { "any hit" } else { "closest hit" };
+    println!(
+        "{} rays ({query}) in {:.3} s on {threads} thread(s): {:.2} Mrays/s; {} hit ({:.1} %), \
+         {} not traceable; grid over {} triangles built in {:.1} ms",
+        s.rays,
+        s.trace_s,
+        s.mrays_per_second(),
+        s.hits,
+        100.0 * s.hits as f64 / (s.rays.max(1)) as f64,
+        s.invalid,
+        s.triangles,
+        s.build_ms
+    );
+    if let Some(out) = &args.out {
+        println!("wrote {}", out.display());
+    }
+    Ok(())
 }
 
 fn main() -> ExitCode {
