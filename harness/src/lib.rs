@@ -12,6 +12,7 @@
 //! - [`render`]: parallel tile rendering with `rayon` and an `indicatif` progress bar.
 //! - [`image`]: PNG and OpenEXR files, written atomically.
 //! - [`compare`]: image differences and heat-map diff images.
+//! - [`outputs`]: output paths checked before the work: writable, and never an input.
 //! - [`rays`]: `fuji rays`, ray queries from a NumPy array to an NPZ archive.
 //! - [`stats`]: the `--stats` JSON report.
 //! - [`study`]: the workloads shared by benchmarks and studies.
@@ -28,6 +29,7 @@ pub mod format;
 pub mod image;
 pub mod knobs;
 pub mod mesh;
+pub mod outputs;
 pub mod pareto;
 pub mod photons;
 pub mod plot;

@@ -178,8 +178,15 @@ fn ms(since: Instant) -> f64 {
 }
 
 fn run_render(args: &RenderArgs) -> Result<()> {
-    // Refuse an unknown extension before spending time on the render.
+    // Refuse an unknown extension or an output that cannot be written, or would overwrite an
+    // input, before spending time on the render.
     image::Format::of(&args.output)?;
+    let mut outs: Vec<(&'static str, &std::path::Path)> = vec![("--output", &args.output)];
+    if let Some(stats) = &args.stats {
+        outs.push(("--stats", stats));
+    }
+    let inputs: Vec<&std::path::Path> = args.scene.iter().map(PathBuf::as_path).collect();
+    fuji_harness::outputs::check(&outs, &inputs)?;
     let overrides = Overrides {
         width: args.width,
         height: args.height,
@@ -283,6 +290,15 @@ fn run_render(args: &RenderArgs) -> Result<()> {
 }
 
 fn run_compare(args: &CompareArgs) -> Result<()> {
+    if let Some(diff) = &args.diff {
+        if image::Format::of(diff)? != image::Format::Png {
+            return Err(Error::Argument {
+                flag: "--diff",
+                message: format!("{}: the heat map is a PNG: name it .png", diff.display()),
+            });
+        }
+        fuji_harness::outputs::check(&[("--diff", diff)], &[&args.a, &args.b])?;
+    }
     let a = image::read(&args.a)?;
     let b = image::read(&args.b)?;
     let result = compare::compare(&a, &b).map_err(|message| Error::Image {

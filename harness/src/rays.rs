@@ -282,14 +282,7 @@ pub fn run(
     threads: usize,
 ) -> Result<Summary> {
     if let Some(out) = out {
-        for input in [geometry, rays_path] {
-            if same_file(out, input) {
-                return Err(Error::Argument {
-                    flag: "--out",
-                    message: format!("{} is an input; it would be overwritten", out.display()),
-                });
-            }
-        }
+        crate::outputs::check(&[("--out", out)], &[geometry, rays_path])?;
     }
     let set = read_rays(rays_path)?;
     let triangles = load_geometry(geometry)?;
@@ -314,12 +307,4 @@ pub fn run(
         build_ms,
         trace_s,
     })
-}
-
-/// Whether `a` and `b` name the same existing file (or the same path).
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => a == b,
-    }
 }

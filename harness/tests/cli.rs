@@ -761,3 +761,57 @@ fn stats_report_photon_maps() {
         .collect();
     assert!(((p[1] + p[2] + p[3]) / p[0] - 1.0).abs() < 0.01, "{report}");
 }
+
+/// An output that would overwrite an input or another output, or that cannot be written, is
+/// refused before the render, and nothing is written.
+#[test]
+fn outputs_are_checked_before_the_render() {
+    let (dir, path) = scene(&format!(
+        "{CAMERA}[render]\nwidth = 8\nheight = 8\nspp = 1\n[[objects]]\nshape = \"cube\"\n"
+    ));
+    let original = std::fs::read(&path).unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (&["--stats", "scene.toml"], "an input"),
+        (&["--stats", "./out.png"], "also the output of --output"),
+        (&["--output", "missing/out.png"], "does not exist"),
+        (&["--stats", "missing/s.json"], "does not exist"),
+        (&["--stats", "."], "is a folder"),
+    ];
+    for (extra, needle) in cases {
+        let mut args = vec!["render", "scene.toml", "--output", "out.png"];
+        args.extend_from_slice(extra);
+        if extra[0] == "--output" {
+            args = vec!["render", "scene.toml"];
+            args.extend_from_slice(extra);
+        }
+        let o = fuji(dir.path(), &args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(!dir.path().join("out.png").exists(), "{args:?} rendered");
+    }
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        original,
+        "the scene was overwritten"
+    );
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["scene.toml"], "a check left a file behind");
+    // A heat map is a PNG, and never one of the images it compares.
+    let o = fuji(dir.path(), &["render", "scene.toml", "-o", "a.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for (diff, needle) in [
+        ("d.jpg", "unknown image type"),
+        ("d.exr", ".png"),
+        ("a.png", "an input"),
+    ] {
+        let o = fuji(dir.path(), &["compare", "a.png", "a.png", "--diff", diff]);
+        assert_eq!(o.status.code(), Some(1), "{diff}");
+        assert!(stderr(&o).contains(needle), "{diff}: {}", stderr(&o));
+    }
+    assert!(!dir.path().join("d.jpg").exists() && !dir.path().join("d.exr").exists());
+}
