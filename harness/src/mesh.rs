@@ -63,8 +63,10 @@ pub fn load_obj(path: &Path) -> Result<Mesh, String> {
             e.valid_up_to()
         ));
     }
+    // A UTF-8 byte-order mark is not part of the first statement (tobj would drop that line).
+    let text = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
     // Materials are not used: a missing .mtl must not fail the load.
-    let (models, _materials) = tobj::load_obj_buf(&mut bytes.as_slice(), &options, |_| {
+    let (models, _materials) = tobj::load_obj_buf(&mut &text[..], &options, |_| {
         Ok((Vec::new(), Default::default()))
     })
     .map_err(|e| format!("invalid OBJ: {e}"))?;
@@ -110,4 +112,38 @@ pub fn load_obj(path: &Path) -> Result<Mesh, String> {
         return Err("no faces (empty file, or not an OBJ file)".to_string());
     }
     Ok(mesh)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(text: &[u8]) -> Result<Mesh, String> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.obj");
+        std::fs::write(&path, text).unwrap();
+        load_obj(&path)
+    }
+
+    /// A byte-order mark once dropped the first vertex and shifted every index after it.
+    #[test]
+    fn a_byte_order_mark_changes_nothing() {
+        let plain = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\n";
+        let marked = [&b"\xEF\xBB\xBF"[..], plain].concat();
+        assert_eq!(load(&marked).unwrap(), load(plain).unwrap());
+    }
+
+    /// Indices of normals and texture coordinates out of range are refused, like vertices'.
+    #[test]
+    fn out_of_range_normal_and_texture_indices_are_refused() {
+        let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+        for (body, what) in [
+            ("vn 0 0 1\nf 1//9 2//9 3//9\n", "normal"),
+            ("vt 0 0\nf 1/7 2/7 3/7\n", "texcoord"),
+            ("f 1 2 9\n", "vertex"),
+        ] {
+            let err = load(format!("{tri}{body}").as_bytes()).unwrap_err();
+            assert!(err.contains(what) && err.contains("out of bounds"), "{err}");
+        }
+    }
 }
