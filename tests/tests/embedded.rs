@@ -4,11 +4,14 @@
 //! equal the hash of the same scene rendered here.
 //!
 //! Needs the `thumbv7em-none-eabihf` target and `qemu-system-arm` (`.ci/run` installs both).
+//! Without them the test says in one line what it skipped and what installs it, and passes;
+//! with `FUJI_REQUIRE_ALL_TESTS` set (as `.ci/run` sets it) a missing tool fails it instead.
 
 use fuji_harness::accel::Accels;
 use fuji_harness::build::{Overrides, Source};
 use fuji_harness::render::{self, Options};
 use sha2::{Digest, Sha256};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -81,8 +84,50 @@ fn run_firmware() -> String {
     text
 }
 
+/// The tools this test needs that are missing, each with the command that installs it.
+fn missing_tools() -> Vec<(&'static str, &'static str)> {
+    let mut missing = Vec::new();
+    let target = Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).contains("thumbv7em-none-eabihf"))
+        .unwrap_or(false);
+    if !target {
+        missing.push((
+            "the thumbv7em-none-eabihf target",
+            "rustup target add thumbv7em-none-eabihf",
+        ));
+    }
+    let qemu = Command::new("qemu-system-arm")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !qemu {
+        missing.push(("qemu-system-arm", "apt-get install qemu-system-arm"));
+    }
+    missing
+}
+
 #[test]
 fn cortex_m4f_renders_the_hosts_bits() {
+    let missing = missing_tools();
+    if !missing.is_empty() {
+        let what: Vec<String> = missing
+            .iter()
+            .map(|(tool, install)| format!("{tool} (install: {install})"))
+            .collect();
+        let message = format!(
+            "cortex_m4f_renders_the_hosts_bits skipped: missing {}",
+            what.join(", ")
+        );
+        assert!(
+            std::env::var_os("FUJI_REQUIRE_ALL_TESTS").is_none(),
+            "{message}, and FUJI_REQUIRE_ALL_TESTS is set"
+        );
+        // Past the test harness's capture, so a plain `cargo test` shows it.
+        let _ = writeln!(std::io::stderr(), "{message}");
+        return;
+    }
     let printed = run_firmware();
     let mut seen = Vec::new();
     for line in printed.lines().filter(|l| l.starts_with("scene ")) {
