@@ -102,7 +102,8 @@ pub enum SceneError {
     /// Width or height is zero, or `width * height` exceeds `u32::MAX`.
     ImageSize,
     /// `spp` is zero, a lens or time sample count is outside `1..=`[`MAX_SUBSAMPLES`], or the
-    /// camera rays per pixel (their product) exceed [`MAX_SPP`].
+    /// camera rays per pixel exceed [`MAX_SPP`]: `spp` times the lens samples (with a lens) times
+    /// the time samples (once the scene moves).
     SampleCount,
     /// `max_depth`, or the path tracer's `max_bounces`, is above [`MAX_DEPTH`].
     Depth,
@@ -153,7 +154,8 @@ impl core::fmt::Display for SceneError {
             Self::SampleCount => write!(
                 f,
                 "samples per pixel must be at least 1, lens and time samples from 1 to \
-                 {MAX_SUBSAMPLES}, and their product at most {MAX_SPP}"
+                 {MAX_SUBSAMPLES}, and the camera rays per pixel (samples times the lens and \
+                 time samples in use) at most {MAX_SPP}"
             ),
             Self::Depth => write!(f, "a bounce limit is above {MAX_DEPTH}"),
             Self::TooManyTriangles => f.write_str("more triangles than 32-bit indices can count"),
@@ -264,9 +266,14 @@ impl<'a> Scene<'a> {
         }
         let subsamples = (1..=MAX_SUBSAMPLES).contains(&settings.lens_samples)
             && (1..=MAX_SUBSAMPLES).contains(&settings.time_samples);
-        let rays = u64::from(settings.spp)
-            * u64::from(settings.lens_samples)
-            * u64::from(settings.time_samples);
+        // Lens samples count only with a lens, time samples only once the scene moves
+        // (`with_motion`): elsewhere they are ignored, and so is their product.
+        let lens = if camera.has_lens() {
+            settings.lens_samples
+        } else {
+            1
+        };
+        let rays = u64::from(settings.spp) * u64::from(lens);
         if settings.spp == 0 || !subsamples || rays > u64::from(MAX_SPP) {
             return Err(SceneError::SampleCount);
         }
@@ -350,6 +357,18 @@ impl<'a> Scene<'a> {
         for (m, i) in motion.triangles().iter().zip(0u32..) {
             if m.material as usize >= self.materials.len() {
                 return Err(SceneError::MotionMaterialIndex(i));
+            }
+        }
+        if !motion.is_empty() {
+            let s = &self.settings;
+            let lens = if self.camera.has_lens() {
+                s.lens_samples
+            } else {
+                1
+            };
+            let rays = u64::from(s.spp) * u64::from(lens) * u64::from(s.time_samples);
+            if rays > u64::from(MAX_SPP) {
+                return Err(SceneError::SampleCount);
             }
         }
         Ok(Self {

@@ -208,3 +208,95 @@ fn the_scanline_pass_reports_its_own_cause() {
         }))
     );
 }
+
+/// Lens and time samples multiply the camera rays only where they are used: a pinhole camera
+/// ignores the lens samples, a static scene the time samples.
+#[test]
+fn ignored_subsamples_do_not_count_against_the_limit() {
+    use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, bound_motion, spans_for};
+    use fuji_kernel::scene::MAX_SPP;
+    let floor = quad();
+    let shading = [Shading::flat(0); 2];
+    let materials = [Material::DEFAULT];
+    let lights = [Light::point(Vec3::new(0.0, 2.0, 0.0), Vec3::splat(4.0))];
+    let many = Settings {
+        width: 4,
+        height: 4,
+        spp: MAX_SPP,
+        lens_samples: 2,
+        time_samples: 2,
+        ..Settings::DEFAULT
+    };
+    let pinhole = floor_scene(&floor, &shading, &materials, &lights, [4, 4], many);
+    assert!(pinhole.is_ok(), "{:?}", pinhole.err());
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 1.0, 0.01),
+        Vec3::ZERO,
+        Vec3::Y,
+        40.0,
+        4,
+        4,
+        [0.0, 1.0],
+    )
+    .unwrap();
+    let lens = camera.with_lens(0.1, 1.0).unwrap();
+    let refused = Scene::new(
+        &floor,
+        &shading,
+        &materials,
+        &lights,
+        lens,
+        many,
+        Accel::Brute,
+    );
+    assert_eq!(refused.err(), Some(SceneError::SampleCount));
+    // Moving geometry makes the time samples count.
+    let moved = fuji_kernel::triangle::Triangle {
+        v: floor[0].v.map(|p| p + Vec3::X),
+    };
+    let keys = [floor[0], moved];
+    let per = spans_for(&keys);
+    let mut segments = [Segment::ZERO; 1];
+    let mut spans = vec![Span::ZERO; per as usize];
+    let bound = bound_motion(&keys, per, &mut segments, &mut spans).unwrap();
+    let m = [MotionTriangle {
+        first_key: 0,
+        keys: 2,
+        first_segment: 0,
+        first_span: 0,
+        spans: per,
+        bound,
+        material: 0,
+        smooth: false,
+    }];
+    let motion = Motion::new(&m, &keys, &[], &segments, &spans).unwrap();
+    let still = Scene::new(
+        &floor,
+        &shading,
+        &materials,
+        &lights,
+        camera,
+        many,
+        Accel::Brute,
+    )
+    .unwrap();
+    assert_eq!(
+        still.with_motion(motion, Accel::Brute).err(),
+        Some(SceneError::SampleCount)
+    );
+    let fewer = Settings {
+        spp: MAX_SPP / 2,
+        ..many
+    };
+    let still = Scene::new(
+        &floor,
+        &shading,
+        &materials,
+        &lights,
+        camera,
+        fewer,
+        Accel::Brute,
+    )
+    .unwrap();
+    assert!(still.with_motion(motion, Accel::Brute).is_ok());
+}
