@@ -248,6 +248,13 @@ fn run_render(args: &RenderArgs) -> Result<()> {
         args.output.display(),
         render_ms / 1e3
     );
+    if ray_stats.non_finite_samples > 0 {
+        eprintln!(
+            "fuji: warning: {} of {} camera samples carried no finite radiance (overflow or NaN) \
+             and count as black",
+            ray_stats.non_finite_samples, ray_stats.camera
+        );
+    }
     if let Some(path) = &args.stats {
         let report = Report {
             scene: scene_name,

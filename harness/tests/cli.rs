@@ -815,3 +815,39 @@ fn outputs_are_checked_before_the_render() {
     }
     assert!(!dir.path().join("d.jpg").exists() && !dir.path().join("d.exr").exists());
 }
+
+/// Samples without a finite radiance are said on stderr, with their count, not only in --stats.
+#[test]
+fn non_finite_samples_are_warned_about() {
+    // A light of the largest intensity a millimetre above a tiny floor: radiance overflows.
+    let (dir, _) = scene(
+        "[camera]\nposition = [0, 0.05, 0.0001]\nlook_at = [0, 0, 0]\n\
+         [render]\nwidth = 8\nheight = 8\nspp = 2\n\
+         [[lights]]\nposition = [0, 0.001, 0]\nintensity = 3e38\n\
+         [[objects]]\nshape = \"quad\"\ntransform = { scale = 0.02 }\n",
+    );
+    let o = fuji(
+        dir.path(),
+        &["render", "scene.toml", "-o", "o.png", "--stats", "s.json"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
+    let n = report["non_finite_samples"].as_u64().unwrap();
+    assert!(n > 0, "the scene no longer overflows: {report}");
+    let err = stderr(&o);
+    assert!(
+        err.contains("warning") && err.contains(&format!("{n} of 128 camera samples")),
+        "{err}"
+    );
+    // A plain scene warns of nothing.
+    let (dir, _) = scene(&format!(
+        "{CAMERA}[render]\nwidth = 8\nheight = 8\nspp = 1\n[[objects]]\nshape = \"cube\"\n"
+    ));
+    let o = fuji(dir.path(), &["render", "scene.toml", "-o", "o.png"]);
+    assert!(
+        o.status.success() && !stderr(&o).contains("warning"),
+        "{}",
+        stderr(&o)
+    );
+}
