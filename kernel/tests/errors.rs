@@ -115,50 +115,62 @@ fn every_error_prints_one_line_of_words() {
     assert_eq!(source, Some(raster.to_string()));
 }
 
-fn floor_scene<'a>(
-    tris: &'a [fuji_kernel::triangle::Triangle],
-    shading: &'a [Shading],
-    materials: &'a [Material],
-    lights: &'a [Light],
-    camera_size: [u32; 2],
-    settings: Settings,
-) -> Result<Scene<'a>, SceneError> {
-    let [w, h] = camera_size;
-    let camera = Camera::look_at(
-        Vec3::new(0.0, 1.0, 0.01),
-        Vec3::ZERO,
-        Vec3::Y,
-        40.0,
-        w,
-        h,
-        [0.0; 2],
-    )
-    .unwrap();
-    Scene::new(
-        tris,
-        shading,
-        materials,
-        lights,
-        camera,
-        settings,
-        Accel::Brute,
-    )
+/// A lit floor: the scene every test here refuses or accepts.
+struct Floor {
+    tris: [fuji_kernel::triangle::Triangle; 2],
+    shading: [Shading; 2],
+    materials: [Material; 1],
+    lights: [Light; 1],
+}
+
+impl Floor {
+    fn new() -> Self {
+        Self {
+            tris: quad(),
+            shading: [Shading::flat(0); 2],
+            materials: [Material::DEFAULT],
+            lights: [Light::point(Vec3::new(0.0, 2.0, 0.0), Vec3::splat(4.0))],
+        }
+    }
+
+    /// A pinhole camera above the floor for a `w x h` image, open over `shutter`.
+    fn camera(w: u32, h: u32, shutter: [f32; 2]) -> Camera {
+        Camera::look_at(
+            Vec3::new(0.0, 1.0, 0.01),
+            Vec3::ZERO,
+            Vec3::Y,
+            40.0,
+            w,
+            h,
+            shutter,
+        )
+        .unwrap()
+    }
+
+    fn scene(&self, camera: Camera, settings: Settings) -> Result<Scene<'_>, SceneError> {
+        Scene::new(
+            &self.tris,
+            &self.shading,
+            &self.materials,
+            &self.lights,
+            camera,
+            settings,
+            Accel::Brute,
+        )
+    }
 }
 
 /// The camera and the settings must agree on the image size.
 #[test]
 fn a_camera_for_another_image_size_is_refused() {
-    let floor = quad();
-    let shading = [Shading::flat(0); 2];
-    let materials = [Material::DEFAULT];
-    let lights = [Light::point(Vec3::new(0.0, 2.0, 0.0), Vec3::splat(4.0))];
+    let floor = Floor::new();
     let settings = Settings {
         width: 8,
         height: 4,
         spp: 1,
         ..Settings::DEFAULT
     };
-    let wrong = floor_scene(&floor, &shading, &materials, &lights, [4, 8], settings);
+    let wrong = floor.scene(Floor::camera(4, 8, [0.0; 2]), settings);
     assert_eq!(
         wrong.err(),
         Some(SceneError::CameraSize {
@@ -166,16 +178,13 @@ fn a_camera_for_another_image_size_is_refused() {
             settings: [8, 4],
         })
     );
-    assert!(floor_scene(&floor, &shading, &materials, &lights, [8, 4], settings).is_ok());
+    assert!(floor.scene(Floor::camera(8, 4, [0.0; 2]), settings).is_ok());
 }
 
 /// Scanline buffers of the wrong length are reported as such, not as a tile outside the image.
 #[test]
 fn the_scanline_pass_reports_its_own_cause() {
-    let floor = quad();
-    let shading = [Shading::flat(0); 2];
-    let materials = [Material::DEFAULT];
-    let lights = [Light::point(Vec3::new(0.0, 2.0, 0.0), Vec3::splat(4.0))];
+    let floor = Floor::new();
     let settings = Settings {
         width: 4,
         height: 4,
@@ -183,7 +192,9 @@ fn the_scanline_pass_reports_its_own_cause() {
         max_depth: 0,
         ..Settings::DEFAULT
     };
-    let scene = floor_scene(&floor, &shading, &materials, &lights, [4, 4], settings).unwrap();
+    let scene = floor
+        .scene(Floor::camera(4, 4, [0.0; 2]), settings)
+        .unwrap();
     let tile = Tile {
         x: 0,
         y: 0,
@@ -215,10 +226,7 @@ fn the_scanline_pass_reports_its_own_cause() {
 fn ignored_subsamples_do_not_count_against_the_limit() {
     use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, bound_motion, spans_for};
     use fuji_kernel::scene::MAX_SPP;
-    let floor = quad();
-    let shading = [Shading::flat(0); 2];
-    let materials = [Material::DEFAULT];
-    let lights = [Light::point(Vec3::new(0.0, 2.0, 0.0), Vec3::splat(4.0))];
+    let floor = Floor::new();
     let many = Settings {
         width: 4,
         height: 4,
@@ -227,34 +235,17 @@ fn ignored_subsamples_do_not_count_against_the_limit() {
         time_samples: 2,
         ..Settings::DEFAULT
     };
-    let pinhole = floor_scene(&floor, &shading, &materials, &lights, [4, 4], many);
+    let camera = Floor::camera(4, 4, [0.0, 1.0]);
+    let pinhole = floor.scene(camera, many);
     assert!(pinhole.is_ok(), "{:?}", pinhole.err());
-    let camera = Camera::look_at(
-        Vec3::new(0.0, 1.0, 0.01),
-        Vec3::ZERO,
-        Vec3::Y,
-        40.0,
-        4,
-        4,
-        [0.0, 1.0],
-    )
-    .unwrap();
     let lens = camera.with_lens(0.1, 1.0).unwrap();
-    let refused = Scene::new(
-        &floor,
-        &shading,
-        &materials,
-        &lights,
-        lens,
-        many,
-        Accel::Brute,
-    );
+    let refused = floor.scene(lens, many);
     assert_eq!(refused.err(), Some(SceneError::SampleCount));
     // Moving geometry makes the time samples count.
     let moved = fuji_kernel::triangle::Triangle {
-        v: floor[0].v.map(|p| p + Vec3::X),
+        v: floor.tris[0].v.map(|p| p + Vec3::X),
     };
-    let keys = [floor[0], moved];
+    let keys = [floor.tris[0], moved];
     let per = spans_for(&keys);
     let mut segments = [Segment::ZERO; 1];
     let mut spans = vec![Span::ZERO; per as usize];
@@ -270,16 +261,7 @@ fn ignored_subsamples_do_not_count_against_the_limit() {
         smooth: false,
     }];
     let motion = Motion::new(&m, &keys, &[], &segments, &spans).unwrap();
-    let still = Scene::new(
-        &floor,
-        &shading,
-        &materials,
-        &lights,
-        camera,
-        many,
-        Accel::Brute,
-    )
-    .unwrap();
+    let still = floor.scene(camera, many).unwrap();
     assert_eq!(
         still.with_motion(motion, Accel::Brute).err(),
         Some(SceneError::SampleCount)
@@ -288,15 +270,6 @@ fn ignored_subsamples_do_not_count_against_the_limit() {
         spp: MAX_SPP / 2,
         ..many
     };
-    let still = Scene::new(
-        &floor,
-        &shading,
-        &materials,
-        &lights,
-        camera,
-        fewer,
-        Accel::Brute,
-    )
-    .unwrap();
+    let still = floor.scene(camera, fewer).unwrap();
     assert!(still.with_motion(motion, Accel::Brute).is_ok());
 }
