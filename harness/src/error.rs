@@ -106,6 +106,9 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A render farm's scheduler refused a job or a job failed.
+    #[error("farm: {0}")]
+    Farm(String),
     /// Something the kernel refused (a bug in the harness if it ever shows).
     #[error("render failed: {0}")]
     Render(String),

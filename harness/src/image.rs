@@ -80,19 +80,24 @@ pub fn write(path: &Path, frame: &Frame) -> Result<()> {
                 let i = (y * w + x) * 3;
                 (frame.rgb[i], frame.rgb[i + 1], frame.rgb[i + 2])
             });
-            // Blocks in increasing order: with an unspecified order, parallel compression
-            // would write them in completion order and the file's bytes would vary run to run.
-            let encoding = Encoding {
-                compression: Compression::ZIP16,
-                blocks: Blocks::ScanLines,
-                line_order: LineOrder::Increasing,
-            };
-            Image::from_encoded_channels((w, frame.height as usize), encoding, channels)
+            Image::from_encoded_channels((w, frame.height as usize), exr_encoding(), channels)
                 .write()
                 .to_file(tmp)
                 .map_err(|e| e.to_string())
         }
     })
+}
+
+/// How fuji encodes EXR pixels: ZIP over 16 scanlines, blocks in increasing order (with an
+/// unspecified order, parallel compression would write them in completion order and the file's
+/// bytes would vary run to run).
+pub(crate) fn exr_encoding() -> exr::prelude::Encoding {
+    use exr::prelude::*;
+    Encoding {
+        compression: Compression::ZIP16,
+        blocks: Blocks::ScanLines,
+        line_order: LineOrder::Increasing,
+    }
 }
 
 /// Writes `bytes` to `path` atomically.
@@ -102,7 +107,9 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
     })
 }
 
-fn write_atomic(path: &Path, fill: impl FnOnce(&Path) -> Result<(), String>) -> Result<()> {
+/// Writes `path` atomically: `fill` writes a temporary file in the same folder, which then
+/// replaces `path`.
+pub(crate) fn write_atomic(path: &Path, fill: impl FnOnce(&Path) -> Result<(), String>) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),

@@ -13,6 +13,9 @@
 //! - [`image`]: PNG and OpenEXR files, written atomically.
 //! - [`compare`]: image differences and heat-map diff images.
 //! - [`outputs`]: output paths checked before the work: writable, and never an input.
+//! - [`region`], [`part`], [`merge`], [`farm`]: render farms: regions and balanced pieces of
+//!   the image, the EXR part files they are written to, their merge into the full image, and
+//!   array jobs for Slurm.
 //! - [`rays`]: `fuji rays`, ray queries from a NumPy array to an NPZ archive.
 //! - [`stats`]: the `--stats` JSON report.
 //! - [`study`]: the workloads shared by benchmarks and studies.
@@ -25,15 +28,19 @@ pub mod accel;
 pub mod build;
 pub mod compare;
 pub mod error;
+pub mod farm;
 pub mod format;
 pub mod image;
 pub mod knobs;
+pub mod merge;
 pub mod mesh;
 pub mod outputs;
 pub mod pareto;
+pub mod part;
 pub mod photons;
 pub mod plot;
 pub mod rays;
+pub mod region;
 pub mod render;
 pub mod stats;
 pub mod study;

@@ -7,9 +7,12 @@ use fuji_harness::error::{Error, Result};
 use fuji_harness::render::{self, Options, Primary};
 use fuji_harness::stats::{Memory, MotionReport, PhotonReport, Rays, Report, Times};
 use fuji_harness::sweep::{self, Study};
-use fuji_harness::{DEFAULT_SCENE, compare, image, knobs};
+use fuji_harness::part::{self, PartMeta, PartSettings, PartStats};
+use fuji_harness::region::{self, Piece, Region};
+use fuji_harness::{DEFAULT_SCENE, compare, farm, image, knobs, merge};
+use fuji_kernel::accel::Accel;
 use fuji_kernel::motion::Stages;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -34,6 +37,11 @@ enum Command {
     /// Measure the speed–accuracy trade: render every combination of the knobs, time it, measure
     /// its error against a converged reference; write study.csv and study.svg (Pareto front).
     Study(StudyArgs),
+    /// Merge the parts of a render (--region, --tile) into the whole image.
+    Merge(MergeArgs),
+    /// Render on a cluster: write and submit array jobs.
+    #[command(subcommand)]
+    Farm(FarmCommand),
     /// Trace the rays of a NumPy array through a mesh or a scene's static triangles; print rays
     /// per second, the hit rate and the build time; write the hits as NPZ.
     Rays(RaysArgs),
@@ -122,22 +130,15 @@ enum PrimaryArg {
     Ray,
 }
 
+/// What decides the image beside the scene file: every render task of a farm gets the same.
 #[derive(Args, Debug, Clone)]
-struct RenderArgs {
-    /// The scene file (TOML); the built-in scene if omitted.
-    scene: Option<PathBuf>,
-    /// The output image, .png (8-bit sRGB) or .exr (linear float).
-    #[arg(short, long, default_value = "fuji.png")]
-    output: PathBuf,
+struct ImageArgs {
     /// Samples per pixel, replacing the scene's.
     #[arg(long)]
     spp: Option<u32>,
     /// Seed, replacing the scene's.
     #[arg(long)]
     seed: Option<u64>,
-    /// Worker threads (default: one per core). The image does not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
-    threads: Option<u16>,
     /// Image width, replacing the scene's.
     #[arg(long)]
     width: Option<u32>,
@@ -157,9 +158,156 @@ struct RenderArgs {
     /// How primary visibility is found: rasterized (the hybrid engine) or traced.
     #[arg(long, value_enum, default_value_t = PrimaryArg::Auto)]
     primary: PrimaryArg,
+}
+
+impl ImageArgs {
+    fn overrides(&self) -> Overrides {
+        Overrides {
+            width: self.width,
+            height: self.height,
+            spp: self.spp,
+            seed: self.seed,
+            grid_density: self.grid_density,
+            motion_stages: Some(match self.motion_stages {
+                MotionStagesArg::All => Stages::ALL,
+                MotionStagesArg::Whole => Stages {
+                    whole: true,
+                    at_time: false,
+                },
+                MotionStagesArg::None => Stages::NONE,
+            }),
+        }
+    }
+
+    fn primary(&self) -> Primary {
+        match self.primary {
+            PrimaryArg::Auto => Primary::Auto,
+            PrimaryArg::Scanline => Primary::Scanline,
+            PrimaryArg::Ray => Primary::Ray,
+        }
+    }
+
+    /// The flags that give a `fuji render` these values.
+    fn flags(&self) -> Vec<String> {
+        let mut f = Vec::new();
+        let mut push = |flag: &str, v: Option<String>| {
+            if let Some(v) = v {
+                f.push(flag.to_string());
+                f.push(v);
+            }
+        };
+        push("--spp", self.spp.map(|v| v.to_string()));
+        push("--seed", self.seed.map(|v| v.to_string()));
+        push("--width", self.width.map(|v| v.to_string()));
+        push("--height", self.height.map(|v| v.to_string()));
+        push("--grid-density", self.grid_density.map(|v| v.to_string()));
+        let name = |v: &dyn ValueEnumName| v.name();
+        push("--accel", Some(name(&self.accel)));
+        push("--motion-stages", Some(name(&self.motion_stages)));
+        push("--primary", Some(name(&self.primary)));
+        f
+    }
+}
+
+/// The command-line name of a value.
+trait ValueEnumName {
+    fn name(&self) -> String;
+}
+
+impl<T: ValueEnum> ValueEnumName for T {
+    fn name(&self) -> String {
+        self.to_possible_value()
+            .map_or_else(String::new, |v| v.get_name().to_string())
+    }
+}
+
+#[derive(Args, Debug, Clone)]
+struct RenderArgs {
+    /// The scene file (TOML); the built-in scene if omitted.
+    scene: Option<PathBuf>,
+    /// The output image, .png (8-bit sRGB) or .exr (linear float); a part (--region, --tile) is
+    /// an .exr.
+    #[arg(short, long, default_value = "fuji.png")]
+    output: PathBuf,
+    #[command(flatten)]
+    image: ImageArgs,
+    /// Worker threads (default: one per core). The image does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    /// Render only columns X0..X1 and rows Y0..Y1 (X1, Y1 excluded) into an EXR part for
+    /// `fuji merge`.
+    #[arg(long, value_name = "X0,Y0,X1,Y1", conflicts_with = "tile")]
+    region: Option<Region>,
+    /// Render only piece K (from 0) of the image cut into N balanced pieces, into an EXR part
+    /// for `fuji merge`. A part already rendered, and verified, is skipped.
+    #[arg(long, value_name = "K/N")]
+    tile: Option<Piece>,
     /// Write statistics (rays by kind, triangles, time per phase) as JSON to this file.
     #[arg(long, value_name = "FILE.json")]
     stats: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct MergeArgs {
+    /// The parts (EXR files written with --region or --tile), or folders of them.
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// The whole image, .exr or .png: the bytes `fuji render` writes for the same scene.
+    #[arg(short, long, required_unless_present = "missing")]
+    output: Option<PathBuf>,
+    /// The parts are the N pieces of --tile K/N: any other part is an error, and a missing
+    /// piece is named.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    tiles: Option<u32>,
+    /// List what is still to render, one line each (`K/N X0,Y0,X1,Y1` for pieces, else
+    /// `X0,Y0,X1,Y1`), instead of merging; a part that does not verify counts as missing.
+    #[arg(long, conflicts_with_all = ["output", "stats"])]
+    missing: bool,
+    /// Write the parts' statistics and their sums as JSON to this file.
+    #[arg(long, value_name = "FILE.json")]
+    stats: Option<PathBuf>,
+}
+
+#[derive(Subcommand, Debug)]
+enum FarmCommand {
+    /// Write (and with --submit, submit) Slurm array jobs: one task per frame and piece, then
+    /// one merge per frame once they all succeeded.
+    Slurm(SlurmArgs),
+}
+
+#[derive(Args, Debug)]
+struct SlurmArgs {
+    /// The scene files, one per frame.
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
+    /// Pieces per frame (array tasks per frame).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    tasks: u32,
+    /// The merged image, .exr or .png; with several scenes it holds `{frame}` (the frame
+    /// number, four digits) or `{scene}` (the scene file's stem).
+    #[arg(short, long)]
+    output: PathBuf,
+    #[command(flatten)]
+    image: ImageArgs,
+    /// The folder for the scripts, the parts and the logs (default: the output's path with
+    /// `.farm` for its extension).
+    #[arg(long)]
+    dir: Option<PathBuf>,
+    /// Slurm partition.
+    #[arg(long)]
+    partition: Option<String>,
+    /// Slurm time limit per task (`--time` of sbatch).
+    #[arg(long)]
+    time: Option<String>,
+    /// CPUs per render task; each task renders on that many threads.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
+    cpus_per_task: u16,
+    /// Submit with sbatch and print the job ids.
+    #[arg(long)]
+    submit: bool,
+    /// With --submit: wait for the merge to end, and fail unless it wrote every image.
+    #[arg(long, requires = "submit")]
+    wait: bool,
 }
 
 #[derive(Args, Debug)]
@@ -177,37 +325,127 @@ fn ms(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
 }
 
+/// What a part render writes beside its pixels, and whether an existing file already is it.
+struct PartPlan {
+    meta: PartMeta,
+}
+
+impl PartPlan {
+    /// Whether `path` already holds this part, complete and verified; says why not when it
+    /// exists but does not.
+    fn done(&self, path: &Path) -> bool {
+        if !path.exists() {
+            return false;
+        }
+        match part::read(path) {
+            Ok((meta, _)) => {
+                let m = &self.meta;
+                let same = meta.fuji == m.fuji
+                    && meta.digest == m.digest
+                    && meta.settings == m.settings
+                    && meta.region == m.region
+                    && meta.piece == m.piece;
+                if !same {
+                    eprintln!(
+                        "fuji: {} holds another part (region {}): rendering it again",
+                        path.display(),
+                        meta.region
+                    );
+                }
+                same
+            }
+            Err(e) => {
+                eprintln!("fuji: {e}: rendering it again");
+                false
+            }
+        }
+    }
+}
+
 fn run_render(args: &RenderArgs) -> Result<()> {
+    let is_part = args.region.is_some() || args.tile.is_some();
     // Refuse an unknown extension or an output that cannot be written, or would overwrite an
     // input, before spending time on the render.
-    image::Format::of(&args.output)?;
-    let mut outs: Vec<(&'static str, &std::path::Path)> = vec![("--output", &args.output)];
+    let format = image::Format::of(&args.output)?;
+    if is_part && format != image::Format::Exr {
+        return Err(Error::Argument {
+            flag: "--output",
+            message: format!(
+                "{}: a part (--region, --tile) is an EXR holding its region: name it .exr",
+                args.output.display()
+            ),
+        });
+    }
+    let mut outs: Vec<(&'static str, &Path)> = vec![("--output", &args.output)];
     if let Some(stats) = &args.stats {
         outs.push(("--stats", stats));
     }
-    let inputs: Vec<&std::path::Path> = args.scene.iter().map(PathBuf::as_path).collect();
+    let inputs: Vec<&Path> = args.scene.iter().map(PathBuf::as_path).collect();
     fuji_harness::outputs::check(&outs, &inputs)?;
-    let overrides = Overrides {
-        width: args.width,
-        height: args.height,
-        spp: args.spp,
-        seed: args.seed,
-        grid_density: args.grid_density,
-        motion_stages: Some(match args.motion_stages {
-            MotionStagesArg::All => Stages::ALL,
-            MotionStagesArg::Whole => Stages {
-                whole: true,
-                at_time: false,
-            },
-            MotionStagesArg::None => Stages::NONE,
-        }),
-    };
+    let overrides = args.image.overrides();
     let start = Instant::now();
     let built = build::load(args.scene.as_deref(), &overrides)?;
     let load_ms = ms(start);
+    let scene_name = args
+        .scene
+        .as_deref()
+        .map_or_else(|| "<built-in>".to_string(), |p| p.display().to_string());
+
+    let (width, height) = (built.settings.width, built.settings.height);
+    let region = match (args.region, args.tile) {
+        (Some(r), _) => {
+            r.check(width, height).map_err(|message| Error::Argument {
+                flag: "--region",
+                message,
+            })?;
+            Some(r)
+        }
+        (None, Some(piece)) => Some(piece.region(width, height).map_err(|message| {
+            Error::Argument {
+                flag: "--tile",
+                message,
+            }
+        })?),
+        (None, None) => None,
+    };
+    let primary = args.image.primary();
+    let part_plan = match region {
+        None => None,
+        Some(region) => {
+            let uses_scanline = primary.uses_scanline(&built.scene(Accel::Brute)?);
+            Some(PartPlan {
+                meta: PartMeta {
+                    format: part::FORMAT.to_string(),
+                    fuji: fuji_kernel::VERSION.to_string(),
+                    scene: scene_name.clone(),
+                    digest: part::scene_digest(&built),
+                    settings: PartSettings {
+                        width,
+                        height,
+                        spp: built.settings.spp,
+                        seed: built.settings.seed,
+                        primary: if uses_scanline { "scanline" } else { "ray" }.to_string(),
+                    },
+                    region,
+                    piece: args.tile,
+                    stats: PartStats::default(),
+                },
+            })
+        }
+    };
+    if let Some(plan) = &part_plan {
+        if plan.done(&args.output) {
+            println!(
+                "{} already holds region {} of {scene_name}, verified: skipped",
+                args.output.display(),
+                plan.meta.region
+            );
+            return Ok(());
+        }
+    }
 
     let start = Instant::now();
-    let accels = Accels::build(&built, args.accel == AccelArg::Grid)?;
+    let accels = Accels::build(&built, args.image.accel == AccelArg::Grid)?;
     let scene = accels.scene(&built)?;
     let accel_ms = ms(start);
 
@@ -221,26 +459,39 @@ fn run_render(args: &RenderArgs) -> Result<()> {
         &Options {
             threads: Some(threads),
             progress: true,
-            primary: match args.primary {
-                PrimaryArg::Auto => Primary::Auto,
-                PrimaryArg::Scanline => Primary::Scanline,
-                PrimaryArg::Ray => Primary::Ray,
-            },
+            primary,
+            region,
         },
     )?;
     let render_ms = ms(start);
+    let rays = Rays::from(ray_stats).with_photons(&accels.photons.stats);
 
     let start = Instant::now();
-    image::write(&args.output, &frame)?;
+    match part_plan {
+        Some(mut plan) => {
+            plan.meta.stats = PartStats {
+                rays,
+                non_finite_samples: ray_stats.non_finite_samples,
+                threads,
+                load_ms,
+                accel_ms,
+                photon_ms: accels.photons.trace_ms + accels.photons.build_ms,
+                render_ms,
+            };
+            part::write(&args.output, &plan.meta, &frame)?;
+        }
+        None => image::write(&args.output, &frame)?,
+    }
     let write_ms = ms(start);
 
-    let scene_name = args
-        .scene
-        .as_deref()
-        .map_or_else(|| "<built-in>".to_string(), |p| p.display().to_string());
     let s = scene.settings();
+    let what = match (args.tile, region) {
+        (Some(piece), Some(r)) => format!(" piece {piece} ({r})"),
+        (None, Some(r)) => format!(" region {r}"),
+        _ => String::new(),
+    };
     println!(
-        "rendered {scene_name} ({}x{}, {} spp, {} triangles) to {} in {:.2} s",
+        "rendered {scene_name}{what} ({}x{}, {} spp, {} triangles) to {} in {:.2} s",
         s.width,
         s.height,
         s.spp,
@@ -261,10 +512,12 @@ fn run_render(args: &RenderArgs) -> Result<()> {
             output: args.output.display().to_string(),
             width: s.width,
             height: s.height,
+            region,
+            piece: args.tile,
             spp: s.spp,
             seed: s.seed,
             threads,
-            accel: format!("{:?}", args.accel).to_lowercase(),
+            accel: args.image.accel.name(),
             triangles: built.triangles.len() + built.motion.triangles.len(),
             static_triangles: built.triangles.len(),
             lights: built.lights.len(),
@@ -279,7 +532,7 @@ fn run_render(args: &RenderArgs) -> Result<()> {
             ),
             photons: PhotonReport::new(&accels.photons),
             memory: Memory::of(&built, &accels),
-            rays: Rays::from(ray_stats).with_photons(&accels.photons.stats),
+            rays,
             non_finite_samples: ray_stats.non_finite_samples,
             mrays_per_second: ray_stats.total_rays() as f64 / (render_ms * 1e3).max(1e-9),
             time: Times {
@@ -289,9 +542,158 @@ fn run_render(args: &RenderArgs) -> Result<()> {
                 write_ms,
             },
         };
-        let json = serde_json::to_string_pretty(&report)
-            .map_err(|e| Error::Render(format!("cannot encode statistics: {e}")))?;
-        image::write_bytes(path, format!("{json}\n").as_bytes())?;
+        write_json(path, &report)?;
+    }
+    Ok(())
+}
+
+fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    let json = serde_json::to_string_pretty(value)
+        .map_err(|e| Error::Render(format!("cannot encode statistics: {e}")))?;
+    image::write_bytes(path, format!("{json}\n").as_bytes())
+}
+
+fn run_merge(args: &MergeArgs) -> Result<()> {
+    let paths = merge::expand(&args.parts)?;
+    if args.missing {
+        let set = merge::Parts::read(&paths, args.tiles, true, |e| {
+            eprintln!("fuji: {e} (counted as missing)");
+        })?;
+        let missing = match (set.missing(), args.tiles) {
+            (Some(m), _) => m,
+            // No part yet: every piece of the cut is missing, whatever the image's size.
+            (None, Some(n)) => {
+                for k in 0..n {
+                    println!("{k}/{n}");
+                }
+                eprintln!("fuji: no part verifies: all {n} pieces are missing");
+                return Ok(());
+            }
+            (None, None) => {
+                return Err(Error::Argument {
+                    flag: "--missing",
+                    message: "no part verifies, so the image is unknown: name the cut with \
+                              --tiles N"
+                        .to_string(),
+                });
+            }
+        };
+        for line in missing.lines() {
+            println!("{line}");
+        }
+        if missing.is_empty() {
+            eprintln!("fuji: nothing is missing: the parts cover the image");
+        }
+        return Ok(());
+    }
+    let Some(output) = &args.output else {
+        return Err(Error::Argument {
+            flag: "--output",
+            message: "name the merged image".to_string(),
+        });
+    };
+    image::Format::of(output)?;
+    let mut outs: Vec<(&'static str, &Path)> = vec![("--output", output)];
+    if let Some(stats) = &args.stats {
+        outs.push(("--stats", stats));
+    }
+    let inputs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
+    fuji_harness::outputs::check(&outs, &inputs)?;
+    let (frame, mut report) = merge::merge(&paths, args.tiles)?;
+    image::write(output, &frame)?;
+    report.output = output.display().to_string();
+    println!(
+        "merged {} parts of {} ({}x{}) into {}",
+        report.parts.len(),
+        report.scene,
+        frame.width,
+        frame.height,
+        output.display()
+    );
+    if let Some(path) = &args.stats {
+        write_json(path, &report)?;
+    }
+    Ok(())
+}
+
+fn run_slurm(args: &SlurmArgs) -> Result<()> {
+    if args.scenes.len() > 1 {
+        let text = args.output.display().to_string();
+        if !text.contains("{frame}") && !text.contains("{scene}") {
+            return Err(Error::Argument {
+                flag: "--output",
+                message: format!(
+                    "{text}: with {} scenes, the output names each frame's image with {{frame}} \
+                     or {{scene}}",
+                    args.scenes.len()
+                ),
+            });
+        }
+    }
+    let frames: Vec<farm::Frame> = args
+        .scenes
+        .iter()
+        .enumerate()
+        .map(|(i, scene)| farm::Frame {
+            scene: scene.clone(),
+            output: farm::frame_output(&args.output, i, scene),
+        })
+        .collect();
+    // Every frame must load, its image must hold the pieces, and its output must be writable
+    // and distinct, before anything is queued.
+    let overrides = args.image.overrides();
+    let mut outs: Vec<(&'static str, &Path)> = Vec::new();
+    for f in &frames {
+        image::Format::of(&f.output)?;
+        let built = build::load(Some(&f.scene), &overrides)?;
+        region::pieces(built.settings.width, built.settings.height, args.tasks).map_err(
+            |message| Error::Argument {
+                flag: "--tasks",
+                message: format!("{}: {message}", f.scene.display()),
+            },
+        )?;
+        outs.push(("--output", &f.output));
+    }
+    let inputs: Vec<&Path> = args.scenes.iter().map(PathBuf::as_path).collect();
+    fuji_harness::outputs::check(&outs, &inputs)?;
+
+    let workdir = std::env::current_dir().map_err(|e| Error::Farm(format!("no work folder: {e}")))?;
+    let absolute = |p: &Path| if p.is_absolute() { p.to_path_buf() } else { workdir.join(p) };
+    let dir = args
+        .dir
+        .clone()
+        .unwrap_or_else(|| frames[0].output.with_extension("farm"));
+    let fuji = std::env::current_exe()
+        .map_err(|e| Error::Farm(format!("cannot find the fuji binary: {e}")))?;
+    let plan = farm::Plan {
+        frames,
+        tasks: args.tasks,
+        dir: absolute(&dir),
+        workdir: workdir.clone(),
+        fuji,
+        render_flags: args.image.flags(),
+        partition: args.partition.clone(),
+        time: args.time.clone(),
+        cpus_per_task: args.cpus_per_task,
+        name: "fuji".to_string(),
+    };
+    let (render_script, merge_script) = plan.write()?;
+    println!(
+        "wrote {} ({} tasks: {} frame(s) x {} pieces) and {}",
+        render_script.display(),
+        plan.frames.len() as u64 * u64::from(plan.tasks),
+        plan.frames.len(),
+        plan.tasks,
+        merge_script.display()
+    );
+    if args.submit {
+        let ids = farm::submit(&plan, &render_script, &merge_script, args.wait)?;
+        println!("submitted render array {} and merge {}", ids.render, ids.merge);
+        if args.wait {
+            for f in &plan.frames {
+                println!("merged {}", f.output.display());
+            }
+        }
     }
     Ok(())
 }
@@ -400,6 +802,8 @@ fn run(cli: &Cli) -> Result<()> {
         Some(Command::Compare(args)) => run_compare(args),
         Some(Command::Study(args)) => run_study(args),
         Some(Command::Rays(args)) => run_rays(args),
+        Some(Command::Merge(args)) => run_merge(args),
+        Some(Command::Farm(FarmCommand::Slurm(args))) => run_slurm(args),
     }
 }
 

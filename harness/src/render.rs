@@ -7,6 +7,7 @@
 //! their sum does not depend on order either.
 
 use crate::error::{Error, Result};
+use crate::region::Region;
 use fuji_kernel::raster::{self, TileBuffers};
 use fuji_kernel::render::{Tile, render_tile, render_tile_scanline, scanline_applies, tiles};
 use fuji_kernel::scene::Scene;
@@ -46,6 +47,17 @@ impl Frame {
         }
         let i = (y as usize * self.width as usize + x as usize) * 3;
         self.rgb.get(i..i + 3).map(|p| [p[0], p[1], p[2]])
+    }
+
+    /// Copies `part`, the pixels of `region`, into this frame.
+    pub fn paste_region(&mut self, region: &Region, part: &Frame) {
+        let tile = Tile {
+            x: region.x0,
+            y: region.y0,
+            width: part.width,
+            height: part.height,
+        };
+        self.paste(tile, &part.rgb);
     }
 
     fn paste(&mut self, tile: Tile, data: &[f32]) {
@@ -89,6 +101,8 @@ pub struct Options {
     pub progress: bool,
     /// How primary visibility is found.
     pub primary: Primary,
+    /// Render only this rectangle (the whole image for `None`); the frame is its size.
+    pub region: Option<Region>,
 }
 
 /// The static triangles each tile's samples may see, in triangle order: the bins of the scanline
@@ -181,10 +195,47 @@ fn render_one(
     Ok((buf, stats))
 }
 
-/// Renders the whole image of `scene`.
+/// The tiles of [`tiles`] at [`TILE_SIZE`] cut to `region`, each with its index among all the
+/// image's tiles (the index of its scanline bin). A pixel's value does not depend on the tile
+/// it is rendered in, so these give the region's part of the full render.
+pub fn region_tiles(width: u32, height: u32, region: &Region) -> Vec<(usize, Tile)> {
+    tiles(width, height, TILE_SIZE)
+        .enumerate()
+        .filter_map(|(i, t)| {
+            let whole = Region {
+                x0: t.x,
+                y0: t.y,
+                x1: t.x + t.width,
+                y1: t.y + t.height,
+            };
+            whole.intersection(region).map(|r| {
+                (
+                    i,
+                    Tile {
+                        x: r.x0,
+                        y: r.y0,
+                        width: r.width(),
+                        height: r.height(),
+                    },
+                )
+            })
+        })
+        .collect()
+}
+
+/// Renders the image of `scene`, or the region of `options` alone.
 pub fn render(scene: &Scene, options: &Options) -> Result<(Frame, RayStats)> {
     let settings = scene.settings();
-    let all: Vec<Tile> = tiles(settings.width, settings.height, TILE_SIZE).collect();
+    let region = options
+        .region
+        .unwrap_or(Region::whole(settings.width, settings.height));
+    region
+        .check(settings.width, settings.height)
+        .map_err(|message| Error::Argument {
+            flag: "--region",
+            message,
+        })?;
+    let all = region_tiles(settings.width, settings.height, &region);
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = options.threads {
         builder = builder.num_threads(n);
@@ -212,8 +263,7 @@ pub fn render(scene: &Scene, options: &Options) -> Result<(Frame, RayStats)> {
         .then(|| pool.install(|| bin_triangles(scene)));
     let rendered: Vec<(Tile, Vec<f32>, RayStats)> = pool.install(|| {
         all.par_iter()
-            .enumerate()
-            .map(|(index, &tile)| {
+            .map(|&(index, tile)| {
                 let (buf, stats) = render_one(scene, tile, index, bins.as_deref())?;
                 bar.inc(1);
                 Ok((tile, buf, stats))
@@ -222,10 +272,15 @@ pub fn render(scene: &Scene, options: &Options) -> Result<(Frame, RayStats)> {
     })?;
     bar.finish_and_clear();
 
-    let mut frame = Frame::new(settings.width, settings.height);
+    let mut frame = Frame::new(region.width(), region.height());
     let mut stats = RayStats::default();
     for (tile, buf, s) in &rendered {
-        frame.paste(*tile, buf);
+        let local = Tile {
+            x: tile.x - region.x0,
+            y: tile.y - region.y0,
+            ..*tile
+        };
+        frame.paste(local, buf);
         stats = stats + *s;
     }
     Ok((frame, stats))

@@ -4,10 +4,10 @@ use crate::accel::{BuiltGrid, GridStats};
 use fuji_kernel::motion::{Motion, MotionStats};
 use fuji_kernel::photon_tracing::PhotonStats;
 use fuji_kernel::stats::RayStats;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Rays by kind.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Rays {
     /// Camera rays.
     pub camera: u64,
@@ -35,6 +35,22 @@ impl From<RayStats> for Rays {
             diffuse: s.diffuse,
             photon: 0,
             total: s.total_rays(),
+        }
+    }
+}
+
+impl std::ops::Add for Rays {
+    type Output = Rays;
+
+    fn add(self, o: Rays) -> Rays {
+        Rays {
+            camera: self.camera + o.camera,
+            shadow: self.shadow + o.shadow,
+            reflection: self.reflection + o.reflection,
+            refraction: self.refraction + o.refraction,
+            diffuse: self.diffuse + o.diffuse,
+            photon: self.photon + o.photon,
+            total: self.total + o.total,
         }
     }
 }
@@ -117,6 +133,10 @@ pub struct Report {
     pub width: u32,
     /// Image height.
     pub height: u32,
+    /// The region rendered, when not the whole image.
+    pub region: Option<crate::region::Region>,
+    /// The piece `K/N` rendered, when one was.
+    pub piece: Option<crate::region::Piece>,
     /// Samples per pixel.
     pub spp: u32,
     /// Seed.
