@@ -654,6 +654,15 @@ fn run_slurm(args: &SlurmArgs) -> Result<()> {
         )?;
         outs.push(("--output", &f.output));
     }
+    // The merged images' folders are made now, so that the check below can try them.
+    for f in &frames {
+        if let Some(parent) = f.output.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).map_err(|source| Error::Write {
+                path: parent.to_path_buf(),
+                source,
+            })?;
+        }
+    }
     let inputs: Vec<&Path> = args.scenes.iter().map(PathBuf::as_path).collect();
     fuji_harness::outputs::check(&outs, &inputs)?;
 

@@ -109,6 +109,13 @@ pub struct Options {
 /// pass, one per tile of [`tiles`] at [`TILE_SIZE`]. Runs on the current `rayon` pool.
 pub fn bin_triangles(scene: &Scene) -> Vec<Vec<u32>> {
     let s = scene.settings();
+    bin_triangles_in(scene, &Region::whole(s.width, s.height))
+}
+
+/// [`bin_triangles`], filling only the bins of tiles that hold a pixel of `region` (the others
+/// stay empty).
+pub fn bin_triangles_in(scene: &Scene, region: &Region) -> Vec<Vec<u32>> {
+    let s = scene.settings();
     let cols = s.width.div_ceil(TILE_SIZE) as usize;
     let rows = s.height.div_ceil(TILE_SIZE) as usize;
     let mut bins = vec![Vec::new(); cols * rows];
@@ -121,6 +128,15 @@ pub fn bin_triangles(scene: &Scene) -> Vec<Vec<u32>> {
         let Some([x0, y0, x1, y1]) = rect else {
             continue;
         };
+        // Inclusive pixel bounds, cut to the region.
+        let (x0, y0) = (x0.max(region.x0), y0.max(region.y0));
+        let (x1, y1) = (
+            x1.min(region.x1.saturating_sub(1)),
+            y1.min(region.y1.saturating_sub(1)),
+        );
+        if x0 > x1 || y0 > y1 {
+            continue;
+        }
         for ty in (y0 / TILE_SIZE) as usize..=(y1 / TILE_SIZE) as usize {
             for tx in (x0 / TILE_SIZE) as usize..=(x1 / TILE_SIZE) as usize {
                 if let Some(bin) = bins.get_mut(ty * cols + tx) {
@@ -260,7 +276,7 @@ pub fn render(scene: &Scene, options: &Options) -> Result<(Frame, RayStats)> {
     let bins = options
         .primary
         .uses_scanline(scene)
-        .then(|| pool.install(|| bin_triangles(scene)));
+        .then(|| pool.install(|| bin_triangles_in(scene, &region)));
     let rendered: Vec<(Tile, Vec<f32>, RayStats)> = pool.install(|| {
         all.par_iter()
             .map(|&(index, tile)| {
