@@ -79,7 +79,10 @@ impl Plan {
         opt(format!("--chdir={}", self.workdir.display()));
         opt(format!(
             "--output={}",
-            self.dir.join("logs").join(format!("{kind}-%A_%a.log")).display()
+            self.dir
+                .join("logs")
+                .join(format!("{kind}-%A_%a.log"))
+                .display()
         ));
         opt("--ntasks=1".to_string());
         if kind == "render" {
@@ -92,10 +95,7 @@ impl Plan {
             opt(format!("--time={t}"));
         }
         s.push_str("set -euo pipefail\n");
-        s.push_str(&format!(
-            "FUJI=${{FUJI:-{}}}\n",
-            quote_path(&self.fuji)
-        ));
+        s.push_str(&format!("FUJI=${{FUJI:-{}}}\n", quote_path(&self.fuji)));
         s
     }
 
@@ -356,7 +356,11 @@ mod tests {
 
     #[test]
     fn frame_outputs_follow_the_pattern() {
-        let o = frame_output(Path::new("out/{scene}-{frame}.exr"), 7, Path::new("s/shot.toml"));
+        let o = frame_output(
+            Path::new("out/{scene}-{frame}.exr"),
+            7,
+            Path::new("s/shot.toml"),
+        );
         assert_eq!(o, PathBuf::from("out/shot-0007.exr"));
     }
 }

@@ -109,7 +109,10 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
 
 /// Writes `path` atomically: `fill` writes a temporary file in the same folder, which then
 /// replaces `path`.
-pub(crate) fn write_atomic(path: &Path, fill: impl FnOnce(&Path) -> Result<(), String>) -> Result<()> {
+pub(crate) fn write_atomic(
+    path: &Path,
+    fill: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),

@@ -4,11 +4,11 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use fuji_harness::accel::Accels;
 use fuji_harness::build::{self, Overrides};
 use fuji_harness::error::{Error, Result};
+use fuji_harness::part::{self, PartMeta, PartSettings, PartStats};
+use fuji_harness::region::{self, Piece, Region};
 use fuji_harness::render::{self, Options, Primary};
 use fuji_harness::stats::{Memory, MotionReport, PhotonReport, Rays, Report, Times};
 use fuji_harness::sweep::{self, Study};
-use fuji_harness::part::{self, PartMeta, PartSettings, PartStats};
-use fuji_harness::region::{self, Piece, Region};
 use fuji_harness::{DEFAULT_SCENE, compare, farm, image, knobs, merge};
 use fuji_kernel::accel::Accel;
 use fuji_kernel::motion::Stages;
@@ -400,12 +400,16 @@ fn run_render(args: &RenderArgs) -> Result<()> {
             })?;
             Some(r)
         }
-        (None, Some(piece)) => Some(piece.region(width, height).map_err(|message| {
-            Error::Argument {
-                flag: "--tile",
-                message,
-            }
-        })?),
+        (None, Some(piece)) => {
+            Some(
+                piece
+                    .region(width, height)
+                    .map_err(|message| Error::Argument {
+                        flag: "--tile",
+                        message,
+                    })?,
+            )
+        }
         (None, None) => None,
     };
     let primary = args.image.primary();
@@ -666,8 +670,15 @@ fn run_slurm(args: &SlurmArgs) -> Result<()> {
     let inputs: Vec<&Path> = args.scenes.iter().map(PathBuf::as_path).collect();
     fuji_harness::outputs::check(&outs, &inputs)?;
 
-    let workdir = std::env::current_dir().map_err(|e| Error::Farm(format!("no work folder: {e}")))?;
-    let absolute = |p: &Path| if p.is_absolute() { p.to_path_buf() } else { workdir.join(p) };
+    let workdir =
+        std::env::current_dir().map_err(|e| Error::Farm(format!("no work folder: {e}")))?;
+    let absolute = |p: &Path| {
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            workdir.join(p)
+        }
+    };
     let dir = args
         .dir
         .clone()
@@ -697,7 +708,10 @@ fn run_slurm(args: &SlurmArgs) -> Result<()> {
     );
     if args.submit {
         let ids = farm::submit(&plan, &render_script, &merge_script, args.wait)?;
-        println!("submitted render array {} and merge {}", ids.render, ids.merge);
+        println!(
+            "submitted render array {} and merge {}",
+            ids.render, ids.merge
+        );
         if args.wait {
             for f in &plan.frames {
                 println!("merged {}", f.output.display());

@@ -196,10 +196,7 @@ pub fn write(path: &Path, meta: &PartMeta, frame: &Frame) -> Result<()> {
     let text = Text::new_or_none(&record).ok_or_else(|| fail("unencodable record".into()))?;
     let position = |v: u32| i32::try_from(v).map_err(|_| fail("image too large".into()));
     let (x0, y0) = (position(r.x0)?, position(r.y0)?);
-    let full = (
-        meta.settings.width as usize,
-        meta.settings.height as usize,
-    );
+    let full = (meta.settings.width as usize, meta.settings.height as usize);
     crate::image::write_atomic(path, |tmp| {
         let w = frame.width as usize;
         let channels = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
@@ -302,7 +299,14 @@ fn read_record(path: &Path) -> Result<Record> {
     }
     let r = meta.region;
     let wanted = (r.x0, r.y0, r.x1, r.y1);
-    if window(data) != (wanted.0.into(), wanted.1.into(), wanted.2.into(), wanted.3.into()) {
+    if window(data)
+        != (
+            wanted.0.into(),
+            wanted.1.into(),
+            wanted.2.into(),
+            wanted.3.into(),
+        )
+    {
         return Err(fail(format!(
             "its data window {:?} is not the region {r} of its record",
             window(data)

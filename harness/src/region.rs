@@ -248,7 +248,15 @@ mod tests {
                 y1: 4
             })
         );
-        for bad in ["", "1,2,3", "1,2,3,4,5", "a,b,c,d", "-1,0,2,2", "3,0,3,4", "4,0,3,4"] {
+        for bad in [
+            "",
+            "1,2,3",
+            "1,2,3,4,5",
+            "a,b,c,d",
+            "-1,0,2,2",
+            "3,0,3,4",
+            "4,0,3,4",
+        ] {
             assert!(bad.parse::<Region>().is_err(), "{bad}");
         }
         assert_eq!("3/7".parse::<Piece>(), Ok(Piece { index: 3, count: 7 }));

@@ -91,9 +91,18 @@ fn tiles_and_regions_merge_into_the_bytes_of_one_render() {
         args.extend(parts(d, &scene, 5, &["--threads", "1"]));
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         ok(d, &[&args[..], &["-o", "merged.exr"]].concat());
-        ok(d, &[&args[..], &["-o", "merged.png", "--stats", "m.json"]].concat());
-        assert!(same_bytes(&d.join("full.exr"), &d.join("merged.exr")), "{name}: EXR");
-        assert!(same_bytes(&d.join("full.png"), &d.join("merged.png")), "{name}: PNG");
+        ok(
+            d,
+            &[&args[..], &["-o", "merged.png", "--stats", "m.json"]].concat(),
+        );
+        assert!(
+            same_bytes(&d.join("full.exr"), &d.join("merged.exr")),
+            "{name}: EXR"
+        );
+        assert!(
+            same_bytes(&d.join("full.png"), &d.join("merged.png")),
+            "{name}: PNG"
+        );
         let stats: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(d.join("m.json")).unwrap()).unwrap();
         assert_eq!(stats["parts"].as_array().unwrap().len(), 5);
@@ -116,11 +125,20 @@ fn tiles_and_regions_merge_into_the_bytes_of_one_render() {
     ok(d, &["render", &scene, "-o", "full.exr"]);
     let regions = d.join("regions");
     std::fs::create_dir(&regions).unwrap();
-    for (i, r) in ["0,0,50,20", "50,0,96,20", "0,20,13,64", "13,20,96,64"].iter().enumerate() {
-        ok(&regions, &["render", &scene, "--region", r, "-o", &format!("r{i}.exr")]);
+    for (i, r) in ["0,0,50,20", "50,0,96,20", "0,20,13,64", "13,20,96,64"]
+        .iter()
+        .enumerate()
+    {
+        ok(
+            &regions,
+            &["render", &scene, "--region", r, "-o", &format!("r{i}.exr")],
+        );
     }
     ok(d, &["merge", "regions", "-o", "merged.exr"]);
-    assert!(same_bytes(&d.join("full.exr"), &d.join("merged.exr")), "dof regions");
+    assert!(
+        same_bytes(&d.join("full.exr"), &d.join("merged.exr")),
+        "dof regions"
+    );
 }
 
 #[test]
@@ -134,7 +152,12 @@ fn a_rerun_task_skips_its_verified_part_and_redoes_any_other() {
     assert!(again.contains("skipped"), "{again}");
     assert_eq!(std::fs::read(d.join("p.exr")).unwrap(), before);
     // Another seed is another part: rendered again, over the old one.
-    let other = fuji(d, &["render", &scene, "--tile", "1/3", "--seed", "9", "-o", "p.exr"]);
+    let other = fuji(
+        d,
+        &[
+            "render", &scene, "--tile", "1/3", "--seed", "9", "-o", "p.exr",
+        ],
+    );
     assert!(other.status.success());
     assert!(String::from_utf8_lossy(&other.stderr).contains("rendering it again"));
     assert!(std::fs::read(d.join("p.exr")).unwrap() != before);
@@ -161,9 +184,15 @@ fn missing_lists_the_pieces_left_to_render() {
     assert_eq!(listed, "1/4 0,16,96,32\n3/4 0,48,96,64\n");
     // With no part yet, the named cut is all missing.
     std::fs::create_dir(d.join("empty")).unwrap();
-    assert_eq!(ok(d, &["merge", "--missing", "--tiles", "3", "empty"]), "0/3\n1/3\n2/3\n");
+    assert_eq!(
+        ok(d, &["merge", "--missing", "--tiles", "3", "empty"]),
+        "0/3\n1/3\n2/3\n"
+    );
     // Regions: the uncovered rectangles.
-    ok(d, &["render", &scene, "--region", "0,0,96,10", "-o", "r.exr"]);
+    ok(
+        d,
+        &["render", &scene, "--region", "0,0,96,10", "-o", "r.exr"],
+    );
     assert_eq!(ok(d, &["merge", "--missing", "r.exr"]), "0,10,96,64\n");
     refused(
         d,
@@ -180,9 +209,18 @@ fn bad_regions_and_pieces_are_one_line_errors() {
     let scene = golden("shadows");
     let out = d.join("p.exr");
     let render = |flag: &str, value: &str, needles: &[&str]| {
-        refused(d, &["render", &scene, flag, value, "-o", "p.exr"], needles, &out);
+        refused(
+            d,
+            &["render", &scene, flag, value, "-o", "p.exr"],
+            needles,
+            &out,
+        );
     };
-    render("--region", "0,0,97,64", &["--region", "leaves the 96 x 64 image"]);
+    render(
+        "--region",
+        "0,0,97,64",
+        &["--region", "leaves the 96 x 64 image"],
+    );
     render("--region", "0,0,96,65", &["leaves the 96 x 64 image"]);
     render("--region", "10,0,10,64", &["empty or inverted"]);
     render("--region", "20,0,10,64", &["empty or inverted"]);
@@ -190,7 +228,11 @@ fn bad_regions_and_pieces_are_one_line_errors() {
     render("--tile", "4/4", &["does not exist"]);
     render("--tile", "0/0", &["0 pieces"]);
     render("--tile", "1", &["expected K/N"]);
-    render("--tile", "0/6145", &["more than the 96 x 64 image has pixels"]);
+    render(
+        "--tile",
+        "0/6145",
+        &["more than the 96 x 64 image has pixels"],
+    );
     refused(
         d,
         &["render", &scene, "--tile", "0/2", "-o", "p.png"],
@@ -207,10 +249,35 @@ fn foreign_damaged_and_overlapping_parts_are_named() {
     let out = d.join("out.exr");
     ok(d, &["render", &scene, "--tile", "0/2", "-o", "a.exr"]);
     ok(d, &["render", &scene, "--tile", "1/2", "-o", "b.exr"]);
-    ok(d, &["render", &scene, "--tile", "1/2", "--seed", "9", "-o", "seed.exr"]);
-    ok(d, &["render", &scene, "--tile", "1/2", "--spp", "1", "-o", "spp.exr"]);
-    ok(d, &["render", &golden("mirrors"), "--tile", "1/2", "--seed", "5", "-o", "other.exr"]);
-    ok(d, &["render", &scene, "--region", "0,20,96,40", "-o", "over.exr"]);
+    ok(
+        d,
+        &[
+            "render", &scene, "--tile", "1/2", "--seed", "9", "-o", "seed.exr",
+        ],
+    );
+    ok(
+        d,
+        &[
+            "render", &scene, "--tile", "1/2", "--spp", "1", "-o", "spp.exr",
+        ],
+    );
+    ok(
+        d,
+        &[
+            "render",
+            &golden("mirrors"),
+            "--tile",
+            "1/2",
+            "--seed",
+            "5",
+            "-o",
+            "other.exr",
+        ],
+    );
+    ok(
+        d,
+        &["render", &scene, "--region", "0,20,96,40", "-o", "over.exr"],
+    );
     ok(d, &["render", &scene, "-o", "plain.exr"]);
     let merge = |b: &str, needles: &[&str]| {
         refused(d, &["merge", "a.exr", b, "-o", "out.exr"], needles, &out);
@@ -228,7 +295,12 @@ fn foreign_damaged_and_overlapping_parts_are_named() {
         &["a.exr", "piece 0/2 is not a piece of 3"],
         &out,
     );
-    refused(d, &["merge", "a.exr", "b.exr", "-o", "a.exr"], &["input"], &d.join("none"));
+    refused(
+        d,
+        &["merge", "a.exr", "b.exr", "-o", "a.exr"],
+        &["input"],
+        &d.join("none"),
+    );
 
     let good = std::fs::read(d.join("b.exr")).unwrap();
     // Truncated.
@@ -263,8 +335,19 @@ fn farm_slurm_writes_a_render_array_and_a_dependent_merge() {
     let printed = ok(
         d,
         &[
-            "farm", "slurm", &scene, "--tasks", "6", "-o", "out/frame.exr", "--spp", "2",
-            "--partition", "batch", "--time", "10:00",
+            "farm",
+            "slurm",
+            &scene,
+            "--tasks",
+            "6",
+            "-o",
+            "out/frame.exr",
+            "--spp",
+            "2",
+            "--partition",
+            "batch",
+            "--time",
+            "10:00",
         ],
     );
     assert!(printed.contains("6 tasks"), "{printed}");
@@ -280,28 +363,65 @@ fn farm_slurm_writes_a_render_array_and_a_dependent_merge() {
     // An animation: one task per frame and piece.
     let printed = ok(
         d,
-        &["farm", "slurm", &scene, &golden("mirrors"), "--tasks", "3", "-o", "anim/{scene}.png"],
+        &[
+            "farm",
+            "slurm",
+            &scene,
+            &golden("mirrors"),
+            "--tasks",
+            "3",
+            "-o",
+            "anim/{scene}.png",
+        ],
     );
-    assert!(printed.contains("6 tasks: 2 frame(s) x 3 pieces"), "{printed}");
+    assert!(
+        printed.contains("6 tasks: 2 frame(s) x 3 pieces"),
+        "{printed}"
+    );
     let merge = std::fs::read_to_string(d.join("anim/shadows.farm/merge.sbatch")).unwrap();
     assert!(merge.contains("'anim/mirrors.png'"), "{merge}");
 
     let none = d.join("nothing");
     refused(
         d,
-        &["farm", "slurm", &scene, &golden("mirrors"), "--tasks", "3", "-o", "nothing/x.exr"],
+        &[
+            "farm",
+            "slurm",
+            &scene,
+            &golden("mirrors"),
+            "--tasks",
+            "3",
+            "-o",
+            "nothing/x.exr",
+        ],
         &["{frame}"],
         &none,
     );
     refused(
         d,
-        &["farm", "slurm", &scene, "--tasks", "7000", "-o", "nothing/x.exr"],
+        &[
+            "farm",
+            "slurm",
+            &scene,
+            "--tasks",
+            "7000",
+            "-o",
+            "nothing/x.exr",
+        ],
         &["more than the 96 x 64 image has pixels"],
         &none,
     );
     refused(
         d,
-        &["farm", "slurm", &scene, "--tasks", "0", "-o", "nothing/x.exr"],
+        &[
+            "farm",
+            "slurm",
+            &scene,
+            "--tasks",
+            "0",
+            "-o",
+            "nothing/x.exr",
+        ],
         &["--tasks"],
         &none,
     );
