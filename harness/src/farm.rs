@@ -4,8 +4,9 @@
 //! piece (task `t` renders piece `t mod N` of frame `t div N` with `fuji render --tile`), and
 //! `merge.sbatch`, an array of one task per frame that runs `fuji merge` once every render task
 //! has succeeded (`--dependency=afterok`, and `--kill-on-invalid-dep` so that a failed render
-//! cancels the merge instead of leaving it pending forever). Parts go to `parts/FRAME/`, logs to
-//! `logs/`. The scripts run in the folder they were written from, so scene files and meshes are
+//! cancels the merge instead of leaving it pending forever). Parts go to `parts/FRAME/`, named
+//! with the cut (`tile-000003-of-8.exr`), so a folder reused for another cut keeps the parts
+//! apart; logs go to `logs/`. The scripts run in the folder they were written from, so scene files and meshes are
 //! found at the same relative paths on every node.
 //!
 //! Tasks are idempotent: a rerun skips a part that is already rendered and verifies, so an array
@@ -153,8 +154,8 @@ impl Plan {
         ));
         s.push_str(&format!(
             "frame=${{SLURM_ARRAY_TASK_ID:?}}\n\
-             exec \"$FUJI\" merge \"${{PARTS[$frame]}}\" --tiles {n} -o \"${{OUTS[$frame]}}\" \
-             --stats \"${{STATS[$frame]}}\"\n",
+             exec \"$FUJI\" merge \"${{PARTS[$frame]}}\"/tile-*-of-{n}.exr --tiles {n} \
+             -o \"${{OUTS[$frame]}}\" --stats \"${{STATS[$frame]}}\"\n",
             n = self.tasks
         ));
         s
@@ -350,7 +351,7 @@ mod tests {
         assert!(render.contains(" '--spp' '8'\n"));
         let merge = p.merge_script();
         assert!(merge.contains("#SBATCH --array=0-1\n"), "{merge}");
-        assert!(merge.contains("--tiles 4"));
+        assert!(merge.contains("/tile-*-of-4.exr --tiles 4"), "{merge}");
         assert!(merge.contains("'out/b.exr'"));
     }
 

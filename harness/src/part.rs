@@ -14,7 +14,7 @@
 
 use crate::build::Built;
 use crate::error::{Error, Result};
-use crate::region::{Piece, Region, pieces};
+use crate::region::{Piece, Region};
 use crate::render::Frame;
 use crate::stats::Rays;
 use serde::{Deserialize, Serialize};
@@ -274,6 +274,15 @@ fn read_record(path: &Path) -> Result<Record> {
         )));
     }
     let s = &meta.settings;
+    let pixels = u64::from(s.width) * u64::from(s.height);
+    if pixels > crate::build::MAX_PIXELS {
+        return Err(fail(format!(
+            "its record claims a {} x {} image, above the limit of {} pixels",
+            s.width,
+            s.height,
+            crate::build::MAX_PIXELS
+        )));
+    }
     meta.region
         .check(s.width, s.height)
         .map_err(|e| fail(format!("its record is inconsistent: {e}")))?;
@@ -313,10 +322,7 @@ fn read_record(path: &Path) -> Result<Record> {
         )));
     }
     if let Some(piece) = meta.piece {
-        let expected = pieces(s.width, s.height, piece.count)
-            .ok()
-            .and_then(|p| p.get(piece.index as usize).copied());
-        if expected != Some(r) {
+        if piece.region(s.width, s.height).ok() != Some(r) {
             return Err(fail(format!(
                 "its record calls it piece {piece}, which is not the region {r}"
             )));

@@ -149,9 +149,8 @@ impl FromStr for Piece {
 impl Piece {
     /// The region of this piece in a `width x height` image; see [`pieces`].
     pub fn region(&self, width: u32, height: u32) -> Result<Region, String> {
-        pieces(width, height, self.count)?
-            .get(self.index as usize)
-            .copied()
+        check_count(width, height, self.count)?;
+        piece_region(width, height, self.count, self.index)
             .ok_or_else(|| format!("piece {self} does not exist"))
     }
 }
@@ -169,6 +168,13 @@ fn split(first: u32, len: u32, parts: u32, i: u32) -> (u32, u32) {
 /// size by at most a factor of about `(q + 1) / q` for `q = count / height`. Every pixel is in
 /// exactly one piece. Refused when there are more pieces than pixels.
 pub fn pieces(width: u32, height: u32, count: u32) -> Result<Vec<Region>, String> {
+    check_count(width, height, count)?;
+    Ok((0..count)
+        .filter_map(|k| piece_region(width, height, count, k))
+        .collect())
+}
+
+fn check_count(width: u32, height: u32, count: u32) -> Result<(), String> {
     if count == 0 {
         return Err("the image cannot be cut into 0 pieces".to_string());
     }
@@ -177,19 +183,23 @@ pub fn pieces(width: u32, height: u32, count: u32) -> Result<Vec<Region>, String
             "{count} pieces are more than the {width} x {height} image has pixels"
         ));
     }
-    let bands = count.min(height);
-    let mut out = Vec::with_capacity(count as usize);
-    for b in 0..bands {
-        let (y0, y1) = split(0, height, bands, b);
-        // This band's share of the pieces.
-        let (p0, p1) = split(0, count, bands, b);
-        let n = p1 - p0;
-        for c in 0..n {
-            let (x0, x1) = split(0, width, n, c);
-            out.push(Region { x0, y0, x1, y1 });
-        }
+    Ok(())
+}
+
+/// Piece `index` of [`pieces`], computed alone (no list of all pieces is built).
+fn piece_region(width: u32, height: u32, count: u32, index: u32) -> Option<Region> {
+    if index >= count || check_count(width, height, count).is_err() {
+        return None;
     }
-    Ok(out)
+    let bands = count.min(height);
+    // The band whose share of the pieces holds `index`: the last `b` whose first piece,
+    // floor(b * count / bands), is at most `index`.
+    let b = ((u64::from(index) + 1) * u64::from(bands) - 1) / u64::from(count);
+    let b = u32::try_from(b).ok()?;
+    let (y0, y1) = split(0, height, bands, b);
+    let (p0, p1) = split(0, count, bands, b);
+    let (x0, x1) = split(0, width, p1 - p0, index - p0);
+    Some(Region { x0, y0, x1, y1 })
 }
 
 #[cfg(test)]
@@ -225,6 +235,21 @@ mod tests {
                     // Bands: heights differ by one row at most.
                     assert!(hi - lo <= u64::from(w), "{w}x{h} in {n}: {sizes:?}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn pieces_follow_each_other_in_rows_then_columns() {
+        for (w, h, n) in [(5, 3, 7), (96, 64, 7), (96, 64, 69), (3, 2, 6), (7, 1, 7)] {
+            let p = pieces(w, h, n).unwrap();
+            // In order: row by row, left to right, each band's pieces side by side.
+            for pair in p.windows(2) {
+                let (a, b) = (pair[0], pair[1]);
+                assert!(
+                    (b.y0 == a.y0 && b.x0 == a.x1) || (b.y0 == a.y1 && b.x0 == 0),
+                    "{w}x{h} in {n}: {a} then {b}"
+                );
             }
         }
     }
