@@ -351,3 +351,69 @@ pub fn read(path: &Path) -> Result<(PartMeta, Frame)> {
     }
     Ok((meta, frame))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn meta(width: u32, height: u32, region: Region) -> PartMeta {
+        PartMeta {
+            format: FORMAT.to_string(),
+            fuji: "0".to_string(),
+            scene: "scènes/ünï.toml".to_string(),
+            digest: "ab".repeat(32),
+            settings: PartSettings {
+                width,
+                height,
+                spp: 1,
+                seed: 2,
+                primary: "ray".to_string(),
+            },
+            region,
+            piece: None,
+            stats: PartStats {
+                render_ms: 0.1 + 0.2,
+                ..PartStats::default()
+            },
+        }
+    }
+
+    #[test]
+    fn a_part_reads_back_exactly_and_any_path_survives() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("p.exr");
+        let region = Region {
+            x0: 3,
+            y0: 1,
+            x1: 5,
+            y1: 4,
+        };
+        let frame = Frame {
+            width: 2,
+            height: 3,
+            rgb: (0..18).map(|i| i as f32 * 0.1 - 0.5).collect(),
+        };
+        let m = meta(9, 7, region);
+        write(&path, &m, &frame).unwrap();
+        let (back, pixels) = read(&path).unwrap();
+        assert_eq!(back, m);
+        let bits = |f: &Frame| f.rgb.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&pixels), bits(&frame));
+    }
+
+    #[test]
+    fn a_record_claiming_a_huge_image_is_refused_before_any_pixel() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("p.exr");
+        let one = Region {
+            x0: 0,
+            y0: 0,
+            x1: 1,
+            y1: 1,
+        };
+        let frame = Frame::new(1, 1);
+        write(&path, &meta(100_000, 100_000, one), &frame).unwrap();
+        let err = read_meta(&path).unwrap_err().to_string();
+        assert!(err.contains("above the limit"), "{err}");
+    }
+}
