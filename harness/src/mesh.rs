@@ -56,7 +56,7 @@ pub fn load_obj(path: &Path) -> Result<Mesh, String> {
         ignore_points: true,
         ignore_lines: true,
     };
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
+    let bytes = crate::input::read(path, crate::input::Kind::Mesh)?;
     if let Err(e) = std::str::from_utf8(&bytes) {
         return Err(format!(
             "not an OBJ text file (invalid UTF-8 at byte {})",

@@ -851,3 +851,49 @@ fn non_finite_samples_are_warned_about() {
         stderr(&o)
     );
 }
+
+/// Mesh and scene paths that are not regular files, or are too large, fail at once.
+#[test]
+fn fifos_devices_and_oversized_inputs_fail_before_reading() {
+    let (dir, _) = scene("");
+    let d = dir.path();
+    let fifo = d.join("mesh.obj");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    let mesh_scene =
+        |path: &str| format!("{CAMERA}[[objects]]\nshape = \"mesh\"\npath = \"{path}\"\n");
+    let run = |body: &str, envs: &[(&str, &str)]| {
+        std::fs::write(d.join("scene.toml"), body).unwrap();
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_fuji"));
+        cmd.current_dir(d)
+            .args(["render", "scene.toml", "--width", "8", "--height", "8"]);
+        for (k, v) in envs {
+            cmd.env(k, v);
+        }
+        let start = std::time::Instant::now();
+        let out = cmd.output().unwrap();
+        assert!(start.elapsed().as_secs() < 30, "took {:?}", start.elapsed());
+        assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+        stderr(&out)
+    };
+    if made.is_ok_and(|s| s.success()) {
+        let err = run(&mesh_scene("mesh.obj"), &[]);
+        assert!(err.contains("it is a FIFO"), "{err}");
+    }
+    let err = run(&mesh_scene("/dev/zero"), &[]);
+    assert!(err.contains("it is a device"), "{err}");
+    // A mesh above the limit, made small for the test.
+    std::fs::write(d.join("big.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let err = run(&mesh_scene("big.obj"), &[("FUJI_MAX_MESH_BYTES", "10")]);
+    assert!(err.contains("above the limit of 10 bytes"), "{err}");
+    assert!(err.contains("FUJI_MAX_MESH_BYTES"), "{err}");
+    // A sparse scene file far above the limit: refused from its size, nothing allocated.
+    let big = d.join("huge.toml");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(2 << 30)
+        .unwrap();
+    let out = fuji(d, &["render", "huge.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("above the limit"), "{}", stderr(&out));
+    assert!(!d.join("fuji.png").exists());
+}

@@ -21,9 +21,11 @@ pub struct Source {
 impl Source {
     /// Reads the scene file at `path`.
     pub fn read(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Read {
-            path: path.to_path_buf(),
-            source,
+        let bytes = crate::input::read(path, crate::input::Kind::Scene).map_err(|message| {
+            Error::SceneWhole {
+                path: path.to_path_buf(),
+                message,
+            }
         })?;
         let text = String::from_utf8(bytes).map_err(|e| Error::Scene {
             location: Location::of_offset(path, "", 0),
