@@ -103,6 +103,8 @@ pub struct Options {
     pub primary: Primary,
     /// Render only this rectangle (the whole image for `None`); the frame is its size.
     pub region: Option<Region>,
+    /// The most bytes of scanline buffers per worker ([`SCANLINE_BUDGET`] for `None`).
+    pub scanline_budget: Option<usize>,
 }
 
 /// The static triangles each tile's samples may see, in triangle order: the bins of the scanline
@@ -184,30 +186,127 @@ pub fn traced_visibility(scene: &Scene) -> Result<Vec<u32>> {
     Ok(all)
 }
 
+/// Bytes the scanline pass keeps per camera sample: its position, depth and visible triangle.
+const SCANLINE_BYTES_PER_SAMPLE: usize = 16 + 8 + 4;
+
+/// The most bytes of scanline buffers one worker holds. A tile whose samples need more is
+/// rasterized in strips (a pixel does not depend on the tile it is rendered in), so a render at
+/// any sample count needs a bounded amount of memory per thread.
+pub const SCANLINE_BUDGET: usize = 16 << 20;
+
+/// `tile` cut into strips of at most `pixels` pixels: bands of whole rows, or pieces of one row
+/// when a row holds more.
+fn strips(tile: Tile, pixels: usize) -> Vec<Tile> {
+    let pixels = pixels.max(1);
+    let (w, h) = (tile.width as usize, tile.height as usize);
+    if w * h <= pixels {
+        return vec![tile];
+    }
+    let mut out = Vec::new();
+    if pixels >= w {
+        let rows = (pixels / w) as u32;
+        let mut y = 0;
+        while y < tile.height {
+            let height = rows.min(tile.height - y);
+            out.push(Tile {
+                y: tile.y + y,
+                height,
+                ..tile
+            });
+            y += height;
+        }
+    } else {
+        let cols = pixels as u32;
+        for row in 0..tile.height {
+            let mut x = 0;
+            while x < tile.width {
+                let width = cols.min(tile.width - x);
+                out.push(Tile {
+                    x: tile.x + x,
+                    y: tile.y + row,
+                    width,
+                    height: 1,
+                });
+                x += width;
+            }
+        }
+    }
+    out
+}
+
+/// A zeroed vector of `n` values, or an error naming what it was for if memory is short.
+fn zeroed<T: Clone + Default>(n: usize, what: &str) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| {
+        Error::Render(format!(
+            "cannot allocate {} bytes for {what}",
+            n.saturating_mul(std::mem::size_of::<T>())
+        ))
+    })?;
+    v.resize(n, T::default());
+    Ok(v)
+}
+
 /// Renders one tile (the `index`-th of [`tiles`]) into a fresh buffer.
 fn render_one(
     scene: &Scene,
     tile: Tile,
     index: usize,
     bins: Option<&[Vec<u32>]>,
+    budget: usize,
 ) -> Result<(Vec<f32>, RayStats)> {
-    let mut buf = vec![0.0f32; tile.buffer_len()];
-    let stats = match bins {
-        None => render_tile(scene, tile, &mut buf),
-        Some(bins) => {
-            let n = raster::buffer_len(&tile, scene.settings().spp);
-            let (mut samples, mut depth, mut visible) =
-                (vec![[0i64; 2]; n], vec![0.0f64; n], vec![0u32; n]);
-            let mut buffers = TileBuffers {
-                samples: &mut samples,
-                depth: &mut depth,
-                visible: &mut visible,
-            };
-            let candidates = bins.get(index).map_or(&[][..], Vec::as_slice);
-            render_tile_scanline(scene, tile, candidates, &mut buffers, &mut buf)
+    let fail = |e: fuji_kernel::render::RenderError| Error::Render(format!("{e}"));
+    let mut buf = zeroed::<f32>(tile.buffer_len(), "a tile")?;
+    let Some(bins) = bins else {
+        let stats = render_tile(scene, tile, &mut buf).map_err(fail)?;
+        return Ok((buf, stats));
+    };
+    let spp = scene.settings().spp.max(1) as usize;
+    let per_pixel = spp * SCANLINE_BYTES_PER_SAMPLE;
+    let pieces = strips(tile, budget / per_pixel);
+    let largest = pieces
+        .iter()
+        .map(|t| raster::buffer_len(t, scene.settings().spp))
+        .max()
+        .unwrap_or(0);
+    let mut samples = zeroed::<[i64; 2]>(largest, "scanline samples")?;
+    let mut depth = zeroed::<f64>(largest, "scanline depths")?;
+    let mut visible = zeroed::<u32>(largest, "scanline visibility")?;
+    let candidates = bins.get(index).map_or(&[][..], Vec::as_slice);
+    if let [only] = pieces.as_slice() {
+        let mut buffers = TileBuffers {
+            samples: &mut samples,
+            depth: &mut depth,
+            visible: &mut visible,
+        };
+        let stats =
+            render_tile_scanline(scene, *only, candidates, &mut buffers, &mut buf).map_err(fail)?;
+        return Ok((buf, stats));
+    }
+    let mut stats = RayStats::default();
+    let mut strip = Vec::new();
+    for piece in pieces {
+        let n = raster::buffer_len(&piece, scene.settings().spp);
+        let mut buffers = TileBuffers {
+            samples: &mut samples[..n],
+            depth: &mut depth[..n],
+            visible: &mut visible[..n],
+        };
+        strip.clear();
+        strip.resize(piece.buffer_len(), 0.0);
+        stats = stats
+            + render_tile_scanline(scene, piece, candidates, &mut buffers, &mut strip)
+                .map_err(fail)?;
+        // Into the tile's buffer, row by row.
+        let w = piece.width as usize * 3;
+        for (row, src) in strip.chunks_exact(w).enumerate() {
+            let y = (piece.y - tile.y) as usize + row;
+            let start = (y * tile.width as usize + (piece.x - tile.x) as usize) * 3;
+            if let Some(dst) = buf.get_mut(start..start + w) {
+                dst.copy_from_slice(src);
+            }
         }
     }
-    .map_err(|e| Error::Render(format!("{e}")))?;
     Ok((buf, stats))
 }
 
@@ -280,7 +379,8 @@ pub fn render(scene: &Scene, options: &Options) -> Result<(Frame, RayStats)> {
     let rendered: Vec<(Tile, Vec<f32>, RayStats)> = pool.install(|| {
         all.par_iter()
             .map(|&(index, tile)| {
-                let (buf, stats) = render_one(scene, tile, index, bins.as_deref())?;
+                let budget = options.scanline_budget.unwrap_or(SCANLINE_BUDGET);
+                let (buf, stats) = render_one(scene, tile, index, bins.as_deref(), budget)?;
                 bar.inc(1);
                 Ok((tile, buf, stats))
             })
@@ -288,7 +388,11 @@ pub fn render(scene: &Scene, options: &Options) -> Result<(Frame, RayStats)> {
     })?;
     bar.finish_and_clear();
 
-    let mut frame = Frame::new(region.width(), region.height());
+    let mut frame = Frame {
+        width: region.width(),
+        height: region.height(),
+        rgb: zeroed(region.pixels() as usize * 3, "the image")?,
+    };
     let mut stats = RayStats::default();
     for (tile, buf, s) in &rendered {
         let local = Tile {
@@ -300,4 +404,32 @@ pub fn render(scene: &Scene, options: &Options) -> Result<(Frame, RayStats)> {
         stats = stats + *s;
     }
     Ok((frame, stats))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strips_cover_a_tile_once_within_their_size() {
+        let tile = Tile {
+            x: 32,
+            y: 16,
+            width: 16,
+            height: 11,
+        };
+        for pixels in [0, 1, 5, 16, 40, 176, 1000] {
+            let s = strips(tile, pixels);
+            let mut seen = vec![0u8; 16 * 11];
+            for t in &s {
+                assert!(s.len() == 1 || t.width as usize * t.height as usize <= pixels.max(1));
+                for y in t.y..t.y + t.height {
+                    for x in t.x..t.x + t.width {
+                        seen[((y - 16) * 16 + (x - 32)) as usize] += 1;
+                    }
+                }
+            }
+            assert!(seen.iter().all(|&n| n == 1), "{pixels}: {s:?}");
+        }
+    }
 }

@@ -211,3 +211,34 @@ fn scanline_renders_do_not_depend_on_threads() {
     };
     assert!(render_with(1) == render_with(3));
 }
+
+/// A tile whose scanline buffers would pass the per-worker budget is rasterized in strips, down
+/// to single pixels: the same bits as whole tiles.
+#[test]
+fn strips_of_a_tile_render_its_bits() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../golden/shadows.toml");
+    let built = Source::read(&path)
+        .unwrap()
+        .build(&Overrides {
+            width: Some(40),
+            height: Some(28),
+            ..Overrides::default()
+        })
+        .unwrap();
+    let accels = Accels::build(&built, true).unwrap();
+    let scene = accels.scene(&built).unwrap();
+    let render = |budget| {
+        let options = Options {
+            primary: Primary::Scanline,
+            scanline_budget: budget,
+            ..Options::default()
+        };
+        render::render(&scene, &options).unwrap().0.rgb
+    };
+    let whole = render(None);
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    // One byte: a pixel per strip; and strips of a few rows.
+    for budget in [1, 28 * 4 * 16 * 3] {
+        assert_eq!(bits(&render(Some(budget))), bits(&whole), "budget {budget}");
+    }
+}
