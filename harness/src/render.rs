@@ -420,7 +420,7 @@ mod tests {
         };
         for pixels in [0, 1, 5, 16, 40, 176, 1000] {
             let s = strips(tile, pixels);
-            let mut seen = vec![0u8; 16 * 11];
+            let mut seen = [0u8; 16 * 11];
             for t in &s {
                 assert!(s.len() == 1 || t.width as usize * t.height as usize <= pixels.max(1));
                 for y in t.y..t.y + t.height {
