@@ -465,6 +465,7 @@ fn run_render(args: &RenderArgs) -> Result<()> {
             progress: true,
             primary,
             region,
+            ..Options::default()
         },
     )?;
     let render_ms = ms(start);
