@@ -2,7 +2,8 @@
 //!
 //! Writes are atomic: the image goes to a temporary file in the destination folder, which is
 //! renamed over the destination only when complete, so an interrupted render never leaves a
-//! truncated image behind.
+//! truncated image behind (and the temporary file is removed on interruption: see
+//! [`interrupt`](crate::interrupt)).
 
 use crate::error::{Error, Result};
 use crate::render::Frame;
@@ -131,6 +132,7 @@ pub(crate) fn write_atomic(
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
     let tmp = builder.tempfile_in(&dir).map_err(write_error)?;
+    let _pending = crate::interrupt::Pending::new(tmp.path());
     fill(tmp.path()).map_err(|e| image_error(path, e))?;
     tmp.as_file().sync_all().map_err(write_error)?;
     tmp.persist(path).map_err(|e| write_error(e.error))?;

@@ -8,6 +8,7 @@
 //! - [`format`](mod@format): the TOML scene format (serde), with positions for every error.
 //! - [`accel`]: the Fuji grid built in harness-owned storage, and its statistics.
 //! - [`build`]: from a parsed scene to the kernel's triangles, shading, materials and lights.
+//! - [`interrupt`]: SIGINT and SIGTERM remove the temporary files of writes in progress.
 //! - [`input`]: input files read with bounds: regular files only, sizes checked first.
 //! - [`mesh`]: Wavefront OBJ loading through `tobj`, checked.
 //! - [`render`]: parallel tile rendering with `rayon` and an `indicatif` progress bar.
@@ -33,6 +34,7 @@ pub mod farm;
 pub mod format;
 pub mod image;
 pub mod input;
+pub mod interrupt;
 pub mod knobs;
 pub mod merge;
 pub mod mesh;

@@ -864,6 +864,9 @@ fn run_rays(args: &RaysArgs) -> Result<()> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(e) = fuji_harness::interrupt::install() {
+        eprintln!("fuji: warning: {e}");
+    }
     match run(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -897,3 +897,33 @@ fn fifos_devices_and_oversized_inputs_fail_before_reading() {
     assert!(stderr(&out).contains("above the limit"), "{}", stderr(&out));
     assert!(!d.join("fuji.png").exists());
 }
+
+/// Ctrl-C (or a scheduler's SIGTERM) in the middle of a render: status 130, and neither the
+/// image nor a temporary file is left in the output folder.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_render_leaves_nothing_behind() {
+    for signal in ["-INT", "-TERM"] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_fuji"))
+            .current_dir(dir.path())
+            .args([
+                "render", "--width", "1280", "--height", "720", "--spp", "256", "-o", "out.exr",
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(800));
+        let sent = Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        let out = child.wait_with_output().unwrap();
+        assert_eq!(out.status.code(), Some(130), "{signal}: {}", stderr(&out));
+        assert!(stderr(&out).contains("interrupted"), "{}", stderr(&out));
+        let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert!(left.is_empty(), "{signal}: left {left:?}");
+    }
+}
