@@ -905,7 +905,7 @@ fn fifos_devices_and_oversized_inputs_fail_before_reading() {
 fn an_interrupted_render_leaves_nothing_behind() {
     for signal in ["-INT", "-TERM"] {
         let dir = tempfile::tempdir().unwrap();
-        let mut child = Command::new(env!("CARGO_BIN_EXE_fuji"))
+        let child = Command::new(env!("CARGO_BIN_EXE_fuji"))
             .current_dir(dir.path())
             .args([
                 "render", "--width", "1280", "--height", "720", "--spp", "256", "-o", "out.exr",
