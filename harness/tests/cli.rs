@@ -927,3 +927,23 @@ fn an_interrupted_render_leaves_nothing_behind() {
         assert!(left.is_empty(), "{signal}: left {left:?}");
     }
 }
+
+/// Coordinates past 1e18 are an error naming the object or the camera, not triangles that
+/// vanish; a primitive moved there, a camera or a light placed there alike.
+#[test]
+fn coordinates_beyond_the_traced_range_are_refused() {
+    assert_refused(
+        &format!(
+            "{CAMERA}[[objects]]\nshape = \"cube\"\ntransform = {{ translate = [2e19, 0, 0] }}\n"
+        ),
+        &["scene.toml:5:9", "coordinate of 2e19", "up to 1e18"],
+    );
+    assert_refused(
+        "[camera]\nposition = [0, 0, 3e19]\nlook_at = [0, 0, 0]\n",
+        &["camera: position", "1e18"],
+    );
+    assert_refused(
+        &format!("{CAMERA}[[lights]]\nposition = [0, -5e18, 0]\nintensity = [1, 1, 1]\n"),
+        &["light 1: position"],
+    );
+}

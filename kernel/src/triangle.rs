@@ -201,7 +201,16 @@ impl ShearedRay {
         let cz = self.sz * c.z;
         let t_scaled = u * az + v * bz + w * cz;
         let inv = 1.0 / det;
-        let t = t_scaled * inv;
+        let mut t = t_scaled * inv;
+        if !t_scaled.is_finite() {
+            // Far from the origin (coordinates past about 1e12) the scaled distance, a cubic in
+            // the coordinates, overflows f32 although the distance itself does not: compute it
+            // in f64. Only rays that would otherwise miss take this path.
+            let scaled = f64::from(u) * f64::from(az)
+                + f64::from(v) * f64::from(bz)
+                + f64::from(w) * f64::from(cz);
+            t = (scaled / f64::from(det)) as f32;
+        }
         // Written so that a NaN `t` fails.
         if !(t > self.tmin && t < self.tmax && t.is_finite()) {
             return None;

@@ -310,3 +310,27 @@ fn interval_is_open() {
     let zero_dir = Ray::new(Vec3::new(0.2, 0.2, 1.0), Vec3::ZERO);
     assert!(intersect(&zero_dir, &tri, 0).is_none());
 }
+
+/// Far from the origin the triangle test still finds the hit: up to the harness's limit of 1e18
+/// the same triangle, scaled, is hit at the scaled distance with the same barycentrics, where
+/// the scaled distance (a cubic in the coordinates) would overflow `f32` past about 1e12.
+#[test]
+fn huge_coordinates_are_hit_at_the_scaled_distance() {
+    for e in [0, 6, 12, 13, 15, 17, 18] {
+        let s = 10f32.powi(e);
+        let tri = Triangle::new(
+            Vec3::new(-s, -s, 0.0),
+            Vec3::new(s, -s, 0.0),
+            Vec3::new(0.0, s, 0.0),
+        );
+        let ray = Ray::new(Vec3::new(0.1 * s, 0.0, 3.0 * s), Vec3::new(0.0, 0.0, -1.0));
+        let hit = intersect(&ray, &tri, 0).unwrap_or_else(|| panic!("1e{e}: missed"));
+        assert!((hit.t / s - 3.0).abs() < 1e-5, "1e{e}: t = {}", hit.t);
+        let b = hit.b;
+        assert!(
+            (b[0] - 0.2).abs() < 1e-5 && (b[1] - 0.3).abs() < 1e-5,
+            "1e{e}: {b:?}"
+        );
+        assert_finite(&hit);
+    }
+}

@@ -1,7 +1,7 @@
 //! The objects of a scene file turned into triangles: primitives and meshes, posed by their
 //! transforms, static or moving (a pose per key), counted against the triangle limit first.
 
-use super::{DEFAULT_SUBDIVISIONS, MAX_TRIANGLES, vec3};
+use super::{DEFAULT_SUBDIVISIONS, MAX_COORDINATE, MAX_TRIANGLES, vec3};
 use super::{MotionParts, Source};
 use crate::error::{Error, Result};
 use crate::format::{self, ObjectDef, Shape, TransformDef};
@@ -99,6 +99,29 @@ impl Geometry {
     }
 
     pub(super) fn add(&mut self, object: &ObjectDef, material: u32, src: &Source) -> Result<()> {
+        let before = (self.triangles.len(), self.motion.keys.len());
+        self.add_unchecked(object, material, src)?;
+        let placed = self.triangles[before.0..]
+            .iter()
+            .chain(&self.motion.keys[before.1..]);
+        let largest = placed
+            .flat_map(|t| t.v)
+            .map(|v| v.abs().max_element())
+            .fold(0.0f32, f32::max);
+        if largest > MAX_COORDINATE {
+            return Err(src.at(
+                object.shape.span(),
+                format!(
+                    "this object reaches a coordinate of {largest:e}; fuji traces coordinates up \
+                     to {MAX_COORDINATE:e} in magnitude (beyond, products of coordinates overflow \
+                     32-bit floats and triangles would vanish): scale the scene down"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn add_unchecked(&mut self, object: &ObjectDef, material: u32, src: &Source) -> Result<()> {
         let transform = object.transform.as_ref().map_or(&IDENTITY, |t| t.get_ref());
         let Some(motion) = &object.motion else {
             let pose = Pose {

@@ -41,6 +41,9 @@ use std::path::Path;
 pub const MAX_PIXELS: u64 = 1 << 26;
 /// The most triangles a scene may have.
 pub const MAX_TRIANGLES: usize = 1 << 26;
+/// The largest coordinate magnitude of a placed vertex: squares of coordinate differences must
+/// stay finite in `f32` for the watertight triangle test (`(2e18)^2 = 4e36 < f32::MAX`).
+pub const MAX_COORDINATE: f32 = 1e18;
 /// The icosphere subdivision level used when a scene does not give one.
 pub const DEFAULT_SUBDIVISIONS: u32 = 2;
 
@@ -103,6 +106,22 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
     };
 
     let c = &file.camera;
+    let far = |p: [f32; 3]| p.iter().any(|v| v.abs() > MAX_COORDINATE);
+    let too_far = |what: &str| {
+        src.whole(format!(
+            "{what} is beyond the largest coordinate fuji traces, {MAX_COORDINATE:e} in \
+             magnitude: scale the scene down"
+        ))
+    };
+    if far(c.position.0) {
+        return Err(too_far("camera: position"));
+    }
+    if far(c.look_at.0) {
+        return Err(too_far("camera: look_at"));
+    }
+    if let Some(i) = file.lights.iter().position(|l| far(l.position.0)) {
+        return Err(too_far(&format!("light {}: position", i + 1)));
+    }
     let shutter = [c.shutter.get_ref()[0].0, c.shutter.get_ref()[1].0];
     let camera = Camera::look_at(
         vec3(c.position.0),
