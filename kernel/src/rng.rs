@@ -87,7 +87,12 @@ mod tests {
     const CHI2_255_DOF: f64 = 361.0;
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(24))]
+        #![proptest_config(ProptestConfig {
+            failure_persistence: Some(Box::new(
+                proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_MANIFEST_DIR"), "/../target/proptest-regressions/kernel-rng.txt")),
+            )),
+            ..ProptestConfig::with_cases(24)
+        })]
 
         #[test]
         fn uniform_over_samples(seed in any::<u64>(), pixel in any::<u32>(), dim in 0u32..64) {

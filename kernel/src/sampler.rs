@@ -361,6 +361,12 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
+        #![proptest_config(ProptestConfig {
+            failure_persistence: Some(Box::new(
+                proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_MANIFEST_DIR"), "/../target/proptest-regressions/kernel-sampler.txt")),
+            )),
+            ..ProptestConfig::default()
+        })]
         #[test]
         fn permute_is_a_permutation(len in 1u32..600, key in any::<u32>()) {
             let mut seen = [false; 600];

@@ -48,7 +48,12 @@ fn ray() -> impl Strategy<Value = Ray> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(ProptestConfig {
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/garbage.proptest-regressions")),
+        )),
+        ..ProptestConfig::with_cases(256)
+    })]
 
     #[test]
     fn intersection_and_brute_force(tris in prop::collection::vec(tri(), 0..12), r in ray()) {

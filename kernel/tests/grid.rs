@@ -116,6 +116,12 @@ fn cell() -> impl Strategy<Value = Cell> {
 }
 
 proptest! {
+    #![proptest_config(ProptestConfig {
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_TARGET_TMPDIR"), "/proptest-regressions/kernel-grid.txt")),
+        )),
+        ..ProptestConfig::default()
+    })]
     /// Storage that the fill pass did not write (indices out of range, nested grids that point
     /// at themselves, zero resolutions) never makes the walk panic or loop.
     #[test]

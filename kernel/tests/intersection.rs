@@ -39,7 +39,12 @@ fn assert_finite(hit: &Hit) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(512))]
+    #![proptest_config(ProptestConfig {
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_TARGET_TMPDIR"), "/proptest-regressions/kernel-intersection.txt")),
+        )),
+        ..ProptestConfig::with_cases(512)
+    })]
 
     #[test]
     fn any_hit_agrees_with_closest_hit(tris in prop::collection::vec(triangle(), 1..40), ray in ray()) {

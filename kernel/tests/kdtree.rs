@@ -79,6 +79,12 @@ fn left_size_is_that_of_a_complete_tree() {
 }
 
 proptest! {
+    #![proptest_config(ProptestConfig {
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/kdtree.proptest-regressions")),
+        )),
+        ..ProptestConfig::default()
+    })]
     #[test]
     fn build_is_a_balanced_kd_tree_and_a_permutation(v in photons()) {
         let mut tree = v.clone();

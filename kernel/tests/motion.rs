@@ -144,7 +144,12 @@ fn dist(a: Vec3, b: Vec3) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(512))]
+    #![proptest_config(ProptestConfig {
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/motion.proptest-regressions")),
+        )),
+        ..ProptestConfig::with_cases(512)
+    })]
 
     /// Both spheres hold the triangle built at any time, overshooting splines included.
     #[test]

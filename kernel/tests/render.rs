@@ -110,7 +110,12 @@ fn render_whole(scene: &Scene) -> Vec<f32> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(16))]
+    #![proptest_config(ProptestConfig {
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_TARGET_TMPDIR"), "/proptest-regressions/kernel-render.txt")),
+        )),
+        ..ProptestConfig::with_cases(16)
+    })]
 
     /// Tiles of any size, rendered in any order, compose into the same bits as one big tile.
     #[test]

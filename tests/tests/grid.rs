@@ -154,7 +154,12 @@ fn interval() -> impl Strategy<Value = (f32, f32)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(ProptestConfig {
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_TARGET_TMPDIR"), "/proptest-regressions/tests-grid.txt")),
+        )),
+        ..ProptestConfig::with_cases(1000)
+    })]
 
     #[test]
     fn bunny_random_rays(u in prop::array::uniform6(0.0f32..1.0), i in interval()) {
@@ -278,7 +283,12 @@ fn soup(n: usize, seed: u64, spread: f32, size: f32) -> Vec<Triangle> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(ProptestConfig {
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_TARGET_TMPDIR"), "/proptest-regressions/tests-grid.txt")),
+        )),
+        ..ProptestConfig::with_cases(48)
+    })]
 
     /// Random soups of random sizes with random grid parameters.
     #[test]

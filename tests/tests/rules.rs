@@ -62,3 +62,45 @@ fn the_scan_finds_what_it_looks_for() {
     assert!(!offending("kernel", &["pub fn render_tile("]).is_empty());
     assert!(offending("kernel", &["is how the kernel says"]).is_empty());
 }
+
+/// A failing property test records its case under `target/`, not in the work tree: every
+/// `proptest!` block in the workspace names its regression file, under `target/` or one of the
+/// committed files of cases that matter (which a new failure of those tests extends).
+#[test]
+fn property_tests_keep_their_regressions_under_target() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut files = Vec::new();
+    for dir in [
+        "kernel/src",
+        "kernel/tests",
+        "harness/src",
+        "harness/tests",
+        "tests/tests",
+    ] {
+        sources(&root.join(dir), &mut files);
+    }
+    files.sort();
+    let mut blocks = 0;
+    let mut bare = Vec::new();
+    for file in &files {
+        let text = std::fs::read_to_string(file).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (n, line) in lines.iter().enumerate() {
+            if line.trim() != "proptest! {" {
+                continue;
+            }
+            blocks += 1;
+            let head = lines[n..(n + 8).min(lines.len())].join("\n");
+            let committed = head.contains(".proptest-regressions\")");
+            let under_target = head.contains("/proptest-regressions/");
+            if !(head.contains("FileFailurePersistence::Direct") && (committed || under_target)) {
+                bare.push(format!("{}:{}", file.display(), n + 1));
+            }
+        }
+    }
+    assert!(blocks >= 10, "the scan finds the property tests ({blocks})");
+    assert!(
+        bare.is_empty(),
+        "proptest! blocks that would write beside the sources: {bare:#?}"
+    );
+}
