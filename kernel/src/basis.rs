@@ -47,12 +47,13 @@ impl Basis {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
     use proptest::prelude::*;
 
     proptest! {
         #![proptest_config(ProptestConfig {
-            failure_persistence: Some(Box::new(
+            failure_persistence: Some(std::boxed::Box::new(
                 proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_MANIFEST_DIR"), "/../target/proptest-regressions/kernel-basis.txt")),
             )),
             ..ProptestConfig::default()

@@ -67,6 +67,7 @@ impl Stream {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
     use proptest::prelude::*;
 
@@ -88,7 +89,7 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig {
-            failure_persistence: Some(Box::new(
+            failure_persistence: Some(std::boxed::Box::new(
                 proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_MANIFEST_DIR"), "/../target/proptest-regressions/kernel-rng.txt")),
             )),
             ..ProptestConfig::with_cases(24)

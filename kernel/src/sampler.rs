@@ -309,6 +309,7 @@ impl PixelSampler {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
 
     /// Space and time are sampled jointly: per pixel, the times of its samples fill the strata
@@ -362,7 +363,7 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig {
-            failure_persistence: Some(Box::new(
+            failure_persistence: Some(std::boxed::Box::new(
                 proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_MANIFEST_DIR"), "/../target/proptest-regressions/kernel-sampler.txt")),
             )),
             ..ProptestConfig::default()
