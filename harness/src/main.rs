@@ -386,6 +386,9 @@ fn run_render(args: &RenderArgs) -> Result<()> {
     let start = Instant::now();
     let built = build::load(args.scene.as_deref(), &overrides)?;
     let load_ms = ms(start);
+    for w in &built.warnings {
+        eprintln!("fuji: warning: {w}");
+    }
     let scene_name = args
         .scene
         .as_deref()

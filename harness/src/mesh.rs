@@ -3,9 +3,24 @@
 //! All models of a file are merged; faces are triangulated; positions and normals share one index
 //! (`single_index`). Every position and normal must be finite and every index in range, and the
 //! file must hold at least one face.
+//!
+//! The materials of the file's MTL library are mapped to fuji's (see [`map_material`]); a
+//! library that cannot be read leaves its faces grey with a warning, and textures are reported
+//! as ignored.
 
 use fuji_kernel::Vec3;
-use std::path::Path;
+use fuji_kernel::material::Material;
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
+
+/// A material of a mesh's MTL library, mapped to fuji's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MtlMaterial {
+    /// Its name in the library.
+    pub name: String,
+    /// What fuji renders.
+    pub material: Material,
+}
 
 /// An indexed triangle mesh in object space.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -16,6 +31,123 @@ pub struct Mesh {
     pub normals: Vec<Vec3>,
     /// Triangles as indices into `positions`.
     pub faces: Vec<[u32; 3]>,
+    /// Per face, its material's index in `materials`, if the file gave it one.
+    pub face_materials: Vec<Option<u32>>,
+    /// The materials of the file's MTL library.
+    pub materials: Vec<MtlMaterial>,
+    /// What was read but not used, or could not be read, one line each.
+    pub warnings: Vec<String>,
+}
+
+fn unit3(material: &str, key: &str, v: [f32; 3]) -> Result<Vec3, String> {
+    if v.iter().all(|c| (0.0..=1.0).contains(c)) {
+        Ok(Vec3::from_array(v))
+    } else {
+        Err(format!(
+            "material '{material}': {key} {} {} {} is outside 0..1",
+            v[0], v[1], v[2]
+        ))
+    }
+}
+
+fn unit(material: &str, key: &str, v: f32) -> Result<f32, String> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("material '{material}': {key} {v} is outside 0..1"))
+    }
+}
+
+/// Maps an MTL material to fuji's:
+///
+/// - `Kd` is the diffuse albedo (fuji's default grey without it);
+/// - `illum 3` makes `Ks` a mirror reflectance;
+/// - an opacity below 1 (`d`, or `Tr` = 1 - d) or `illum` 4, 6 or 7 makes it glass of index
+///   `Ni` (1.5 without it) and transmittance `Tf` (without it, 1 - opacity, or white for an
+///   opaque `illum` 4, 6 or 7); an opacity below 1 scales the diffuse albedo by the opacity, and
+///   `illum` 4, 6 or 7 leave no diffuse part (the Fresnel term reflects).
+///
+/// Colours and opacities outside 0..1 and an index that is not positive are errors.
+pub fn map_material(m: &tobj::Material) -> Result<Material, String> {
+    let name = m.name.as_str();
+    let floats = |key: &str| -> Result<Option<Vec<f32>>, String> {
+        m.unknown_param
+            .get(key)
+            .map(|text| {
+                text.split_whitespace()
+                    .map(|w| w.parse::<f32>())
+                    .collect::<Result<Vec<f32>, _>>()
+                    .map_err(|_| format!("material '{name}': {key} `{text}` is not a number"))
+            })
+            .transpose()
+    };
+    let mut diffuse = match m.diffuse {
+        Some(kd) => unit3(name, "Kd", kd)?,
+        None => Material::DEFAULT.diffuse,
+    };
+    let illum = m.illumination_model;
+    let mirror = match (illum, m.specular) {
+        (Some(3), Some(ks)) => unit3(name, "Ks", ks)?,
+        _ => Vec3::ZERO,
+    };
+    let tr = match floats("Tr")?.as_deref() {
+        None => None,
+        Some([t]) => Some(unit(name, "Tr", *t)?),
+        Some(_) => return Err(format!("material '{name}': Tr takes one number")),
+    };
+    let opacity = match (m.dissolve, tr) {
+        (Some(d), _) => unit(name, "d", d)?,
+        (None, Some(t)) => 1.0 - t,
+        (None, None) => 1.0,
+    };
+    let dielectric = matches!(illum, Some(4 | 6 | 7));
+    let mut material = Material {
+        diffuse,
+        mirror,
+        ..Material::DEFAULT
+    };
+    if opacity < 1.0 || dielectric {
+        let ior = m.optical_density.unwrap_or(1.5);
+        if !(ior.is_finite() && ior > 0.0) {
+            return Err(format!(
+                "material '{name}': Ni {ior} is not a positive index"
+            ));
+        }
+        let transmission = match floats("Tf")?.as_deref() {
+            None if opacity < 1.0 => Vec3::splat(1.0 - opacity),
+            None => Vec3::ONE,
+            Some([t]) => Vec3::splat(unit(name, "Tf", *t)?),
+            Some([r, g, b]) => unit3(name, "Tf", [*r, *g, *b])?,
+            Some(_) => return Err(format!("material '{name}': Tf takes one or three numbers")),
+        };
+        diffuse = if dielectric {
+            Vec3::ZERO
+        } else {
+            diffuse * opacity
+        };
+        material = Material {
+            diffuse,
+            transmission,
+            ior,
+            ..material
+        };
+    }
+    Ok(material)
+}
+
+/// The textures `m` names, which fuji does not use.
+fn textures(m: &tobj::Material) -> Vec<String> {
+    [
+        ("map_Ka", &m.ambient_texture),
+        ("map_Kd", &m.diffuse_texture),
+        ("map_Ks", &m.specular_texture),
+        ("bump", &m.normal_texture),
+        ("map_Ns", &m.shininess_texture),
+        ("map_d", &m.dissolve_texture),
+    ]
+    .into_iter()
+    .filter_map(|(key, t)| t.as_ref().map(|t| format!("{key} {t}")))
+    .collect()
 }
 
 /// Appends the triples of `flat` to `out` as vectors, refusing a non-finite one.
@@ -65,12 +197,43 @@ pub fn load_obj(path: &Path) -> Result<Mesh, String> {
     }
     // A UTF-8 byte-order mark is not part of the first statement (tobj would drop that line).
     let text = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
-    // Materials are not used: a missing .mtl must not fail the load.
-    let (models, _materials) = tobj::load_obj_buf(&mut &text[..], &options, |_| {
-        Ok((Vec::new(), Default::default()))
+    let dir = path
+        .parent()
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+    // A library that cannot be read leaves its faces grey: a missing .mtl must not fail the load.
+    let warnings = RefCell::new(Vec::new());
+    let (models, materials) = tobj::load_obj_buf(&mut &text[..], &options, |lib| {
+        let lib_path = dir.join(lib);
+        let read = crate::input::read(&lib_path, crate::input::Kind::Mesh)
+            .and_then(|b| tobj::load_mtl_buf(&mut &b[..]).map_err(|e| format!("invalid MTL: {e}")));
+        read.or_else(|e| {
+            warnings.borrow_mut().push(format!(
+                "material library {}: {e}; its faces are grey",
+                lib_path.display()
+            ));
+            Ok((Vec::new(), Default::default()))
+        })
     })
     .map_err(|e| format!("invalid OBJ: {e}"))?;
-    let mut mesh = Mesh::default();
+    let materials = materials.unwrap_or_default();
+    let mut mesh = Mesh {
+        warnings: warnings.into_inner(),
+        ..Mesh::default()
+    };
+    let mut ignored = Vec::new();
+    for m in &materials {
+        mesh.materials.push(MtlMaterial {
+            name: m.name.clone(),
+            material: map_material(m)?,
+        });
+        ignored.extend(textures(m));
+    }
+    if !ignored.is_empty() {
+        mesh.warnings.push(format!(
+            "textures are ignored ({}); the materials' colours are used",
+            ignored.join(", ")
+        ));
+    }
     for model in &models {
         let m = &model.mesh;
         if m.positions.len() % 3 != 0 || m.indices.len() % 3 != 0 {
@@ -102,6 +265,11 @@ pub fn load_obj(path: &Path) -> Result<Mesh, String> {
                 *slot = base + i;
             }
             mesh.faces.push(face);
+            let material = m
+                .material_id
+                .filter(|&i| i < mesh.materials.len())
+                .and_then(|i| u32::try_from(i).ok());
+            mesh.face_materials.push(material);
         }
     }
     // A file whose models do not all carry normals gets computed normals throughout.
@@ -145,5 +313,102 @@ mod tests {
             let err = load(format!("{tri}{body}").as_bytes()).unwrap_err();
             assert!(err.contains(what) && err.contains("out of bounds"), "{err}");
         }
+    }
+
+    fn mtl(text: &str) -> tobj::Material {
+        let (mut m, _) = tobj::load_mtl_buf(&mut text.as_bytes()).unwrap();
+        m.remove(0)
+    }
+
+    #[test]
+    fn mtl_materials_map_to_diffuse_mirror_and_glass() {
+        let red = map_material(&mtl("newmtl a\nKd 0.8 0.1 0.1\n")).unwrap();
+        assert_eq!(red.diffuse, Vec3::new(0.8, 0.1, 0.1));
+        assert_eq!((red.mirror, red.transmission), (Vec3::ZERO, Vec3::ZERO));
+        // Ks is a mirror only under illum 3.
+        let shiny = map_material(&mtl("newmtl a\nKd 0.2 0.2 0.2\nKs 0.5 0.5 0.5\n")).unwrap();
+        assert_eq!(shiny.mirror, Vec3::ZERO);
+        let mirror =
+            map_material(&mtl("newmtl a\nKd 0.2 0.2 0.2\nKs 0.5 0.6 0.7\nillum 3\n")).unwrap();
+        assert_eq!(mirror.mirror, Vec3::new(0.5, 0.6, 0.7));
+        // Glass: illum 7 with Ni, no diffuse part, white without Tf.
+        let glass = map_material(&mtl("newmtl g\nKd 0.5 0.5 0.5\nNi 1.33\nillum 7\n")).unwrap();
+        assert_eq!(
+            (glass.ior, glass.diffuse, glass.transmission),
+            (1.33, Vec3::ZERO, Vec3::ONE)
+        );
+        let tinted = map_material(&mtl("newmtl g\nillum 4\nTf 0.9 1 0.8\n")).unwrap();
+        assert_eq!(
+            (tinted.ior, tinted.transmission),
+            (1.5, Vec3::new(0.9, 1.0, 0.8))
+        );
+        // d and Tr below opacity 1: glass whose diffuse part is scaled by the opacity.
+        for text in [
+            "newmtl h\nKd 0.5 0.5 0.5\nd 0.25\n",
+            "newmtl h\nKd 0.5 0.5 0.5\nTr 0.75\n",
+        ] {
+            let m = map_material(&mtl(text)).unwrap();
+            assert_eq!(m.diffuse, Vec3::splat(0.125), "{text}");
+            assert_eq!(m.transmission, Vec3::splat(0.75), "{text}");
+        }
+        // No Kd: fuji's grey.
+        assert_eq!(map_material(&mtl("newmtl e\n")).unwrap(), Material::DEFAULT);
+    }
+
+    #[test]
+    fn bad_mtl_values_are_named() {
+        for (text, needle) in [
+            ("newmtl x\nKd 1.5 0 0\n", "Kd 1.5 0 0 is outside 0..1"),
+            ("newmtl x\nd 2\n", "d 2 is outside"),
+            ("newmtl x\nTr abc\n", "Tr `abc` is not a number"),
+            (
+                "newmtl x\nillum 7\nNi -1\n",
+                "Ni -1 is not a positive index",
+            ),
+            (
+                "newmtl x\nillum 7\nTf 1 1\n",
+                "Tf takes one or three numbers",
+            ),
+        ] {
+            let err = map_material(&mtl(text)).unwrap_err();
+            assert!(
+                err.contains("material 'x'") && err.contains(needle),
+                "{err}"
+            );
+        }
+    }
+
+    #[test]
+    fn faces_take_their_library_materials_and_textures_are_reported() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("m.mtl"),
+            "newmtl red\nKd 1 0 0\nmap_Kd red.png\nnewmtl steel\nKs 0.9 0.9 0.9\nillum 3\n",
+        )
+        .unwrap();
+        let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nusemtl red\nf 1 2 3\n\
+                   usemtl steel\nf 2 4 3\n";
+        std::fs::write(dir.path().join("m.obj"), obj).unwrap();
+        let mesh = load_obj(&dir.path().join("m.obj")).unwrap();
+        assert_eq!(mesh.materials.len(), 2);
+        let names: Vec<&str> = mesh
+            .face_materials
+            .iter()
+            .map(|m| mesh.materials[m.unwrap() as usize].name.as_str())
+            .collect();
+        assert_eq!(names, ["red", "steel"]);
+        assert_eq!(mesh.materials[1].material.mirror, Vec3::splat(0.9));
+        assert_eq!(mesh.warnings.len(), 1, "{:?}", mesh.warnings);
+        assert!(
+            mesh.warnings[0].contains("map_Kd red.png"),
+            "{:?}",
+            mesh.warnings
+        );
+
+        // Without its library the mesh loads grey, with a warning.
+        std::fs::remove_file(dir.path().join("m.mtl")).unwrap();
+        let grey = load_obj(&dir.path().join("m.obj")).unwrap();
+        assert!(grey.materials.is_empty() && grey.face_materials.iter().all(Option::is_none));
+        assert!(grey.warnings[0].contains("m.mtl") && grey.warnings[0].contains("grey"));
     }
 }

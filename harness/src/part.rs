@@ -140,8 +140,21 @@ impl std::fmt::Write for HashWriter<'_> {
 /// shortest round-trip decimal form, which names each value exactly.
 pub fn scene_digest(built: &Built) -> String {
     let mut h = Sha256::new();
-    // Formatting into a hash cannot fail.
-    let _ = write!(HashWriter(&mut h), "{built:?}");
+    let b = built;
+    // Every field that reaches a pixel (not the warnings). Formatting into a hash cannot fail.
+    let _ = write!(
+        HashWriter(&mut h),
+        "{:?}{:?}{:?}{:?}{:?}{:?}{:?}{:?}{:?}",
+        b.triangles,
+        b.shading,
+        b.materials,
+        b.lights,
+        b.camera,
+        b.settings,
+        b.grid,
+        b.photons,
+        b.motion
+    );
     hex(&h.finalize())
 }
 

@@ -20,7 +20,8 @@ pub struct Built {
     pub triangles: Vec<Triangle>,
     /// One entry per triangle.
     pub shading: Vec<Shading>,
-    /// Materials: the scene's, sorted by name, then the default grey.
+    /// Materials: the scene's, sorted by name, then the default grey, then those of meshes' MTL
+    /// libraries.
     pub materials: Vec<Material>,
     /// Lights.
     pub lights: Vec<Light>,
@@ -34,6 +35,9 @@ pub struct Built {
     pub photons: PhotonSettings,
     /// Moving triangles; scene triangle `triangles.len() + i` is MB triangle `i`.
     pub motion: MotionParts,
+    /// What the scene's files held that fuji does not use, one line each (for the user; no
+    /// part of the image).
+    pub warnings: Vec<String>,
 }
 
 impl Built {

@@ -30,6 +30,14 @@ pub(super) struct Geometry {
     pub(super) motion: MotionParts,
     /// The twist of the pose being added, radians per unit of height.
     twist: Option<f32>,
+    /// The scene's index of the first material taken from an MTL library.
+    pub(super) mtl_base: u32,
+    /// The materials taken from MTL libraries, in the order first used.
+    pub(super) mtl_materials: Vec<fuji_kernel::material::Material>,
+    /// Each (mesh file, material name) taken, and its index in `mtl_materials`.
+    mtl_taken: std::collections::BTreeMap<(std::path::PathBuf, String), u32>,
+    /// What the meshes' files held that is not used, one line each, without repeats.
+    pub(super) warnings: Vec<String>,
 }
 
 static IDENTITY: TransformDef = TransformDef {
@@ -306,18 +314,54 @@ impl Geometry {
                     message,
                 })?;
                 self.reserve(mesh.faces.len(), src, rel.span())?;
-                self.add_mesh(&mesh, &t, smooth, material, src, &path)?;
+                for w in &mesh.warnings {
+                    let line = format!("{}: {w}", path.display());
+                    if !self.warnings.contains(&line) {
+                        self.warnings.push(line);
+                    }
+                }
+                // A material the scene names wins over the file's own.
+                let own: Vec<u32> = if object.material.is_some() {
+                    Vec::new()
+                } else {
+                    mesh.materials
+                        .iter()
+                        .map(|m| self.take_mtl(&path, m))
+                        .collect()
+                };
+                let materials: Vec<u32> = mesh
+                    .face_materials
+                    .iter()
+                    .map(|m| {
+                        m.and_then(|i| own.get(i as usize).copied())
+                            .unwrap_or(material)
+                    })
+                    .collect();
+                self.add_mesh(&mesh, &t, smooth, &materials, src, &path)?;
             }
         }
         Ok(())
     }
 
+    /// The scene's index of MTL material `m` of the mesh at `path`, taken once.
+    fn take_mtl(&mut self, path: &Path, m: &mesh::MtlMaterial) -> u32 {
+        let key = (path.to_path_buf(), m.name.clone());
+        if let Some(&i) = self.mtl_taken.get(&key) {
+            return self.mtl_base + i;
+        }
+        let i = self.mtl_materials.len() as u32;
+        self.mtl_materials.push(m.material);
+        self.mtl_taken.insert(key, i);
+        self.mtl_base + i
+    }
+
+    /// Adds `mesh`'s faces, face `f` of material `materials[f]`.
     fn add_mesh(
         &mut self,
         mesh: &Mesh,
         t: &Transform,
         smooth: bool,
-        material: u32,
+        materials: &[u32],
         src: &Source,
         path: &Path,
     ) -> Result<()> {
@@ -368,6 +412,7 @@ impl Geometry {
             let n = normals
                 .as_ref()
                 .map(|ns| face.map(|i| ns.get(i as usize).copied().unwrap_or(Vec3::ZERO)));
+            let material = materials.get(f).copied().unwrap_or(0);
             self.push_world([a, b, c], n, t.flips_winding(), material);
         }
         Ok(())

@@ -183,6 +183,7 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
     materials.push(Material::DEFAULT);
 
     let mut geometry = Geometry::default();
+    geometry.mtl_base = materials.len() as u32;
     for object in &file.objects {
         let material = match &object.material {
             None => default_material,
@@ -221,7 +222,9 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
         })
         .collect();
 
+    materials.extend(geometry.mtl_materials);
     Ok(Built {
+        warnings: geometry.warnings,
         triangles: geometry.triangles,
         shading: geometry.shading,
         materials,
