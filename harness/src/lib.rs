@@ -10,6 +10,7 @@
 //! - [`build`]: from a parsed scene to the kernel's triangles, shading, materials and lights.
 //! - [`interrupt`]: SIGINT and SIGTERM remove the temporary files of writes in progress.
 //! - [`input`]: input files read with bounds: regular files only, sizes checked first.
+//! - [`ply`]: PLY meshes (ASCII and binary) into the same meshes as OBJ files.
 //! - [`mesh`]: Wavefront OBJ loading through `tobj`, checked.
 //! - [`render`]: parallel tile rendering with `rayon` and an `indicatif` progress bar.
 //! - [`image`]: PNG and OpenEXR files, written atomically.
@@ -43,6 +44,7 @@ pub mod pareto;
 pub mod part;
 pub mod photons;
 pub mod plot;
+pub mod ply;
 pub mod rays;
 pub mod region;
 pub mod render;

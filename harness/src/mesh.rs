@@ -180,6 +180,18 @@ pub fn triangles(mesh: &Mesh) -> Vec<fuji_kernel::triangle::Triangle> {
         .collect()
 }
 
+/// Loads and checks the mesh at `path`: PLY for a `.ply` extension (any case), else OBJ.
+pub fn load(path: &Path) -> Result<Mesh, String> {
+    let ply = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ply"));
+    if ply {
+        crate::ply::load_ply(path)
+    } else {
+        load_obj(path)
+    }
+}
+
 /// Loads and checks the OBJ file at `path`; the error says what is wrong with it.
 pub fn load_obj(path: &Path) -> Result<Mesh, String> {
     let options = tobj::LoadOptions {

@@ -136,7 +136,7 @@ pub fn load_geometry(path: &Path) -> Result<Vec<Triangle>> {
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
     if !is_scene {
-        let m = mesh::load_obj(path).map_err(|message| Error::Mesh {
+        let m = mesh::load(path).map_err(|message| Error::Mesh {
             scene: PathBuf::from("fuji rays"),
             mesh: path.to_path_buf(),
             message,

@@ -308,7 +308,7 @@ impl Geometry {
                     return Err(src.at(shape_span, "a mesh needs `path`, the OBJ file"));
                 };
                 let path = src.dir.join(rel.get_ref());
-                let mesh = mesh::load_obj(&path).map_err(|message| Error::Mesh {
+                let mesh = mesh::load(&path).map_err(|message| Error::Mesh {
                     scene: src.path.clone(),
                     mesh: path.clone(),
                     message,
