@@ -947,3 +947,14 @@ fn coordinates_beyond_the_traced_range_are_refused() {
         &["light 1: position"],
     );
 }
+
+/// Four icospheres of level 10 (84 M triangles) pass the triangle limit together: refused at
+/// once, before the first is generated (it once took 17 s and 4.9 GB to say so).
+#[test]
+fn the_triangle_limit_is_checked_before_primitives_are_generated() {
+    let sphere = "[[objects]]\nshape = \"icosphere\"\nsubdivisions = 10\n";
+    let body = format!("{CAMERA}{}", sphere.repeat(4));
+    let start = std::time::Instant::now();
+    assert_refused(&body, &["scene.toml:14:9", "above the limit of 67108864"]);
+    assert!(start.elapsed().as_secs() < 5, "took {:?}", start.elapsed());
+}

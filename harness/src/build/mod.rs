@@ -182,6 +182,7 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
     let default_material = materials.len() as u32;
     materials.push(Material::DEFAULT);
 
+    check_primitive_count(file, src)?;
     let mut geometry = Geometry::default();
     geometry.mtl_base = materials.len() as u32;
     for object in &file.objects {
@@ -241,6 +242,48 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
             global: true,
         },
     })
+}
+
+/// Refuses a scene whose built-in primitives alone (quads, cubes, icospheres, at every motion key)
+/// pass [`MAX_TRIANGLES`], before any is generated; meshes are counted as they are read.
+fn check_primitive_count(file: &SceneFile, src: &Source) -> Result<()> {
+    use crate::format::Shape;
+    let mut total: u64 = 0;
+    for object in &file.objects {
+        let per_pose = match object.shape.get_ref() {
+            Shape::Quad => 2,
+            Shape::Cube => 12,
+            Shape::Icosphere => {
+                let level = object
+                    .subdivisions
+                    .as_ref()
+                    .map_or(DEFAULT_SUBDIVISIONS, |s| s.get_ref().0);
+                fuji_kernel::shapes::icosphere_len(level).map_or(u64::MAX, |n| n as u64)
+            }
+            Shape::Mesh => 0,
+        };
+        let poses = object.motion.as_ref().map_or(1, |m| {
+            let m = m.get_ref();
+            let keys = m
+                .transforms
+                .as_ref()
+                .map(|t| t.get_ref().len())
+                .or_else(|| m.twist.as_ref().map(|t| t.get_ref().len()))
+                .unwrap_or(1);
+            keys.max(1) as u64
+        });
+        total = total.saturating_add(per_pose.saturating_mul(poses));
+        if total > MAX_TRIANGLES as u64 {
+            return Err(src.at(
+                object.shape.span(),
+                format!(
+                    "the scene's primitives would make {total} triangles or more, above the \
+                     limit of {MAX_TRIANGLES} (checked before any is generated)"
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Reads, parses and builds the scene at `path`, or the built-in scene for `None`.
