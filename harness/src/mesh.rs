@@ -135,6 +135,24 @@ pub fn map_material(m: &tobj::Material) -> Result<Material, String> {
     Ok(material)
 }
 
+/// Refuses an MTL colour line (`Ka`, `Kd`, `Ks`, `Ke`) with fewer than three values, which
+/// `tobj` would panic on.
+fn check_colour_lines(bytes: &[u8]) -> Result<(), String> {
+    let text = String::from_utf8_lossy(bytes);
+    for (n, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        if let Some(key @ ("Ka" | "Kd" | "Ks" | "Ke")) = words.next() {
+            if words.count() < 3 {
+                return Err(format!(
+                    "invalid MTL: line {}: {key} takes three numbers",
+                    n + 1
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The textures `m` names, which fuji does not use.
 fn textures(m: &tobj::Material) -> Vec<String> {
     [
@@ -216,8 +234,10 @@ pub fn load_obj(path: &Path) -> Result<Mesh, String> {
     let warnings = RefCell::new(Vec::new());
     let (models, materials) = tobj::load_obj_buf(&mut &text[..], &options, |lib| {
         let lib_path = dir.join(lib);
-        let read = crate::input::read(&lib_path, crate::input::Kind::Mesh)
-            .and_then(|b| tobj::load_mtl_buf(&mut &b[..]).map_err(|e| format!("invalid MTL: {e}")));
+        let read = crate::input::read(&lib_path, crate::input::Kind::Mesh).and_then(|b| {
+            check_colour_lines(&b)?;
+            tobj::load_mtl_buf(&mut &b[..]).map_err(|e| format!("invalid MTL: {e}"))
+        });
         read.or_else(|e| {
             warnings.borrow_mut().push(format!(
                 "material library {}: {e}; its faces are grey",
@@ -365,6 +385,23 @@ mod tests {
         }
         // No Kd: fuji's grey.
         assert_eq!(map_material(&mtl("newmtl e\n")).unwrap(), Material::DEFAULT);
+    }
+
+    /// A colour of two values in a library once panicked in `tobj` (found by fuzzing): now the
+    /// library is reported unreadable and the faces are grey.
+    #[test]
+    fn a_short_colour_line_is_an_unreadable_library_not_a_panic() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("m.mtl"), "newmtl red\nKd 1 00\n").unwrap();
+        let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n";
+        std::fs::write(dir.path().join("m.obj"), obj).unwrap();
+        let mesh = load_obj(&dir.path().join("m.obj")).unwrap();
+        assert!(mesh.materials.is_empty());
+        assert!(
+            mesh.warnings[0].contains("line 2: Kd takes three numbers"),
+            "{:?}",
+            mesh.warnings
+        );
     }
 
     #[test]
