@@ -156,10 +156,15 @@ fn read_png(path: &Path) -> Result<Frame> {
     let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder.read_info().map_err(|e| image_error(path, e))?;
+    let (w, h) = (reader.info().width, reader.info().height);
+    check_size(path, u64::from(w), u64::from(h))?;
     let size = reader
         .output_buffer_size()
         .ok_or_else(|| image_error(path, "image too large"))?;
-    let mut buf = vec![0; size];
+    let mut buf = Vec::new();
+    buf.try_reserve_exact(size)
+        .map_err(|_| image_error(path, format!("cannot hold {size} bytes in memory")))?;
+    buf.resize(size, 0);
     let info = reader
         .next_frame(&mut buf)
         .map_err(|e| image_error(path, e))?;
@@ -187,8 +192,33 @@ fn read_png(path: &Path) -> Result<Frame> {
     Ok(frame)
 }
 
+/// Refuses an image of more than [`MAX_PIXELS`](crate::build::MAX_PIXELS) pixels from its header,
+/// before its pixels are allocated.
+fn check_size(path: &Path, width: u64, height: u64) -> Result<()> {
+    let limit = crate::build::MAX_PIXELS;
+    if width.saturating_mul(height) > limit {
+        return Err(image_error(
+            path,
+            format!("an image of {width} x {height} is above the limit of {limit} pixels"),
+        ));
+    }
+    Ok(())
+}
+
 fn read_exr(path: &Path) -> Result<Frame> {
     use exr::prelude::*;
+    {
+        let file = std::fs::File::open(path).map_err(|source| crate::error::Error::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let meta = exr::meta::MetaData::read_from_buffered(std::io::BufReader::new(file), false)
+            .map_err(|e| image_error(path, e))?;
+        for header in &meta.headers {
+            let size = header.layer_size;
+            check_size(path, size.width() as u64, size.height() as u64)?;
+        }
+    }
     let image = read_first_rgba_layer_from_file(
         path,
         |resolution, _channels| {
@@ -213,4 +243,49 @@ fn read_exr(path: &Path) -> Result<Frame> {
         height: dims(size.height())?,
         rgb,
     })
+}
+
+#[cfg(test)]
+mod size_tests {
+    use super::*;
+
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut crc = !0u32;
+        for &b in bytes {
+            crc ^= u32::from(b);
+            for _ in 0..8 {
+                crc = if crc & 1 != 0 {
+                    (crc >> 1) ^ 0xEDB8_8320
+                } else {
+                    crc >> 1
+                };
+            }
+        }
+        !crc
+    }
+
+    /// A PNG whose header claims 32 x 4,278,124,576 pixels (found by fuzzing) once asked for a
+    /// 400 GB buffer and aborted; it is refused from its header.
+    #[test]
+    fn a_png_claiming_a_huge_image_is_refused_before_allocating() {
+        let mut ihdr = b"IHDR".to_vec();
+        ihdr.extend(32u32.to_be_bytes());
+        ihdr.extend(0xff0e_0020u32.to_be_bytes());
+        ihdr.extend([8, 2, 0, 0, 0]);
+        let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+        png.extend(13u32.to_be_bytes());
+        png.extend(&ihdr);
+        png.extend(crc32(&ihdr).to_be_bytes());
+        // An empty IDAT and IEND: the header is read up to the first IDAT.
+        for chunk in [&b"IDAT"[..], b"IEND"] {
+            png.extend(0u32.to_be_bytes());
+            png.extend(chunk);
+            png.extend(crc32(chunk).to_be_bytes());
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("huge.png");
+        std::fs::write(&path, &png).unwrap();
+        let err = read(&path).unwrap_err().to_string();
+        assert!(err.contains("above the limit"), "{err}");
+    }
 }
