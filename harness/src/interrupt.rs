@@ -1,7 +1,7 @@
-//! Interruption without leftovers: the temporary files of atomic writes in progress are
-//! registered here, and on SIGINT, SIGTERM or SIGHUP (Ctrl-C, a scheduler's time limit, a closed
-//! terminal) the handler removes them before the process exits with status 130. A finished
-//! write has renamed its file, so there is nothing of it to remove.
+//! The temporary files of unfinished atomic writes, and the signal handler that removes them:
+//! a [`Pending`] guard registers a temporary file until the write renames it, and on SIGINT,
+//! SIGTERM or SIGHUP (Ctrl-C, a scheduler's time limit, a closed terminal) the handler deletes
+//! every registered file and exits with status 130.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;

@@ -8,7 +8,7 @@
 //! - [`format`](mod@format): the TOML scene format (serde), with positions for every error.
 //! - [`accel`]: the Fuji grid built in harness-owned storage, and its statistics.
 //! - [`build`]: from a parsed scene to the kernel's triangles, shading, materials and lights.
-//! - [`interrupt`]: SIGINT and SIGTERM remove the temporary files of writes in progress.
+//! - [`interrupt`]: the signal handler that deletes unfinished atomic writes' temporary files.
 //! - [`input`]: input files read with bounds: regular files only, sizes checked first.
 //! - [`ply`]: PLY meshes (ASCII and binary) into the same meshes as OBJ files.
 //! - [`mesh`]: Wavefront OBJ loading through `tobj`, checked.

@@ -311,7 +311,7 @@ fn reference_key(src: &Source, reference: &[(Knob, String)], overrides: &Overrid
     ] {
         field(v.as_bytes());
     }
-    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    crate::part::hex(&h.finalize())
 }
 
 #[cfg(test)]

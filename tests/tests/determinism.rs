@@ -9,6 +9,9 @@ use fuji_harness::render::{self, Options, Primary};
 use fuji_kernel::render::{Tile, render_tile, tiles};
 use std::path::Path;
 
+mod common;
+use common::golden_names;
+
 const SMALL: Overrides = Overrides {
     width: Some(40),
     height: Some(28),
@@ -17,19 +20,6 @@ const SMALL: Overrides = Overrides {
     grid_density: None,
     motion_stages: None,
 };
-
-fn golden_names() -> Vec<String> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../golden");
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| {
-            let name = e.unwrap().file_name().into_string().unwrap();
-            name.strip_suffix(".toml").map(str::to_string)
-        })
-        .collect();
-    names.sort();
-    names
-}
 
 fn built(name: &str) -> Built {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../golden/{name}.toml"));

@@ -13,18 +13,8 @@ use fuji_harness::render::{self, Options, Primary};
 use fuji_harness::{image, merge};
 use std::path::{Path, PathBuf};
 
-fn golden_names() -> Vec<String> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../golden");
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| {
-            let name = e.unwrap().file_name().into_string().unwrap();
-            name.strip_suffix(".toml").map(str::to_string)
-        })
-        .collect();
-    names.sort();
-    names
-}
+mod common;
+use common::golden_names;
 
 fn built(name: &str) -> Built {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../golden/{name}.toml"));
