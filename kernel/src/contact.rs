@@ -31,7 +31,7 @@ pub(crate) struct Contact {
 impl Contact {
     /// The contact of `ray` with `surface` at `hit`, inside `media`.
     pub fn new(surface: &Surface, hit: &Hit, ray: &Ray, media: &Media) -> Self {
-        let (tri, shading) = (&surface.triangle, &surface.shading);
+        let tri = &surface.triangle;
         let wo = -ray.dir;
         let p = tri.point(hit.b);
         // A hit triangle has non-zero area along the ray, but its normal can still underflow.
@@ -43,15 +43,7 @@ impl Contact {
         } else {
             media.outside()
         };
-        let ns = if shading.smooth {
-            let n = shading.normals[0] * hit.b[0]
-                + shading.normals[1] * hit.b[1]
-                + shading.normals[2] * hit.b[2];
-            let n = n.try_normalize().unwrap_or(ng);
-            if n.dot(ng) < 0.0 { -n } else { n }
-        } else {
-            ng
-        };
+        let ns = surface.shading.normal_at(hit.b, ng);
         Self {
             p,
             ng,

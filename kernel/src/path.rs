@@ -47,7 +47,7 @@ use crate::sampler::{
     BOUNCE_PATH_DIRECTION, BOUNCE_PATH_FRESNEL, BOUNCE_PATH_LIGHT, BOUNCE_PATH_LOBE,
     BOUNCE_PATH_ROULETTE, PixelSampler,
 };
-use crate::scatter::{cosine_around, glossy, glossy_mirror, reflect};
+use crate::scatter::{cosine_around, glossy, glossy_mirror, interface_normal, reflect};
 use crate::scene::Scene;
 use crate::stats::RayStats;
 use core::f32::consts::FRAC_1_PI;
@@ -309,8 +309,9 @@ pub fn radiance(
         } else if material.is_dielectric() {
             let scale = (wd + ws) / ws;
             let eta = n1 / n2;
-            let cos_i = wo.dot(ng).clamp(0.0, 1.0);
-            let refracted = fresnel::refract(ray.dir, ng, eta);
+            let n = interface_normal(ray.dir, ns, ng, eta);
+            let cos_i = wo.dot(n).clamp(0.0, 1.0);
+            let refracted = fresnel::refract(ray.dir, n, eta);
             let reflectance = refracted.map_or(1.0, |_| fresnel::exact(cos_i, eta));
             let choice =
                 unit_f32(stream.bits(PixelSampler::bounce_dim(bounce, BOUNCE_PATH_FRESNEL)));
@@ -325,7 +326,7 @@ pub fn radiance(
                 _ => {
                     stats.reflection += 1;
                     throughput *= scale;
-                    let reflected = reflect(ray.dir, ng).normalize_or_zero();
+                    let reflected = reflect(ray.dir, n).normalize_or_zero();
                     ray = Ray::new(origin, reflected)
                         .at_time(ray.time)
                         .culling(media.in_air());

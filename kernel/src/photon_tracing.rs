@@ -28,7 +28,7 @@ use crate::sampler::{
     PHOTON_BOUNCE_DIRECTION, PHOTON_BOUNCE_FRESNEL, PHOTON_BOUNCE_LOBE, PHOTON_EMIT_DIRECTION,
     PHOTON_EMIT_POINT, photon_dim, photon_stream,
 };
-use crate::scatter::{cosine_around, mirror, reflect};
+use crate::scatter::{cosine_around, interface_normal, mirror, reflect};
 use crate::scene::Scene;
 use glam::{DVec3, Vec3};
 
@@ -211,8 +211,9 @@ pub fn follow_photon(
         let choice = r(dim(PHOTON_BOUNCE_LOBE));
         let (ng, ns, p) = (contact.ng, contact.ns, contact.p);
         let eta = contact.n1 / contact.n2;
-        let cos_i = (-ray.dir.normalize_or_zero()).dot(ng).clamp(0.0, 1.0);
-        let refracted = fresnel::refract(ray.dir, ng, eta);
+        let n = interface_normal(ray.dir, ns, ng, eta);
+        let cos_i = (-ray.dir.normalize_or_zero()).dot(n).clamp(0.0, 1.0);
+        let refracted = fresnel::refract(ray.dir, n, eta);
         let reflectance = refracted.map_or(1.0, |_| fresnel::exact(cos_i, eta));
         let kept = material.diffuse
             + if material.is_dielectric() {
@@ -245,7 +246,7 @@ pub fn follow_photon(
                             .at_time(ray.time);
                     }
                     _ => {
-                        ray = Ray::new(contact.origin, reflect(ray.dir, ng).normalize_or_zero())
+                        ray = Ray::new(contact.origin, reflect(ray.dir, n).normalize_or_zero())
                             .at_time(ray.time);
                     }
                 }

@@ -1,10 +1,12 @@
 //! Directions leaving a surface, shared by the ray tracer, the path tracer and photon tracing:
 //! mirror reflection (about the shading normal, or the geometric one where the shading normal
-//! would send the ray below the surface), angular jitter for gloss, and cosine-distributed
+//! would send the ray below the surface), the normal a dielectric bends and reflects about (the
+//! same choice for both of its directions), angular jitter for gloss, and cosine-distributed
 //! diffuse directions.
 
 use crate::basis::Basis;
 use crate::disc::concentric;
+use crate::fresnel;
 use crate::material::Material;
 use crate::sampler::{BOUNCE_GLOSS, PixelSampler};
 use glam::Vec3;
@@ -19,6 +21,24 @@ pub fn reflect(d: Vec3, n: Vec3) -> Vec3 {
 pub fn mirror(d: Vec3, ns: Vec3, ng: Vec3) -> Vec3 {
     let r = reflect(d, ns);
     if r.dot(ng) > 0.0 { r } else { reflect(d, ng) }
+}
+
+/// The unit normal a dielectric refracts and reflects the unit direction `d` about, and takes
+/// its Fresnel cosine from (index ratio `eta`): the shading normal `ns`, unless its reflection
+/// would leave below the geometric surface `ng` or its refraction would not cross it (both
+/// normals facing the incoming side); then `ng`, as for a flat facet. One normal for both
+/// directions keeps the split between them consistent; flat shading (`ns == ng`) is unchanged.
+pub fn interface_normal(d: Vec3, ns: Vec3, ng: Vec3, eta: f32) -> Vec3 {
+    if ns == ng {
+        return ng;
+    }
+    let reflects_above = reflect(d, ns).dot(ng) > 0.0;
+    let refracts_below = fresnel::refract(d, ns, eta).is_none_or(|t| t.dot(ng) < 0.0);
+    if reflects_above && refracts_below {
+        ns
+    } else {
+        ng
+    }
 }
 
 /// The unit direction `d` tilted towards the point `p` of the unit disc placed on the plane

@@ -45,6 +45,18 @@ impl Shading {
             material,
         }
     }
+
+    /// The shading normal at barycentrics `b` of a triangle whose unit geometric normal, turned to
+    /// the side that matters, is `ng`: the interpolated vertex normal flipped into `ng`'s
+    /// hemisphere when smooth (`ng` where it cannot be normalized), `ng` itself when flat.
+    pub fn normal_at(&self, b: [f32; 3], ng: Vec3) -> Vec3 {
+        if !self.smooth {
+            return ng;
+        }
+        let n = self.normals[0] * b[0] + self.normals[1] * b[1] + self.normals[2] * b[2];
+        let n = n.try_normalize().unwrap_or(ng);
+        if n.dot(ng) < 0.0 { -n } else { n }
+    }
 }
 
 /// Render settings.
@@ -442,7 +454,7 @@ impl<'a> Scene<'a> {
             let material = surface.material;
             let n = crate::triangle::unit_normal(&surface.triangle).unwrap_or(-d);
             let n = if n.dot(d) > 0.0 { -n } else { n };
-            factor *= material.caustic_factor(d, n);
+            factor *= material.caustic_factor(d, surface.shading.normal_at(hit.b, n));
             if !(factor > 0.0) {
                 return 0.0;
             }

@@ -19,7 +19,7 @@ use crate::offset::offset_origin;
 use crate::ray::Ray;
 use crate::rng::unit_f32;
 use crate::sampler::{BOUNCE_DISC_JITTER, BOUNCE_DISC_ROTATION, PixelSampler};
-use crate::scatter::{glossy, glossy_mirror, reflect};
+use crate::scatter::{glossy, glossy_mirror, interface_normal, reflect};
 use crate::scene::Scene;
 use crate::stats::RayStats;
 use crate::triangle::Hit;
@@ -259,14 +259,15 @@ fn follow(
         }
         if material.is_dielectric() {
             let eta = n1 / n2;
-            let cos_i = wo.dot(ng).clamp(0.0, 1.0);
-            let refracted = fresnel::refract(ray.dir, ng, eta);
+            let n = interface_normal(ray.dir, ns, ng, eta);
+            let cos_i = wo.dot(n).clamp(0.0, 1.0);
+            let refracted = fresnel::refract(ray.dir, n, eta);
             let reflectance = match refracted {
                 None => 1.0,
                 Some(_) if material.schlick => fresnel::schlick(cos_i, eta),
                 Some(_) => fresnel::exact(cos_i, eta),
             };
-            let reflected = reflect(ray.dir, ng).normalize_or_zero();
+            let reflected = reflect(ray.dir, n).normalize_or_zero();
             let reflection = Path {
                 // Inside a medium a reflection must see the inner faces.
                 ray: Ray::new(origin, reflected)

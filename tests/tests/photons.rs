@@ -96,8 +96,9 @@ fn photon_maps_do_not_depend_on_threads() {
 
 /// A glass ball is a lens: a narrow beam of photons straight down through a ball of radius R and
 /// index n focuses at the paraxial focus, f = n R / (2 (n - 1)) from the centre. Its paraxial
-/// core (within 0.1 R of the axis) makes its smallest spot there; the whole beam (0.3 R), with
-/// spherical aberration, a little before it.
+/// core (within 0.1 R of the axis) makes its smallest spot there (by the median distance from the
+/// axis: the photons that the Fresnel terms send round inside the ball land anywhere); the whole
+/// beam (0.3 R), with spherical aberration, a little before it.
 #[test]
 fn a_glass_ball_focuses_a_beam_at_its_paraxial_focus() {
     use fuji_kernel::Vec3;
@@ -122,8 +123,9 @@ fn a_glass_ball_focuses_a_beam_at_its_paraxial_focus() {
         let accels = Accels::build(&built, true).unwrap();
         let scene = accels.scene(&built).unwrap();
         let mut stats = PhotonStats::default();
-        // Squared distances from the axis and counts: the core, the whole beam.
-        let mut sums = [(0.0f64, 0u32); 2];
+        // The core's squared distances from the axis; the whole beam's sum of them and count.
+        let mut core_d2 = Vec::new();
+        let (mut sum, mut count) = (0.0f64, 0u32);
         for i in 0..4000u32 {
             let s = Stream::new(1, i, 0);
             let (u, v) = (unit_f32(s.bits(0)), unit_f32(s.bits(1)));
@@ -141,23 +143,19 @@ fn a_glass_ball_focuses_a_beam_at_its_paraxial_focus() {
                 &mut |map, p| {
                     if map == Map::Caustic && (p.position.y + d).abs() < 1e-3 {
                         let d2 = f64::from(p.position.x.powi(2) + p.position.z.powi(2));
-                        for (k, (sum, count)) in sums.iter_mut().enumerate() {
-                            if k == 1 || rho < 0.05 {
-                                *sum += d2;
-                                *count += 1;
-                            }
+                        if rho < 0.05 {
+                            core_d2.push(d2);
                         }
+                        sum += d2;
+                        count += 1;
                     }
                 },
             );
         }
-        assert!(
-            sums[1].1 > 3000,
-            "most of the beam reaches the floor at {d}"
-        );
-        let rms = |(sum, count): (f64, u32)| (sum / f64::from(count)).sqrt();
-        core.push((d, rms(sums[0])));
-        whole.push((d, rms(sums[1])));
+        assert!(count > 3000, "most of the beam reaches the floor at {d}");
+        core_d2.sort_by(f64::total_cmp);
+        core.push((d, core_d2[core_d2.len() / 2].sqrt()));
+        whole.push((d, (sum / f64::from(count)).sqrt()));
     }
     let best = |spots: &[(f32, f64)]| {
         spots

@@ -36,11 +36,26 @@ pub fn shade_one(
     sampler: &PixelSampler,
 ) -> (Vec3, RayStats) {
     let shading: Vec<Shading> = materials_of.iter().map(|&m| Shading::flat(m)).collect();
+    shade_shaded(
+        triangles, &shading, materials, lights, settings, ray, sampler,
+    )
+}
+
+/// [`shade_one`] with each triangle's shading given (smooth normals, material).
+pub fn shade_shaded(
+    triangles: &[Triangle],
+    shading: &[Shading],
+    materials: &[Material],
+    lights: &[Light],
+    settings: Settings,
+    ray: Ray,
+    sampler: &PixelSampler,
+) -> (Vec3, RayStats) {
     let camera = Camera::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 40.0, 1, 1, [0.0; 2])
         .expect("a valid camera");
     let scene = Scene::new(
         triangles,
-        &shading,
+        shading,
         materials,
         lights,
         camera,
