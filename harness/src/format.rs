@@ -274,9 +274,9 @@ pub struct LightDef {
     pub position: Point,
     /// Radiant intensity, W/sr, one number or per channel.
     pub intensity: Color,
-    /// The ball's radius; 0 (the default) for a point light.
+    /// The ball's radius; none or 0 for a point light.
     #[serde(default)]
-    pub radius: NonNegative,
+    pub radius: Option<Spanned<NonNegative>>,
     /// Shadow rays per shading point for a ball light.
     #[serde(default = "default_shadow_rays")]
     pub shadow_rays: Int<1, MAX_SHADOW_RAYS>,

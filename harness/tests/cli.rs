@@ -852,6 +852,38 @@ fn non_finite_samples_are_warned_about() {
     );
 }
 
+/// A ball light too small for its intensity (its radiance beyond f32, which made the path
+/// tracer's samples NaN) is refused at its `radius`, before anything renders.
+#[test]
+fn a_ball_light_too_small_for_its_intensity_is_named() {
+    let text = |radius: &str| {
+        format!(
+            "{CAMERA}[render]\nwidth = 8\nheight = 8\nspp = 1\nintegrator = \"path\"\n\
+             [[lights]]\nposition = [0, 2, 0]\nintensity = [1, 0, 0]\nradius = {radius}\n\
+             [[objects]]\nshape = \"quad\"\n"
+        )
+    };
+    let (dir, _) = scene(&text("1e-25"));
+    let o = fuji(dir.path(), &["render", "scene.toml", "-o", "o.png"]);
+    let err = stderr(&o);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("scene.toml:") && err.contains("radius 1e-25 is too small for its intensity"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!dir.path().join("o.png").exists());
+    let (dir, _) = scene(&text("1e-3"));
+    let o = fuji(
+        dir.path(),
+        &["render", "scene.toml", "-o", "o.png", "--stats", "s.json"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
+    assert_eq!(report["non_finite_samples"], 0, "{report}");
+}
+
 /// Mesh and scene paths that are not regular files, or are too large, fail at once.
 #[test]
 fn fifos_devices_and_oversized_inputs_fail_before_reading() {

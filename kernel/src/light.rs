@@ -61,4 +61,13 @@ impl Light {
     pub fn is_point(&self) -> bool {
         !(self.radius > 0.0) || self.shadow_rays == 0
     }
+
+    /// The radiance a ball light emits: its intensity spread over the disc it shows from afar,
+    /// `intensity / (pi radius^2)`. A point light has none (it cannot be hit).
+    pub fn ball_radiance(&self) -> Vec3 {
+        if self.is_point() {
+            return Vec3::ZERO;
+        }
+        self.intensity * (core::f32::consts::FRAC_1_PI / (self.radius * self.radius))
+    }
 }

@@ -53,15 +53,6 @@ use crate::stats::RayStats;
 use core::f32::consts::FRAC_1_PI;
 use glam::Vec3;
 
-/// The radiance a ball light emits: its intensity spread over the disc it shows from afar. A
-/// point light has none (it cannot be hit).
-pub fn ball_radiance(light: &Light) -> Vec3 {
-    if light.is_point() {
-        return Vec3::ZERO;
-    }
-    light.intensity * (FRAC_1_PI / (light.radius * light.radius))
-}
-
 /// Where `ray` first meets the outside of the sphere (`centre`, `radius`) within its interval,
 /// if it starts outside it (a ball emits outwards only).
 pub fn sphere_hit(ray: &Ray, centre: Vec3, radius: f32) -> Option<f32> {
@@ -148,7 +139,7 @@ fn direct(
             continue;
         }
         let n = light.shadow_rays;
-        let radiance = ball_radiance(light);
+        let radiance = light.ball_radiance();
         let mut seen = 0.0f32;
         for j in 0..n {
             let bits = sampler
@@ -187,7 +178,7 @@ fn light_hit(scene: &Scene, ray: &Ray, t_surface: f32) -> Option<Vec3> {
         };
         if let Some(t) = sphere_hit(&bounded, light.position, light.radius) {
             if best.is_none_or(|(b, _)| t < b) {
-                best = Some((t, ball_radiance(light)));
+                best = Some((t, light.ball_radiance()));
             }
         }
     }

@@ -133,6 +133,9 @@ pub enum SceneError {
     /// Light `0` has a non-finite position, a non-finite or negative intensity or radius, or a
     /// shadow-ray count of 0 or above [`MAX_SHADOW_RAYS`].
     BadLight(u32),
+    /// Ball light `0` is so small for its intensity that the radiance it emits,
+    /// `intensity / (pi radius^2)`, is beyond `f32` (radius 0 makes it a point light).
+    BallTooSmall(u32),
     /// The background is non-finite or negative.
     BadBackground,
     /// The disc jitter is not a number from 0 to 4.
@@ -187,6 +190,11 @@ impl core::fmt::Display for SceneError {
                 f,
                 "light {i} has a non-finite position, a negative or non-finite intensity or \
                  radius, or a shadow-ray count outside 1..={MAX_SHADOW_RAYS}"
+            ),
+            Self::BallTooSmall(i) => write!(
+                f,
+                "light {i} is a ball too small for its intensity: the radiance it emits, \
+                 intensity / (pi radius^2), is beyond f32 (radius 0 makes it a point light)"
             ),
             Self::BadBackground => f.write_str("the background is non-finite or negative"),
             Self::BadJitter => f.write_str("the disc jitter is not a number from 0 to 4"),
@@ -338,6 +346,9 @@ impl<'a> Scene<'a> {
             let rays_ok = l.shadow_rays >= 1 && l.shadow_rays <= MAX_SHADOW_RAYS;
             if !l.position.is_finite() || !non_negative(l.intensity) || !radius_ok || !rays_ok {
                 return Err(SceneError::BadLight(i));
+            }
+            if !l.is_point() && !l.ball_radiance().is_finite() {
+                return Err(SceneError::BallTooSmall(i));
             }
         }
         let caustics = materials

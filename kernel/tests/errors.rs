@@ -40,6 +40,7 @@ fn every_error_prints_one_line_of_words() {
         SceneError::MaterialIndex(3),
         SceneError::BadMaterial(3),
         SceneError::BadLight(3),
+        SceneError::BallTooSmall(3),
         SceneError::BadBackground,
         SceneError::BadJitter,
         SceneError::TooManyMoving,
@@ -179,6 +180,36 @@ fn a_camera_for_another_image_size_is_refused() {
         })
     );
     assert!(floor.scene(Floor::camera(8, 4, [0.0; 2]), settings).is_ok());
+}
+
+/// A ball light whose radiance, intensity / (pi r^2), is beyond f32 is refused (it made the path
+/// tracer's samples NaN where an intensity channel was 0); a small ball within range, and the same
+/// intensity as a point light, are accepted.
+#[test]
+fn a_ball_too_small_for_its_intensity_is_refused() {
+    let mut floor = Floor::new();
+    let settings = Settings {
+        width: 4,
+        height: 4,
+        spp: 1,
+        ..Settings::DEFAULT
+    };
+    let camera = Floor::camera(4, 4, [0.0; 2]);
+    let red = Vec3::new(1.0, 0.0, 0.0);
+    for (radius, intensity, ok) in [
+        (1e-25f32, red, false),
+        (1e-19, Vec3::splat(f32::MAX), false),
+        (1e-19, red, true),
+        (0.0, Vec3::splat(f32::MAX), true),
+    ] {
+        floor.lights = [Light::ball(Vec3::new(0.0, 2.0, 0.0), intensity, radius, 4)];
+        let result = floor.scene(camera, settings);
+        assert_eq!(
+            result.as_ref().err(),
+            (!ok).then_some(&SceneError::BallTooSmall(0)),
+            "radius {radius}, intensity {intensity}"
+        );
+    }
 }
 
 /// Scanline buffers of the wrong length are reported as such, not as a tile outside the image.

@@ -210,18 +210,28 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
         geometry.add(object, material, src)?;
     }
 
-    let lights = file
-        .lights
-        .iter()
-        .map(|l| {
-            Light::ball(
-                vec3(l.position.0),
-                vec3(l.intensity.0),
-                l.radius.0,
-                l.shadow_rays.0,
-            )
-        })
-        .collect();
+    let mut lights = Vec::with_capacity(file.lights.len());
+    for l in &file.lights {
+        let radius = l.radius.as_ref().map_or(0.0, |r| r.get_ref().0);
+        let light = Light::ball(
+            vec3(l.position.0),
+            vec3(l.intensity.0),
+            radius,
+            l.shadow_rays.0,
+        );
+        let too_small = !light.ball_radiance().is_finite();
+        if let (Some(r), true) = (&l.radius, too_small) {
+            return Err(src.at(
+                r.span(),
+                format!(
+                    "a ball light of radius {radius:e} is too small for its intensity: the \
+                     radiance it emits, intensity / (pi radius^2), is beyond f32 (radius 0 \
+                     makes it a point light)"
+                ),
+            ));
+        }
+        lights.push(light);
+    }
 
     materials.extend(geometry.mtl_materials);
     Ok(Built {
