@@ -2,6 +2,7 @@
 //! vectors, its fill pass writes them.
 
 use crate::build::Built;
+use crate::busy;
 use crate::error::{Error, Result};
 use crate::photons::BuiltPhotons;
 use fuji_kernel::accel::Accel;
@@ -136,23 +137,52 @@ pub struct Accels {
 }
 
 impl Accels {
-    /// Grids over the static and the moving triangles of `built` (`grid`), or brute force.
     /// Grids over the static and the moving triangles of `built` (`grid`), or brute force, and
     /// the photon maps the scene asks for (traced through them).
     pub fn build(built: &Built, grid: bool) -> Result<Self> {
+        Self::build_showing(built, grid, false)
+    }
+
+    /// [`build`](Self::build), saying on the terminal what runs when a step takes over a second
+    /// (`show`).
+    pub fn build_showing(built: &Built, grid: bool, show: bool) -> Result<Self> {
         let mut accels = Self::default();
         if grid {
             let motion = built.motion.motion()?;
-            accels.static_grid = Some(BuiltGrid::build(&built.triangles, &built.grid)?);
+            let what = format!("building the grid over {} triangles", built.triangles.len());
+            accels.static_grid = Some(busy::step(show, &what, || {
+                BuiltGrid::build(&built.triangles, &built.grid)
+            })?);
             if !motion.is_empty() {
-                accels.motion_grid = Some(BuiltGrid::build_over(&motion, &built.grid)?);
+                let what = format!(
+                    "building the grid over {} moving triangles",
+                    built.motion.triangles.len()
+                );
+                accels.motion_grid = Some(busy::step(show, &what, || {
+                    BuiltGrid::build_over(&motion, &built.grid)
+                })?);
             }
         }
         if built.photons.count > 0 {
-            let photons = BuiltPhotons::build(&accels.traced(built)?, &built.photons)?;
+            let what = format!("tracing {} photons", built.photons.count);
+            let photons = {
+                let scene = accels.traced(built)?;
+                busy::step(show, &what, || BuiltPhotons::build(&scene, &built.photons))?
+            };
             accels.photons = photons;
         }
         Ok(accels)
+    }
+
+    /// Milliseconds spent building the static grid, the moving grid (when there are moving
+    /// triangles) and the photon maps (tracing and kd-trees; 0 without photons).
+    pub fn build_ms(&self) -> (f64, Option<f64>, f64) {
+        let grid_ms = |g: &BuiltGrid| g.count_ms + g.fill_ms;
+        (
+            self.static_grid.as_ref().map_or(0.0, grid_ms),
+            self.motion_grid.as_ref().map(grid_ms),
+            self.photons.trace_ms + self.photons.build_ms,
+        )
     }
 
     fn traced<'a>(&'a self, built: &'a Built) -> Result<Scene<'a>> {

@@ -13,6 +13,7 @@
 //! - [`ply`]: PLY meshes (ASCII and binary) into the same meshes as OBJ files.
 //! - [`mesh`]: Wavefront OBJ loading through `tobj`, checked.
 //! - [`render`]: parallel tile rendering with `rayon` and an `indicatif` progress bar.
+//! - [`busy`]: a line on the terminal for a build step that takes over a second.
 //! - [`image`]: PNG and OpenEXR files, written atomically.
 //! - [`compare`]: image differences and heat-map diff images.
 //! - [`outputs`]: output paths checked before the work: writable, and never an input.
@@ -29,6 +30,7 @@
 
 pub mod accel;
 pub mod build;
+pub mod busy;
 pub mod compare;
 pub mod error;
 pub mod farm;

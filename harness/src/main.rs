@@ -321,6 +321,30 @@ struct CompareArgs {
     diff: Option<PathBuf>,
 }
 
+/// Where a render's time went, for its summary line: the total, then load, each build step
+/// that ran (the static grid, the moving grid, the photon maps), render and write, in seconds.
+fn phases(
+    accels: &Accels,
+    photons: bool,
+    [load_ms, accel_ms, render_ms, write_ms]: [f64; 4],
+) -> String {
+    let (static_ms, moving_ms, photon_ms) = accels.build_ms();
+    let total = load_ms + accel_ms + render_ms + write_ms;
+    let mut parts = vec![format!("load {:.2} s", load_ms / 1e3)];
+    if accels.static_grid.is_some() {
+        parts.push(format!("grid {:.2} s", static_ms / 1e3));
+    }
+    if let Some(moving_ms) = moving_ms {
+        parts.push(format!("moving grid {:.2} s", moving_ms / 1e3));
+    }
+    if photons {
+        parts.push(format!("photons {:.2} s", photon_ms / 1e3));
+    }
+    parts.push(format!("render {:.2} s", render_ms / 1e3));
+    parts.push(format!("write {:.2} s", write_ms / 1e3));
+    format!("{:.2} s ({})", total / 1e3, parts.join(", "))
+}
+
 fn ms(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
 }
@@ -452,7 +476,7 @@ fn run_render(args: &RenderArgs) -> Result<()> {
     }
 
     let start = Instant::now();
-    let accels = Accels::build(&built, args.image.accel == AccelArg::Grid)?;
+    let accels = Accels::build_showing(&built, args.image.accel == AccelArg::Grid, true)?;
     let scene = accels.scene(&built)?;
     let accel_ms = ms(start);
 
@@ -499,13 +523,17 @@ fn run_render(args: &RenderArgs) -> Result<()> {
         _ => String::new(),
     };
     println!(
-        "rendered {scene_name}{what} ({}x{}, {} spp, {} triangles) to {} in {:.2} s",
+        "rendered {scene_name}{what} ({}x{}, {} spp, {} triangles) to {} in {}",
         s.width,
         s.height,
         s.spp,
         built.triangles.len() + built.motion.triangles.len(),
         args.output.display(),
-        render_ms / 1e3
+        phases(
+            &accels,
+            built.photons.count > 0,
+            [load_ms, accel_ms, render_ms, write_ms]
+        )
     );
     if ray_stats.non_finite_samples > 0 {
         eprintln!(

@@ -990,3 +990,45 @@ fn the_triangle_limit_is_checked_before_primitives_are_generated() {
     assert_refused(&body, &["scene.toml:14:9", "above the limit of 67108864"]);
     assert!(start.elapsed().as_secs() < 5, "took {:?}", start.elapsed());
 }
+
+/// The summary line says where the time went: the total, then load, each build step that ran
+/// (the grid, the moving grid, the photon maps), render and write.
+#[test]
+fn the_summary_line_names_every_phase_that_ran() {
+    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("../golden");
+    let dir = tempfile::tempdir().unwrap();
+    let line = |scene: &str, extra: &[&str]| {
+        let path = golden.join(scene);
+        let mut args = vec!["render", path.to_str().unwrap(), "-o", "o.png"];
+        args.extend_from_slice(&["--width", "16", "--height", "16", "--spp", "1"]);
+        args.extend_from_slice(extra);
+        let o = fuji(dir.path(), &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let seconds = |text: &str, phase: &str| -> f64 {
+        let at = text
+            .find(&format!("{phase} "))
+            .unwrap_or_else(|| panic!("{phase}: {text}"));
+        let rest = &text[at + phase.len() + 1..];
+        rest[..rest.find(" s").unwrap()].parse().unwrap()
+    };
+    let moving = line("motion_translate.toml", &[]);
+    for phase in ["load", "grid", "moving grid", "render", "write"] {
+        seconds(&moving, phase);
+    }
+    assert!(!moving.contains("photons"), "{moving}");
+    let total: f64 = {
+        let rest = &moving[moving.find(" in ").unwrap() + 4..];
+        rest[..rest.find(" s").unwrap()].parse().unwrap()
+    };
+    assert!(total >= seconds(&moving, "render"), "{moving}");
+    let photons = line("cornell.toml", &[]);
+    seconds(&photons, "photons");
+    assert!(!photons.contains("moving grid"), "{photons}");
+    let brute = line("shadows.toml", &["--accel", "brute"]);
+    assert!(
+        !brute.contains("grid") && brute.contains("render "),
+        "{brute}"
+    );
+}
