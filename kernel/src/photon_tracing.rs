@@ -10,7 +10,10 @@
 //! index-matched interfaces, and at each hit choose a lobe by Russian roulette: diffuse with
 //! probability the largest channel of the diffuse albedo, specular with that of the mirror (or 1
 //! for a dielectric, where Fresnel then chooses reflection or refraction), absorption otherwise;
-//! a surviving photon's power is scaled by the lobe's albedo over its probability.
+//! a surviving photon's power is scaled by the lobe's albedo over its probability. Each photon is
+//! traced at an instant of the camera's shutter drawn from its own stream, through the moving
+//! triangles where they are then, so a moving scene's maps hold the light of the whole shutter;
+//! static geometry does not look at the instant, so a static scene's maps do not change with it.
 //!
 //! Where a photon lands on a diffuse surface it is stored: in the caustic map if only specular
 //! bounces brought it there from the light, in the global map if it bounced diffusely before.
@@ -26,7 +29,7 @@ use crate::ray::Ray;
 use crate::rng::{Stream, unit_f32};
 use crate::sampler::{
     PHOTON_BOUNCE_DIRECTION, PHOTON_BOUNCE_FRESNEL, PHOTON_BOUNCE_LOBE, PHOTON_EMIT_DIRECTION,
-    PHOTON_EMIT_POINT, photon_dim, photon_stream,
+    PHOTON_EMIT_POINT, PHOTON_EMIT_TIME, photon_dim, photon_stream,
 };
 use crate::scatter::{cosine_around, interface_normal, mirror, reflect};
 use crate::scene::Scene;
@@ -127,9 +130,12 @@ pub fn trace_photon(
         let p = light.position + m * light.radius;
         (offset_origin(p, m), cosine_around(m, r(d), r(d + 1)))
     };
+    // Traced through the moving geometry at its own instant of the shutter, as camera rays are;
+    // a closed shutter gives every photon its opening instant.
+    let time = scene.camera().time(r(PHOTON_EMIT_TIME));
     follow_photon(
         scene,
-        Ray::new(origin, dir),
+        Ray::new(origin, dir).at_time(time),
         power,
         &stream,
         max_bounces,

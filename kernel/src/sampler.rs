@@ -59,6 +59,8 @@ pub const BOUNCE_PATH_ROULETTE: u32 = 7;
 pub const PHOTON_EMIT_POINT: u32 = 0;
 /// Photon emission: a ball light's cosine-distributed direction (two dimensions from here).
 pub const PHOTON_EMIT_DIRECTION: u32 = 2;
+/// Photon emission: the instant within the shutter interval the photon is traced at.
+pub const PHOTON_EMIT_TIME: u32 = 4;
 /// Within a photon bounce: which lobe goes on (Russian roulette among the lobes).
 pub const PHOTON_BOUNCE_LOBE: u32 = 0;
 /// Within a photon bounce: the diffuse direction (two dimensions from here).
@@ -67,7 +69,11 @@ pub const PHOTON_BOUNCE_DIRECTION: u32 = 1;
 pub const PHOTON_BOUNCE_FRESNEL: u32 = 3;
 
 // The camera's dimensions and a photon's emission end before the first bounce's.
-const _: () = assert!(DIM_LENS < DIM_BOUNCE && PHOTON_EMIT_DIRECTION + 2 <= DIM_BOUNCE);
+const _: () = assert!(
+    DIM_LENS < DIM_BOUNCE
+        && PHOTON_EMIT_DIRECTION + 2 <= PHOTON_EMIT_TIME
+        && PHOTON_EMIT_TIME < DIM_BOUNCE
+);
 
 /// The dimension of a photon's bounce `bounce`'s choice `k` (`k < 16`), past its emission's.
 pub const fn photon_dim(bounce: u32, k: u32) -> u32 {

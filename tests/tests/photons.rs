@@ -176,3 +176,98 @@ fn a_glass_ball_focuses_a_beam_at_its_paraxial_focus() {
         "whole beam: smallest spot at {least_confusion}: {whole:?}"
     );
 }
+
+/// A glass ball under a point light, with `motion` (a TOML `motion = ...` line, or none) and the
+/// camera's `shutter`: its built scene.
+fn ball_over_floor(motion: &str, shutter: &str) -> Built {
+    let text = format!(
+        "[camera]\nposition = [0.0, 3.0, 4.0]\nlook_at = [0.0, 0.5, 0.0]\nshutter = {shutter}\n\
+         [render]\nwidth = 8\nheight = 8\nspp = 1\n\
+         [photons]\ncount = 50000\n\
+         [materials.glass]\ndiffuse = 0.0\ntransmission = 1.0\nior = 1.5\n\
+         [[lights]]\nposition = [0.0, 2.5, 0.0]\nintensity = 10.0\n\
+         [[objects]]\nshape = \"quad\"\ntransform = {{ scale = 4.0 }}\n\
+         [[objects]]\nshape = \"icosphere\"\nsubdivisions = 3\nmaterial = \"glass\"\n{motion}\n"
+    );
+    Source::inline("<ball>", text)
+        .build(&Overrides::default())
+        .unwrap()
+}
+
+/// The power-weighted mean and spread of the caustic photons' x.
+fn caustic_x(built: &Built) -> (f64, f64) {
+    let accels = Accels::build(built, true).unwrap();
+    let map = &accels.photons.caustic;
+    assert!(map.len() > 500, "{} caustic photons", map.len());
+    let weight = |p: &fuji_kernel::photon::Photon| f64::from(p.power.element_sum());
+    let total: f64 = map.iter().map(weight).sum();
+    let mean = map
+        .iter()
+        .map(|p| weight(p) * f64::from(p.position.x))
+        .sum::<f64>()
+        / total;
+    let var = map
+        .iter()
+        .map(|p| weight(p) * (f64::from(p.position.x) - mean).powi(2))
+        .sum::<f64>()
+        / total;
+    (mean, var.sqrt())
+}
+
+/// Photons are traced over the shutter: a glass ball moving from x = -0.6 to 0.6 while the
+/// shutter is open leaves a caustic smeared along its path whose centroid lies under its
+/// mid-shutter position (x = 0, by symmetry); with the shutter closed at its opening, the
+/// caustic stays under the ball's first position, as sharp as a static ball's.
+#[test]
+fn photons_over_the_shutter_smear_a_moving_caustic() {
+    let motion = "motion = { transforms = [\n\
+                  { scale = 0.5, translate = [-0.6, 1.2, 0.0] },\n\
+                  { scale = 0.5, translate = [0.6, 1.2, 0.0] },\n] }";
+    let (open_mean, open_spread) = caustic_x(&ball_over_floor(motion, "[0.0, 1.0]"));
+    let (closed_mean, closed_spread) = caustic_x(&ball_over_floor(motion, "[0.0, 0.0]"));
+    let still = "transform = { scale = 0.5, translate = [-0.6, 1.2, 0.0] }";
+    let (still_mean, still_spread) = caustic_x(&ball_over_floor(still, "[0.0, 0.0]"));
+    assert!(
+        open_mean.abs() < 0.03,
+        "open shutter: centroid at {open_mean}"
+    );
+    assert!(
+        open_spread > 2.0 * still_spread,
+        "open shutter: spread {open_spread} against {still_spread} at rest"
+    );
+    // Under the first position: the light's ray through the ball's centre meets the floor at
+    // x = -0.6 * 2.5 / (2.5 - 1.2).
+    assert!((closed_mean + 1.154).abs() < 0.1, "closed: {closed_mean}");
+    assert!(
+        (closed_mean - still_mean).abs() < 0.02,
+        "{closed_mean} {still_mean}"
+    );
+    assert!((closed_spread / still_spread - 1.0).abs() < 0.1);
+}
+
+/// A static scene's photon maps are the same bits whatever the shutter: only moving triangles
+/// look at a photon's instant.
+#[test]
+fn a_static_scene_s_maps_do_not_depend_on_the_shutter() {
+    let still = "transform = { scale = 0.5, translate = [-0.6, 1.2, 0.0] }";
+    let bits = |built: &Built| {
+        let accels = Accels::build(built, true).unwrap();
+        let of = |v: &[fuji_kernel::photon::Photon]| {
+            v.iter()
+                .flat_map(|p| {
+                    p.position
+                        .to_array()
+                        .into_iter()
+                        .chain(p.power.to_array())
+                        .chain(p.incoming.to_array())
+                })
+                .map(f32::to_bits)
+                .collect::<Vec<_>>()
+        };
+        (of(&accels.photons.caustic), of(&accels.photons.global))
+    };
+    let closed = bits(&ball_over_floor(still, "[0.0, 0.0]"));
+    assert!(!closed.0.is_empty());
+    assert_eq!(closed, bits(&ball_over_floor(still, "[0.0, 1.0]")));
+    assert_eq!(closed, bits(&ball_over_floor(still, "[0.25, 0.5]")));
+}
