@@ -1,6 +1,11 @@
 //! Photon maps for a scene: photons traced in parallel, in chunks of consecutive indices whose
 //! results are concatenated in index order, so the maps are the same bits whatever the thread
 //! count; then each map built into a kd-tree by the kernel.
+//!
+//! The maps hold at most [`DEFAULT_MAX_PHOTON_BYTES`] (4 GiB) unless `FUJI_MAX_PHOTON_BYTES`
+//! says otherwise: chunks stop being traced once the photons stored pass it, and the build
+//! fails with a line naming the limit. The decision does not depend on the threads: the count
+//! only grows, so it passes the limit exactly when the whole trace would.
 
 use crate::error::{Error, Result};
 use fuji_kernel::photon::estimate::{Gather, MAX_GATHER};
@@ -9,10 +14,28 @@ use fuji_kernel::photon::{Photon, PhotonMaps};
 use fuji_kernel::photon_tracing::{Map, PhotonStats, trace_photon};
 use fuji_kernel::scene::Scene;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 /// Photons per chunk of the parallel trace (the reduction order of the statistics).
 const CHUNK: u32 = 4096;
+
+/// What one chunk of the trace stored (caustic, global) and counted.
+type Chunk = (Vec<Photon>, Vec<Photon>, PhotonStats);
+
+/// The most bytes the photon maps hold without `FUJI_MAX_PHOTON_BYTES`.
+pub const DEFAULT_MAX_PHOTON_BYTES: u64 = 4 << 30;
+
+/// The environment variable that overrides [`DEFAULT_MAX_PHOTON_BYTES`].
+pub const MAX_PHOTON_BYTES_VARIABLE: &str = "FUJI_MAX_PHOTON_BYTES";
+
+/// The limit on the photon maps' bytes in force: the environment's whole number, else the default.
+pub fn max_photon_bytes() -> u64 {
+    std::env::var(MAX_PHOTON_BYTES_VARIABLE)
+        .ok()
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(DEFAULT_MAX_PHOTON_BYTES)
+}
 
 /// How many photons a scene traces and how its maps are looked up (`[photons]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -71,8 +94,14 @@ pub struct BuiltPhotons {
 }
 
 impl BuiltPhotons {
-    /// Traces `settings.count` photons through `scene` (seeded by its seed) and builds both maps.
+    /// Traces `settings.count` photons through `scene` (seeded by its seed) and builds both maps,
+    /// within [`max_photon_bytes`].
     pub fn build(scene: &Scene, settings: &PhotonSettings) -> Result<Self> {
+        Self::build_within(scene, settings, max_photon_bytes())
+    }
+
+    /// [`build`](Self::build) with the maps held to `max_bytes`.
+    pub fn build_within(scene: &Scene, settings: &PhotonSettings, max_bytes: u64) -> Result<Self> {
         settings.check()?;
         if settings.count == 0 {
             return Ok(Self::default());
@@ -80,11 +109,16 @@ impl BuiltPhotons {
         let start = Instant::now();
         let n = settings.count;
         let seed = scene.settings().seed;
-        let chunks: Vec<(Vec<Photon>, Vec<Photon>, PhotonStats)> = (0..n.div_ceil(CHUNK))
+        let most = max_bytes / std::mem::size_of::<Photon>() as u64;
+        let stored = AtomicU64::new(0);
+        let chunks: Vec<Chunk> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let (mut caustic, mut global) = (Vec::new(), Vec::new());
                 let mut stats = PhotonStats::default();
+                if stored.load(Ordering::Relaxed) > most {
+                    return (caustic, global, stats);
+                }
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     trace_photon(
                         scene,
@@ -100,9 +134,19 @@ impl BuiltPhotons {
                         },
                     );
                 }
+                let here = (caustic.len() + global.len()) as u64;
+                stored.fetch_add(here, Ordering::Relaxed);
                 (caustic, global, stats)
             })
             .collect();
+        if stored.into_inner() > most {
+            return Err(Error::Render(format!(
+                "photon maps: {n} photons store more than {max_bytes} bytes ({MAX_PHOTON_BYTES_VARIABLE}); \
+                 emit fewer photons, lower max_bounces, or raise the limit"
+            )));
+        }
+        let total = |map: fn(&Chunk) -> usize| chunks.iter().map(map).sum::<usize>();
+        let (caustic_len, global_len) = (total(|c| c.0.len()), total(|c| c.1.len()));
         let mut out = Self {
             gather: Some(Gather {
                 k: settings.gather,
@@ -110,6 +154,16 @@ impl BuiltPhotons {
             }),
             ..Self::default()
         };
+        let reserve = |map: &mut Vec<Photon>, len: usize| {
+            map.try_reserve_exact(len).map_err(|_| {
+                Error::Render(format!(
+                    "photon maps: no memory for {len} photons ({} bytes)",
+                    len * std::mem::size_of::<Photon>()
+                ))
+            })
+        };
+        reserve(&mut out.caustic, caustic_len)?;
+        reserve(&mut out.global, global_len)?;
         for (caustic, global, s) in chunks {
             out.caustic.extend(caustic);
             out.global.extend(global);

@@ -271,3 +271,37 @@ fn a_static_scene_s_maps_do_not_depend_on_the_shutter() {
     assert_eq!(closed, bits(&ball_over_floor(still, "[0.0, 1.0]")));
     assert_eq!(closed, bits(&ball_over_floor(still, "[0.25, 0.5]")));
 }
+
+/// The photon maps are held to a limit of bytes: past it the build fails with a line naming the
+/// limit, on any thread count alike; within it the maps are those of the unlimited build.
+#[test]
+fn photon_maps_past_their_byte_limit_fail_alike_on_any_thread_count() {
+    use fuji_harness::photons::{BuiltPhotons, MAX_PHOTON_BYTES_VARIABLE};
+    let with = cornell(true);
+    let bare = cornell(false);
+    let accels = Accels::build(&bare, true).unwrap();
+    let scene = accels.scene(&bare).unwrap();
+    let mut settings = with.photons;
+    settings.count = 20_000;
+    let on = |threads: usize, limit: u64| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| BuiltPhotons::build_within(&scene, &settings, limit))
+    };
+    let full = on(2, u64::MAX).unwrap();
+    let bytes = full.bytes() as u64;
+    let errors: Vec<String> = [1, 2, 7]
+        .map(|t| on(t, bytes / 2).unwrap_err().to_string())
+        .to_vec();
+    assert!(
+        errors[0].contains(MAX_PHOTON_BYTES_VARIABLE),
+        "{}",
+        errors[0]
+    );
+    assert!(errors.iter().all(|e| *e == errors[0]), "{errors:?}");
+    let fits = on(7, bytes).unwrap();
+    assert_eq!(fits.caustic.len(), full.caustic.len());
+    assert_eq!(fits.global.len(), full.global.len());
+}
