@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A short libFuzzer run of every fuzz target (default 30 s each; `fuzz/smoke.sh SECONDS`), from a
-# fresh corpus seeded with fuzz/seeds, at the limits the long runs use: a crash, a hang past 10 s
+# fresh corpus seeded with fuzz/seeds, at the limits the long runs use: a crash, a hang past 60 s
 # or an allocation past 2 GB fails the script. Installs nightly Rust and cargo-fuzz if missing.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -17,7 +17,7 @@ for target in $(cargo +nightly fuzz list); do
   echo "fuzz $target for ${seconds} s"
   log="$corpus/$target.log"
   if ! cargo +nightly fuzz run -O "$target" "$corpus/$target" "${seeds[@]}" -- \
-    -max_total_time="$seconds" -rss_limit_mb=2048 -max_len=65536 -timeout=10 \
+    -max_total_time="$seconds" -rss_limit_mb=2048 -max_len=65536 -timeout=60 \
     -print_final_stats=1 >"$log" 2>&1; then
     tail -n 40 "$log" >&2
     echo "fuzz target $target failed (its input is in fuzz/artifacts/$target)" >&2

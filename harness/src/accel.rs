@@ -4,6 +4,7 @@
 use crate::build::Built;
 use crate::busy;
 use crate::error::{Error, Result};
+use crate::memory;
 use crate::photons::BuiltPhotons;
 use fuji_kernel::accel::Accel;
 use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan};
@@ -58,12 +59,18 @@ impl BuiltGrid {
     pub fn build_over<P: Listing + ?Sized>(triangles: &P, params: &GridParams) -> Result<Self> {
         let fail = |e| Error::Render(format!("grid build: {e}"));
         let start = Instant::now();
-        let (plan, sizes) = GridPlan::sized(triangles, params, |n| vec![0u32; n]).map_err(fail)?;
+        let plan = GridPlan::new(triangles, params).map_err(fail)?;
+        let mut scratch = memory::zeroed::<u32>(
+            plan.count_scratch_len(triangles),
+            "the grid's counting pass",
+        )?;
+        let sizes = plan.count(triangles, &mut scratch).map_err(fail)?;
+        drop(scratch);
         let count_ms = start.elapsed().as_secs_f64() * 1e3;
         let start = Instant::now();
-        let mut levels = vec![GridLevel::EMPTY; sizes.levels];
-        let mut cells = vec![Cell::default(); sizes.cells];
-        let mut refs = vec![0u32; sizes.refs];
+        let mut levels = memory::filled(sizes.levels, GridLevel::EMPTY, "the grid's levels")?;
+        let mut cells = memory::zeroed::<Cell>(sizes.cells, "the grid's cells")?;
+        let mut refs = memory::zeroed::<u32>(sizes.refs, "the grid's references")?;
         let filled = plan
             .fill(triangles, &mut levels, &mut cells, &mut refs)
             .map_err(fail)?;

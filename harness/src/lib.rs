@@ -14,6 +14,7 @@
 //! - [`mesh`]: Wavefront OBJ loading through `tobj`, checked.
 //! - [`render`]: parallel tile rendering with `rayon` and an `indicatif` progress bar.
 //! - [`busy`]: a line on the terminal for a build step that takes over a second.
+//! - [`memory`]: large buffers allocated fallibly, an error line instead of an abort.
 //! - [`image`]: PNG and OpenEXR files, written atomically.
 //! - [`compare`]: image differences and heat-map diff images.
 //! - [`outputs`]: output paths checked before the work: writable, and never an input.
@@ -39,6 +40,7 @@ pub mod image;
 pub mod input;
 pub mod interrupt;
 pub mod knobs;
+pub mod memory;
 pub mod merge;
 pub mod mesh;
 pub mod outputs;

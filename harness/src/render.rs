@@ -7,6 +7,7 @@
 //! their sum does not depend on order either.
 
 use crate::error::{Error, Result};
+use crate::memory;
 use crate::region::Region;
 use fuji_kernel::raster::{self, TileBuffers};
 use fuji_kernel::render::{Tile, render_tile, render_tile_scanline, scanline_applies, tiles};
@@ -234,19 +235,6 @@ fn strips(tile: Tile, pixels: usize) -> Vec<Tile> {
     out
 }
 
-/// A zeroed vector of `n` values, or an error naming what it was for if memory is short.
-fn zeroed<T: Clone + Default>(n: usize, what: &str) -> Result<Vec<T>> {
-    let mut v = Vec::new();
-    v.try_reserve_exact(n).map_err(|_| {
-        Error::Render(format!(
-            "cannot allocate {} bytes for {what}",
-            n.saturating_mul(std::mem::size_of::<T>())
-        ))
-    })?;
-    v.resize(n, T::default());
-    Ok(v)
-}
-
 /// Renders one tile (the `index`-th of [`tiles`]) into a fresh buffer.
 fn render_one(
     scene: &Scene,
@@ -256,7 +244,7 @@ fn render_one(
     budget: usize,
 ) -> Result<(Vec<f32>, RayStats)> {
     let fail = |e: fuji_kernel::render::RenderError| Error::Render(format!("{e}"));
-    let mut buf = zeroed::<f32>(tile.buffer_len(), "a tile")?;
+    let mut buf = memory::zeroed::<f32>(tile.buffer_len(), "a tile")?;
     let Some(bins) = bins else {
         let stats = render_tile(scene, tile, &mut buf).map_err(fail)?;
         return Ok((buf, stats));
@@ -269,9 +257,9 @@ fn render_one(
         .map(|t| raster::buffer_len(t, scene.settings().spp))
         .max()
         .unwrap_or(0);
-    let mut samples = zeroed::<[i64; 2]>(largest, "scanline samples")?;
-    let mut depth = zeroed::<f64>(largest, "scanline depths")?;
-    let mut visible = zeroed::<u32>(largest, "scanline visibility")?;
+    let mut samples = memory::zeroed::<[i64; 2]>(largest, "scanline samples")?;
+    let mut depth = memory::zeroed::<f64>(largest, "scanline depths")?;
+    let mut visible = memory::zeroed::<u32>(largest, "scanline visibility")?;
     let candidates = bins.get(index).map_or(&[][..], Vec::as_slice);
     if let [only] = pieces.as_slice() {
         let mut buffers = TileBuffers {
@@ -391,7 +379,7 @@ pub fn render(scene: &Scene, options: &Options) -> Result<(Frame, RayStats)> {
     let mut frame = Frame {
         width: region.width(),
         height: region.height(),
-        rgb: zeroed(region.pixels() as usize * 3, "the image")?,
+        rgb: memory::zeroed(region.pixels() as usize * 3, "the image")?,
     };
     let mut stats = RayStats::default();
     for (tile, buf, s) in &rendered {
