@@ -816,6 +816,18 @@ fn outputs_are_checked_before_the_render() {
     assert!(!dir.path().join("d.jpg").exists() && !dir.path().join("d.exr").exists());
 }
 
+/// `fuji render scene.toml -o o.png --stats s.json` in `dir`, which must succeed: its output and
+/// the report.
+fn render_with_stats(dir: &Path) -> (Output, serde_json::Value) {
+    let o = fuji(
+        dir,
+        &["render", "scene.toml", "-o", "o.png", "--stats", "s.json"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report = serde_json::from_str(&std::fs::read_to_string(dir.join("s.json")).unwrap());
+    (o, report.unwrap())
+}
+
 /// Samples without a finite radiance are said on stderr, with their count, not only in --stats.
 #[test]
 fn non_finite_samples_are_warned_about() {
@@ -826,13 +838,7 @@ fn non_finite_samples_are_warned_about() {
          [[lights]]\nposition = [0, 0.001, 0]\nintensity = 3e38\n\
          [[objects]]\nshape = \"quad\"\ntransform = { scale = 0.02 }\n",
     );
-    let o = fuji(
-        dir.path(),
-        &["render", "scene.toml", "-o", "o.png", "--stats", "s.json"],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
+    let (o, report) = render_with_stats(dir.path());
     let n = report["non_finite_samples"].as_u64().unwrap();
     assert!(n > 0, "the scene no longer overflows: {report}");
     let err = stderr(&o);
@@ -874,13 +880,7 @@ fn a_ball_light_too_small_for_its_intensity_is_named() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(!dir.path().join("o.png").exists());
     let (dir, _) = scene(&text("1e-3"));
-    let o = fuji(
-        dir.path(),
-        &["render", "scene.toml", "-o", "o.png", "--stats", "s.json"],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
+    let (_, report) = render_with_stats(dir.path());
     assert_eq!(report["non_finite_samples"], 0, "{report}");
 }
 
