@@ -300,9 +300,8 @@ pub fn radiance(
         } else if material.is_dielectric() {
             let scale = (wd + ws) / ws;
             let eta = n1 / n2;
-            let n = interface_normal(ray.dir, ns, ng, eta);
+            let (n, refracted) = interface_normal(ray.dir, ns, ng, eta);
             let cos_i = wo.dot(n).clamp(0.0, 1.0);
-            let refracted = fresnel::refract(ray.dir, n, eta);
             let reflectance = refracted.map_or(1.0, |_| fresnel::exact(cos_i, eta));
             let choice =
                 unit_f32(stream.bits(PixelSampler::bounce_dim(bounce, BOUNCE_PATH_FRESNEL)));

@@ -217,9 +217,8 @@ pub fn follow_photon(
         let choice = r(dim(PHOTON_BOUNCE_LOBE));
         let (ng, ns, p) = (contact.ng, contact.ns, contact.p);
         let eta = contact.n1 / contact.n2;
-        let n = interface_normal(ray.dir, ns, ng, eta);
+        let (n, refracted) = interface_normal(ray.dir, ns, ng, eta);
         let cos_i = (-ray.dir.normalize_or_zero()).dot(n).clamp(0.0, 1.0);
-        let refracted = fresnel::refract(ray.dir, n, eta);
         let reflectance = refracted.map_or(1.0, |_| fresnel::exact(cos_i, eta));
         let kept = material.diffuse
             + if material.is_dielectric() {

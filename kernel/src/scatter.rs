@@ -24,21 +24,21 @@ pub fn mirror(d: Vec3, ns: Vec3, ng: Vec3) -> Vec3 {
 }
 
 /// The unit normal a dielectric refracts and reflects the unit direction `d` about, and takes
-/// its Fresnel cosine from (index ratio `eta`): the shading normal `ns`, unless its reflection
-/// would leave below the geometric surface `ng` or its refraction would not cross it (both
-/// normals facing the incoming side); then `ng`, as for a flat facet. One normal for both
-/// directions keeps the split between them consistent; flat shading (`ns == ng`) is unchanged.
-pub fn interface_normal(d: Vec3, ns: Vec3, ng: Vec3, eta: f32) -> Vec3 {
-    if ns == ng {
-        return ng;
+/// its Fresnel cosine from (index ratio `eta`), with the refracted direction about it (`None`
+/// past the critical angle): the shading normal `ns`, unless its reflection would leave below
+/// the geometric surface `ng` or its refraction would not cross it (both normals facing the
+/// incoming side); then `ng`, as for a flat facet. One normal for both directions keeps the split
+/// between them consistent; flat shading (`ns == ng`) is unchanged.
+pub fn interface_normal(d: Vec3, ns: Vec3, ng: Vec3, eta: f32) -> (Vec3, Option<Vec3>) {
+    if ns != ng {
+        let refracted = fresnel::refract(d, ns, eta);
+        let reflects_above = reflect(d, ns).dot(ng) > 0.0;
+        let refracts_below = refracted.is_none_or(|t| t.dot(ng) < 0.0);
+        if reflects_above && refracts_below {
+            return (ns, refracted);
+        }
     }
-    let reflects_above = reflect(d, ns).dot(ng) > 0.0;
-    let refracts_below = fresnel::refract(d, ns, eta).is_none_or(|t| t.dot(ng) < 0.0);
-    if reflects_above && refracts_below {
-        ns
-    } else {
-        ng
-    }
+    (ng, fresnel::refract(d, ng, eta))
 }
 
 /// The unit direction `d` tilted towards the point `p` of the unit disc placed on the plane

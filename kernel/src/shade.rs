@@ -259,9 +259,8 @@ fn follow(
         }
         if material.is_dielectric() {
             let eta = n1 / n2;
-            let n = interface_normal(ray.dir, ns, ng, eta);
+            let (n, refracted) = interface_normal(ray.dir, ns, ng, eta);
             let cos_i = wo.dot(n).clamp(0.0, 1.0);
-            let refracted = fresnel::refract(ray.dir, n, eta);
             let reflectance = match refracted {
                 None => 1.0,
                 Some(_) if material.schlick => fresnel::schlick(cos_i, eta),

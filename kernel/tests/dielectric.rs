@@ -319,7 +319,7 @@ fn smooth_glass_refracts_about_the_shading_normal() {
 #[test]
 fn interface_normal_keeps_both_directions_on_their_sides() {
     let ng = Vec3::Z;
-    assert_eq!(interface_normal(-Vec3::Z, ng, ng, 1.0 / 1.5), ng);
+    assert_eq!(interface_normal(-Vec3::Z, ng, ng, 1.0 / 1.5).0, ng);
     let (mut shading, mut geometric) = (0, 0);
     for k in 0..4000u32 {
         let st = Stream::new(14, k, 0);
@@ -339,7 +339,8 @@ fn interface_normal_keeps_both_directions_on_their_sides() {
             continue;
         }
         for eta in [1.0 / 1.5, 1.5, 1.0, 1.0 / 2.4] {
-            let n = interface_normal(d, ns, ng, eta);
+            let (n, refracted) = interface_normal(d, ns, ng, eta);
+            assert_eq!(refracted, fuji_kernel::fresnel::refract(d, n, eta));
             if n == ng {
                 geometric += 1;
                 continue;
