@@ -1,6 +1,7 @@
 //! Any bytes as a scene file: parsed and built (meshes it names are read from the working
-//! folder), at a small image size so that a valid scene builds quickly. An error is fine; a
-//! panic, an abort, a hang or unbounded memory is a bug.
+//! folder), at a small image size so that a valid scene builds quickly, its geometry held to
+//! 1 GiB (half the run's memory limit: a scene beyond is refused, as a larger one is by the
+//! default limit). An error is fine; a panic, an abort, a hang or unbounded memory is a bug.
 #![no_main]
 
 use fuji_harness::build::{Overrides, Source};
@@ -16,5 +17,5 @@ fuzz_target!(|data: &[u8]| {
         spp: Some(1),
         ..Overrides::default()
     };
-    let _ = Source::inline("fuzz.toml", text).build(&overrides);
+    let _ = Source::inline("fuzz.toml", text).build_within(&overrides, 1 << 30);
 });

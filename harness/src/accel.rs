@@ -4,7 +4,7 @@
 use crate::build::Built;
 use crate::busy;
 use crate::error::{Error, Result};
-use crate::memory;
+use crate::memory::{self, Budget};
 use crate::photons::BuiltPhotons;
 use fuji_kernel::accel::Accel;
 use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan};
@@ -50,21 +50,39 @@ pub struct GridStats {
 }
 
 impl BuiltGrid {
-    /// Counts, allocates and fills a grid over `triangles`.
+    /// Counts, allocates and fills a grid over `triangles`, within the build's limit in force.
     pub fn build(triangles: &[Triangle], params: &GridParams) -> Result<Self> {
-        Self::build_over(triangles, params)
+        Self::build_within(triangles, params, "the grid", Budget::from_env())
     }
 
-    /// Counts, allocates and fills a grid over any primitives (static or moving triangles).
+    /// Counts, allocates and fills a grid over any primitives (static or moving triangles), within
+    /// the build's limit in force.
     pub fn build_over<P: Listing + ?Sized>(triangles: &P, params: &GridParams) -> Result<Self> {
+        Self::build_within(triangles, params, "the grid", Budget::from_env())
+    }
+
+    /// Counts, allocates and fills the grid `name` over any primitives, refusing before it
+    /// allocates a counting scratch or a storage that does not fit `budget`.
+    pub fn build_within<P: Listing + ?Sized>(
+        triangles: &P,
+        params: &GridParams,
+        name: &str,
+        budget: Budget,
+    ) -> Result<Self> {
         let fail = |e| Error::Render(format!("grid build: {e}"));
         let start = Instant::now();
         let plan = GridPlan::new(triangles, params).map_err(fail)?;
-        let mut scratch = memory::zeroed::<u32>(
-            plan.count_scratch_len(triangles),
-            "the grid's counting pass",
-        )?;
+        let scratch_len = plan.count_scratch_len(triangles);
+        let counting = format!("{name}'s counting pass");
+        budget
+            .check(&counting, memory::bytes_of::<u32>(scratch_len))
+            .map_err(Error::Render)?;
+        let mut scratch = memory::zeroed::<u32>(scratch_len, &counting)?;
         let sizes = plan.count(triangles, &mut scratch).map_err(fail)?;
+        let storage = memory::bytes_of::<GridLevel>(sizes.levels)
+            .saturating_add(memory::bytes_of::<Cell>(sizes.cells))
+            .saturating_add(memory::bytes_of::<u32>(sizes.refs));
+        budget.check(name, storage).map_err(Error::Render)?;
         drop(scratch);
         let count_ms = start.elapsed().as_secs_f64() * 1e3;
         let start = Instant::now();
@@ -86,6 +104,13 @@ impl BuiltGrid {
             count_ms,
             fill_ms: start.elapsed().as_secs_f64() * 1e3,
         })
+    }
+
+    /// The bytes its storage holds.
+    pub fn bytes_held(&self) -> u64 {
+        memory::bytes_of::<GridLevel>(self.levels.capacity())
+            .saturating_add(memory::bytes_of::<Cell>(self.cells.capacity()))
+            .saturating_add(memory::bytes_of::<u32>(self.refs.capacity()))
     }
 
     /// The grid, for traversal.
@@ -157,16 +182,19 @@ impl Accels {
         if grid {
             let motion = built.motion.motion()?;
             let what = format!("building the grid over {} triangles", built.triangles.len());
-            accels.static_grid = Some(busy::step(show, &what, || {
-                BuiltGrid::build(&built.triangles, &built.grid)
-            })?);
+            let budget = Budget::new(built.max_build_bytes).with(built.bytes_held());
+            let static_grid = busy::step(show, &what, || {
+                BuiltGrid::build_within(built.triangles.as_slice(), &built.grid, "the grid", budget)
+            })?;
+            let budget = budget.with(static_grid.bytes_held());
+            accels.static_grid = Some(static_grid);
             if !motion.is_empty() {
                 let what = format!(
                     "building the grid over {} moving triangles",
                     built.motion.triangles.len()
                 );
                 accels.motion_grid = Some(busy::step(show, &what, || {
-                    BuiltGrid::build_over(&motion, &built.grid)
+                    BuiltGrid::build_within(&motion, &built.grid, "the moving grid", budget)
                 })?);
             }
         }

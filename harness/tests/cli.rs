@@ -991,6 +991,71 @@ fn the_triangle_limit_is_checked_before_primitives_are_generated() {
     assert!(start.elapsed().as_secs() < 5, "took {:?}", start.elapsed());
 }
 
+/// The build's byte limit (made small for the test) refuses, before allocating them, static
+/// primitives at their shape, moving triangles at their keys (the check that stopped a fuzzed
+/// scene whose 1.3 M-triangle icosphere moved along three keys past 2 GB), and a grid that does
+/// not fit beside the scene; within the limit the same scene renders.
+#[test]
+fn the_build_limit_is_checked_before_geometry_and_grids_are_allocated() {
+    let run = |body: &str, limit: &str| {
+        let (dir, _) = scene(body);
+        let out = Command::new(env!("CARGO_BIN_EXE_fuji"))
+            .current_dir(dir.path())
+            .args(["render", "scene.toml", "--width", "8", "--height", "8"])
+            .env("FUJI_MAX_BUILD_BYTES", limit)
+            .output()
+            .unwrap();
+        assert!(!dir.path().join("fuji.png").exists() || out.status.success());
+        (out.status.code(), stderr(&out))
+    };
+    let sphere = format!("{CAMERA}[[objects]]\nshape = \"icosphere\"\nsubdivisions = 6\n");
+    let (code, err) = run(&sphere, "6000000");
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains(
+            "scene.toml:5:9: the scene's primitives would need 6.25 MiB, more than the 5.72 MiB \
+             left"
+        ),
+        "{err}"
+    );
+    assert!(err.contains("FUJI_MAX_BUILD_BYTES"), "{err}");
+    let (code, err) = run(&sphere, "7000000");
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("the grid's counting pass would need"), "{err}");
+    let (code, err) = run(&sphere, "100000000");
+    assert_eq!(code, Some(0), "{err}");
+
+    let moving = format!(
+        "{CAMERA}[[objects]]\nshape = \"icosphere\"\nsubdivisions = 6\nmotion = {{ transforms = [\n\
+         {{ translate = [-1, 0, 0] }}, {{ translate = [0, 1, 0] }}, {{ translate = [1, 0, 0] }},\n] }}\n"
+    );
+    let (code, err) = run(&moving, "30000000");
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("scene.toml:7:25: the moving triangles would need"),
+        "{err}"
+    );
+    let (code, err) = run(&moving.replace("= 6", "= 3"), "30000000");
+    assert_eq!(code, Some(0), "{err}");
+
+    // The fuzzed scene itself, at the fuzz target's limit of 1 GiB.
+    let found = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../fuzz/regressions/scene-oom-moving-icosphere.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_fuji"))
+        .current_dir(dir.path())
+        .args(["render", found.to_str().unwrap()])
+        .env("FUJI_MAX_BUILD_BYTES", (1u64 << 30).to_string())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("toml:59:25: the moving triangles would need"),
+        "{}",
+        stderr(&out)
+    );
+}
+
 /// The summary line says where the time went: the total, then load, each build step that ran
 /// (the grid, the moving grid, the photon maps), render and write.
 #[test]

@@ -5,6 +5,7 @@ use fuji_harness::accel::Accels;
 use fuji_harness::build::{self, Built, MotionParts, Overrides, Source};
 use fuji_harness::render::{self, Frame, Options};
 use fuji_kernel::Vec3;
+use fuji_kernel::motion::spans_for;
 use std::path::{Path, PathBuf};
 
 fn golden(name: &str) -> Source {
@@ -133,7 +134,13 @@ fn equal_keys_render_as_the_static_object() {
     let mut parts = MotionParts::default();
     for (tri, sh) in ball_t.iter().zip(&ball_s) {
         parts
-            .push(&[*tri; 3], &[sh.normals; 3], sh.material, sh.smooth)
+            .push(
+                &[*tri; 3],
+                &[sh.normals; 3],
+                spans_for(&[*tri; 3]),
+                sh.material,
+                sh.smooth,
+            )
             .unwrap();
     }
     forced.motion = parts;

@@ -2,6 +2,7 @@
 
 use super::MotionParts;
 use crate::error::{Error, Result};
+use crate::memory;
 use crate::photons::PhotonSettings;
 use fuji_kernel::Vec3;
 use fuji_kernel::accel::Accel;
@@ -38,9 +39,18 @@ pub struct Built {
     /// What the scene's files held that fuji does not use, one line each (for the user; no
     /// part of the image).
     pub warnings: Vec<String>,
+    /// The most bytes the scene and its grids may hold ([`crate::memory::Budget`]).
+    pub max_build_bytes: u64,
 }
 
 impl Built {
+    /// The bytes its triangles, shading and moving triangles hold.
+    pub fn bytes_held(&self) -> u64 {
+        memory::bytes_of::<Triangle>(self.triangles.capacity())
+            .saturating_add(memory::bytes_of::<Shading>(self.shading.capacity()))
+            .saturating_add(self.motion.bytes_held())
+    }
+
     /// The kernel's view of this scene, static triangles traced with `accel`, moving ones by
     /// brute force.
     pub fn scene<'a>(&'a self, accel: Accel<'a>) -> Result<Scene<'a>> {

@@ -5,9 +5,10 @@ use super::{DEFAULT_SUBDIVISIONS, MAX_COORDINATE, MAX_TRIANGLES, vec3};
 use super::{MotionParts, Source};
 use crate::error::{Error, Result};
 use crate::format::{self, ObjectDef, Shape, TransformDef};
+use crate::memory::{self, Budget};
 use crate::mesh::{self, Mesh};
 use fuji_kernel::Vec3;
-use fuji_kernel::motion::MAX_KEYS;
+use fuji_kernel::motion::{MAX_KEYS, spans_for};
 use fuji_kernel::normals::vertex_normals;
 use fuji_kernel::scene::Shading;
 use fuji_kernel::shapes;
@@ -38,7 +39,12 @@ pub(super) struct Geometry {
     mtl_taken: std::collections::BTreeMap<(std::path::PathBuf, String), u32>,
     /// What the meshes' files held that is not used, one line each, without repeats.
     pub(super) warnings: Vec<String>,
+    /// The most bytes the geometry may hold ([`Budget`]).
+    pub(super) max_bytes: u64,
 }
+
+/// The bytes one static triangle takes.
+const STATIC_BYTES: u64 = (size_of::<Triangle>() + size_of::<Shading>()) as u64;
 
 static IDENTITY: TransformDef = TransformDef {
     translate: format::Point([0.0; 3]),
@@ -47,7 +53,42 @@ static IDENTITY: TransformDef = TransformDef {
 };
 
 impl Geometry {
+    /// Empty geometry that may hold `max_bytes`.
+    pub(super) fn within(max_bytes: u64) -> Self {
+        Self {
+            max_bytes,
+            ..Self::default()
+        }
+    }
+
+    /// The bytes its triangles, shading and moving triangles hold.
+    fn bytes_held(&self) -> u64 {
+        memory::bytes_of::<Triangle>(self.triangles.capacity())
+            .saturating_add(memory::bytes_of::<Shading>(self.shading.capacity()))
+            .saturating_add(self.motion.bytes_held())
+    }
+
+    fn budget(&self) -> Budget {
+        Budget::new(self.max_bytes).with(self.bytes_held())
+    }
+
+    /// Makes room for `count` more static triangles, within the triangle and byte limits.
     fn reserve(&mut self, count: usize, src: &Source, span: Range<usize>) -> Result<()> {
+        self.count(count, src, span.clone())?;
+        self.budget()
+            .check(
+                "the scene's triangles",
+                (count as u64).saturating_mul(STATIC_BYTES),
+            )
+            .map_err(|m| src.at(span.clone(), m))?;
+        let short = |_| src.at(span.clone(), "cannot allocate the scene's triangles");
+        self.triangles.try_reserve(count).map_err(short)?;
+        self.shading.try_reserve(count).map_err(short)?;
+        Ok(())
+    }
+
+    /// Refuses `count` more triangles past [`MAX_TRIANGLES`].
+    fn count(&self, count: usize, src: &Source, span: Range<usize>) -> Result<()> {
         let total = self
             .triangles
             .len()
@@ -61,8 +102,6 @@ impl Geometry {
                 ),
             ));
         }
-        self.triangles.reserve(count);
-        self.shading.reserve(count);
         Ok(())
     }
 
@@ -206,12 +245,14 @@ impl Geometry {
             ));
         }
         let mut keys = Vec::with_capacity(poses.len());
+        let mut held = self.budget();
         for pose in &poses {
             let mut g = Geometry {
                 twist: pose.twist,
-                ..Geometry::default()
+                ..Geometry::within(held.limit.saturating_sub(held.used))
             };
             g.add_pose(object, pose, material, src)?;
+            held = held.with(g.bytes_held());
             if keys
                 .first()
                 .is_some_and(|k: &Geometry| k.triangles.len() != g.triangles.len())
@@ -234,17 +275,55 @@ impl Geometry {
             self.shading.extend_from_slice(&first.shading);
             return Ok(());
         }
-        self.reserve(first.triangles.len() * keys.len(), src, list_span)?;
-        self.add_moving(&keys)
+        self.count(first.triangles.len() * keys.len(), src, list_span.clone())?;
+        self.add_moving(&keys, held, src, list_span)
     }
 
-    /// Appends one MB triangle per triangle of `keys` (the object's geometry at each key).
-    fn add_moving(&mut self, keys: &[Geometry]) -> Result<()> {
+    /// Appends one MB triangle per triangle of `keys` (the object's geometry at each key), within
+    /// `held` (which counts the keys' own geometry), checked before the moving triangles are
+    /// allocated.
+    fn add_moving(
+        &mut self,
+        keys: &[Geometry],
+        held: Budget,
+        src: &Source,
+        span: Range<usize>,
+    ) -> Result<()> {
+        let key_triangles =
+            |j: usize| -> Vec<Triangle> { keys.iter().map(|k| k.triangles[j]).collect() };
+        let count = keys[0].triangles.len();
+        let at_least = |bytes: u64| {
+            held.check_at_least("the moving triangles", bytes)
+                .map_err(|m| src.at(span.clone(), m))
+        };
+        let per_triangle = |per: u32| MotionParts::bytes_for(keys.len(), per);
+        at_least((count as u64).saturating_mul(per_triangle(1)))?;
+        let mut spans = Vec::new();
+        spans
+            .try_reserve_exact(count)
+            .map_err(|_| src.at(span.clone(), "cannot allocate the moving triangles"))?;
+        let mut bytes = 0u64;
+        for j in 0..count {
+            let per = spans_for(&key_triangles(j));
+            bytes = bytes.saturating_add(per_triangle(per));
+            let rest = ((count - j - 1) as u64).saturating_mul(per_triangle(1));
+            at_least(bytes.saturating_add(rest))?;
+            spans.push(per);
+        }
+        let segments = keys.len() - 1;
+        let span_count = spans.iter().map(|&per| per as usize * segments).sum();
+        self.motion
+            .reserve(count, keys.len(), span_count)
+            .map_err(|m| src.at(span.clone(), m))?;
         for (j, sh) in keys[0].shading.iter().enumerate() {
-            let tri_keys: Vec<Triangle> = keys.iter().map(|k| k.triangles[j]).collect();
             let normals: Vec<[Vec3; 3]> = keys.iter().map(|k| k.shading[j].normals).collect();
-            self.motion
-                .push(&tri_keys, &normals, sh.material, sh.smooth)?;
+            self.motion.push(
+                &key_triangles(j),
+                &normals,
+                spans[j],
+                sh.material,
+                sh.smooth,
+            )?;
         }
         Ok(())
     }

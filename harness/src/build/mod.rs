@@ -26,6 +26,7 @@ use overrides::check_override;
 
 use crate::error::{Error, Result};
 use crate::format::{CausticsDef, DiscSamplingDef, FresnelDef, IntegratorDef, MAX_SIDE, SceneFile};
+use crate::memory;
 use crate::photons::PhotonSettings;
 use fuji_kernel::Vec3;
 use fuji_kernel::camera::{Camera, CameraError};
@@ -34,7 +35,8 @@ use fuji_kernel::integrator::{Integrator, PathSettings};
 use fuji_kernel::light::{DiscSampling, Light};
 use fuji_kernel::material::{Caustics, Material};
 use fuji_kernel::motion::Stages;
-use fuji_kernel::scene::{MAX_SPP, Settings};
+use fuji_kernel::scene::{MAX_SPP, Settings, Shading};
+use fuji_kernel::triangle::Triangle;
 use std::path::Path;
 
 /// The most pixels an image may have (64 Mi, a 768 MiB linear RGB buffer).
@@ -53,6 +55,16 @@ pub(crate) fn vec3(p: [f32; 3]) -> Vec3 {
 
 /// Builds `file` (parsed from `src`) with `overrides` applied.
 pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Built> {
+    build_within(file, src, overrides, memory::max_build_bytes())
+}
+
+/// [`build`], the geometry and later its grids held to `max_bytes` ([`memory::Budget`]).
+pub fn build_within(
+    file: &SceneFile,
+    src: &Source,
+    overrides: &Overrides,
+    max_bytes: u64,
+) -> Result<Built> {
     check_override("--width", overrides.width, MAX_SIDE)?;
     check_override("--height", overrides.height, MAX_SIDE)?;
     check_override("--spp", overrides.spp, MAX_SPP)?;
@@ -182,8 +194,8 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
     let default_material = materials.len() as u32;
     materials.push(Material::DEFAULT);
 
-    check_primitive_count(file, src)?;
-    let mut geometry = Geometry::default();
+    check_primitive_count(file, src, max_bytes)?;
+    let mut geometry = Geometry::within(max_bytes);
     geometry.mtl_base = materials.len() as u32;
     for object in &file.objects {
         let material = match &object.material {
@@ -236,6 +248,7 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
     materials.extend(geometry.mtl_materials);
     Ok(Built {
         warnings: geometry.warnings,
+        max_build_bytes: max_bytes,
         triangles: geometry.triangles,
         shading: geometry.shading,
         materials,
@@ -255,9 +268,12 @@ pub fn build(file: &SceneFile, src: &Source, overrides: &Overrides) -> Result<Bu
 }
 
 /// Refuses a scene whose built-in primitives alone (quads, cubes, icospheres, at every motion key)
-/// pass [`MAX_TRIANGLES`], before any is generated; meshes are counted as they are read.
-fn check_primitive_count(file: &SceneFile, src: &Source) -> Result<()> {
+/// pass [`MAX_TRIANGLES`] or, as static triangles, `max_bytes`, before any is generated; meshes
+/// are counted as they are read.
+fn check_primitive_count(file: &SceneFile, src: &Source, max_bytes: u64) -> Result<()> {
     use crate::format::Shape;
+    let per_triangle = memory::bytes_of::<Triangle>(1) + memory::bytes_of::<Shading>(1);
+    let budget = memory::Budget::new(max_bytes);
     let mut total: u64 = 0;
     for object in &file.objects {
         let per_pose = match object.shape.get_ref() {
@@ -292,6 +308,14 @@ fn check_primitive_count(file: &SceneFile, src: &Source) -> Result<()> {
                 ),
             ));
         }
+        budget
+            .check("the scene's primitives", total.saturating_mul(per_triangle))
+            .map_err(|m| {
+                src.at(
+                    object.shape.span(),
+                    format!("{m}; checked before any is generated"),
+                )
+            })?;
     }
     Ok(())
 }

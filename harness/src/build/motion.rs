@@ -1,8 +1,9 @@
 //! The moving triangles of a scene, owned in the slices the kernel's motion blur borrows.
 
 use crate::error::{Error, Result};
+use crate::memory;
 use fuji_kernel::Vec3;
-use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, Sphere, bound_motion, spans_for};
+use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, Sphere, bound_motion};
 use fuji_kernel::triangle::Triangle;
 
 /// The moving triangles of a scene, in the slices the kernel's [`Motion`] borrows.
@@ -21,12 +22,58 @@ pub struct MotionParts {
 }
 
 impl MotionParts {
+    /// The bytes one MB triangle of `keys` keys and `spans` spans per segment takes.
+    pub fn bytes_for(keys: usize, spans: u32) -> u64 {
+        let segments = keys.saturating_sub(1);
+        memory::bytes_of::<MotionTriangle>(1)
+            .saturating_add(memory::bytes_of::<Triangle>(keys))
+            .saturating_add(memory::bytes_of::<[Vec3; 3]>(keys))
+            .saturating_add(memory::bytes_of::<Segment>(segments))
+            .saturating_add(memory::bytes_of::<Span>(
+                segments.saturating_mul(spans as usize),
+            ))
+    }
+
+    /// The bytes its slices hold.
+    pub fn bytes_held(&self) -> u64 {
+        memory::bytes_of::<MotionTriangle>(self.triangles.capacity())
+            .saturating_add(memory::bytes_of::<Triangle>(self.keys.capacity()))
+            .saturating_add(memory::bytes_of::<[Vec3; 3]>(self.normals.capacity()))
+            .saturating_add(memory::bytes_of::<Segment>(self.segments.capacity()))
+            .saturating_add(memory::bytes_of::<Span>(self.spans.capacity()))
+    }
+
+    /// Makes room for `count` more MB triangles of `keys` keys and `spans` spans in all, or says
+    /// why not.
+    pub fn reserve(
+        &mut self,
+        count: usize,
+        keys: usize,
+        spans: usize,
+    ) -> std::result::Result<(), &'static str> {
+        let segments = count.saturating_mul(keys.saturating_sub(1));
+        let short = |_| "cannot allocate the moving triangles";
+        self.triangles.try_reserve_exact(count).map_err(short)?;
+        self.keys
+            .try_reserve_exact(count.saturating_mul(keys))
+            .map_err(short)?;
+        self.normals
+            .try_reserve_exact(count.saturating_mul(keys))
+            .map_err(short)?;
+        self.segments.try_reserve_exact(segments).map_err(short)?;
+        self.spans.try_reserve_exact(spans).map_err(short)
+    }
+
     /// Appends one MB triangle of `keys` (at least two), with vertex normals per key, bounding
-    /// its motion.
+    /// its motion with `per` spans per segment (from [`spans_for`], which the caller asks first to
+    /// count the bytes).
+    ///
+    /// [`spans_for`]: fuji_kernel::motion::spans_for
     pub fn push(
         &mut self,
         keys: &[Triangle],
         normals: &[[Vec3; 3]],
+        per: u32,
         material: u32,
         smooth: bool,
     ) -> Result<()> {
@@ -40,7 +87,6 @@ impl MotionParts {
                 "a moving triangle needs 2 or more keys, has {n}"
             )));
         }
-        let per = spans_for(keys);
         self.keys.extend_from_slice(keys);
         self.normals.extend_from_slice(normals);
         self.segments

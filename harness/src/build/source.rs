@@ -60,6 +60,11 @@ impl Source {
         build(&self.parse()?, self, overrides)
     }
 
+    /// [`build`](Self::build), the geometry and its grids held to `max_bytes`.
+    pub fn build_within(&self, overrides: &Overrides, max_bytes: u64) -> Result<Built> {
+        super::build_within(&self.parse()?, self, overrides, max_bytes)
+    }
+
     /// The built-in default scene.
     pub fn builtin() -> Self {
         Self {

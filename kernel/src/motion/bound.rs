@@ -197,30 +197,47 @@ pub fn spans_for(keys: &[Triangle]) -> u32 {
             t.v.iter().map(|&v| dist(f64s(v), c)).fold(0.0, f64::max)
         })
         .fold(f64::INFINITY, f64::min);
-    if curves(keys).is_none() {
+    let Some(all) = curves(keys) else {
         return 1;
-    }
+    };
+    // Motion of a few keys (the usual case) keeps its curves at hand for every span count; a
+    // longer one computes them again for each.
+    let mut few: heapless::Vec<[[P64; 4]; 3], CACHED_SEGMENTS> = heapless::Vec::new();
+    let cached = keys.len() - 1 <= CACHED_SEGMENTS && all.into_iter().all(|c| few.push(c).is_ok());
+    let worst_at = |spans: u32| {
+        let h = 1.0 / f64::from(spans);
+        let worst = |c: &[P64; 4]| {
+            (0..spans)
+                .map(|j| {
+                    let (a, b) = (f64::from(j) * h, f64::from(j + 1) * h);
+                    spline::deviation64(&sub_curve(c, a, b))
+                })
+                .fold(0.0, f64::max)
+        };
+        if cached {
+            few.iter().flatten().map(worst).fold(0.0, f64::max)
+        } else {
+            curves(keys)
+                .into_iter()
+                .flatten()
+                .flat_map(|seg| seg.into_iter())
+                .map(|c| worst(&c))
+                .fold(0.0, f64::max)
+        }
+    };
     let mut spans = 1;
     while spans < MAX_SPANS {
-        let h = 1.0 / f64::from(spans);
-        let worst = curves(keys)
-            .into_iter()
-            .flatten()
-            .flat_map(|seg| seg.into_iter())
-            .flat_map(|c| {
-                (0..spans).map(move |j| {
-                    let (a, b) = (f64::from(j) * h, f64::from(j + 1) * h);
-                    spline::deviation64(&sub_curve(&c, a, b))
-                })
-            })
-            .fold(0.0, f64::max);
-        if worst <= 0.25 * size {
+        if worst_at(spans) <= 0.25 * size {
             break;
         }
         spans *= 2;
     }
     spans
 }
+
+/// The most segments whose curves [`spans_for`] keeps at hand.
+const CACHED_SEGMENTS: usize = 8;
+
 /// Writes the inner control points of every segment of the motion through `keys` (at least two
 /// key triangles, all finite) into `segments` (one per segment), the bound of every span into
 /// `spans` (`spans_per_segment` per segment, segment by segment), and returns the whole-motion
