@@ -17,10 +17,15 @@ pub const MAX_BUILD_BYTES_VARIABLE: &str = "FUJI_MAX_BUILD_BYTES";
 
 /// The limit on a build's bytes in force: the environment's whole number, else the default.
 pub fn max_build_bytes() -> u64 {
-    std::env::var(MAX_BUILD_BYTES_VARIABLE)
+    limit_from_env(MAX_BUILD_BYTES_VARIABLE, DEFAULT_MAX_BUILD_BYTES)
+}
+
+/// A byte limit: the whole number in the environment's `variable`, else `default`.
+pub fn limit_from_env(variable: &str, default: u64) -> u64 {
+    std::env::var(variable)
         .ok()
         .and_then(|v| v.trim().parse().ok())
-        .unwrap_or(DEFAULT_MAX_BUILD_BYTES)
+        .unwrap_or(default)
 }
 
 /// What a build may still allocate: its limit and the bytes already held.

@@ -31,10 +31,7 @@ pub const MAX_PHOTON_BYTES_VARIABLE: &str = "FUJI_MAX_PHOTON_BYTES";
 
 /// The limit on the photon maps' bytes in force: the environment's whole number, else the default.
 pub fn max_photon_bytes() -> u64 {
-    std::env::var(MAX_PHOTON_BYTES_VARIABLE)
-        .ok()
-        .and_then(|v| v.trim().parse().ok())
-        .unwrap_or(DEFAULT_MAX_PHOTON_BYTES)
+    crate::memory::limit_from_env(MAX_PHOTON_BYTES_VARIABLE, DEFAULT_MAX_PHOTON_BYTES)
 }
 
 /// How many photons a scene traces and how its maps are looked up (`[photons]`).
