@@ -79,9 +79,7 @@ impl BuiltGrid {
             .map_err(Error::Render)?;
         let mut scratch = memory::zeroed::<u32>(scratch_len, &counting)?;
         let sizes = plan.count(triangles, &mut scratch).map_err(fail)?;
-        let storage = memory::bytes_of::<GridLevel>(sizes.levels)
-            .saturating_add(memory::bytes_of::<Cell>(sizes.cells))
-            .saturating_add(memory::bytes_of::<u32>(sizes.refs));
+        let storage = storage_bytes(sizes.levels, sizes.cells, sizes.refs);
         budget.check(name, storage).map_err(Error::Render)?;
         drop(scratch);
         let count_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -108,9 +106,11 @@ impl BuiltGrid {
 
     /// The bytes its storage holds.
     pub fn bytes_held(&self) -> u64 {
-        memory::bytes_of::<GridLevel>(self.levels.capacity())
-            .saturating_add(memory::bytes_of::<Cell>(self.cells.capacity()))
-            .saturating_add(memory::bytes_of::<u32>(self.refs.capacity()))
+        storage_bytes(
+            self.levels.capacity(),
+            self.cells.capacity(),
+            self.refs.capacity(),
+        )
     }
 
     /// The grid, for traversal.
@@ -154,6 +154,13 @@ impl BuiltGrid {
             count_ms: self.count_ms,
         }
     }
+}
+
+/// The bytes of a grid's storage of `levels` levels, `cells` cells and `refs` references.
+fn storage_bytes(levels: usize, cells: usize, refs: usize) -> u64 {
+    memory::bytes_of::<GridLevel>(levels)
+        .saturating_add(memory::bytes_of::<Cell>(cells))
+        .saturating_add(memory::bytes_of::<u32>(refs))
 }
 
 /// The accelerators of a scene: one for its static triangles, one for its moving ones (none

@@ -2,7 +2,6 @@
 
 use super::MotionParts;
 use crate::error::{Error, Result};
-use crate::memory;
 use crate::photons::PhotonSettings;
 use fuji_kernel::Vec3;
 use fuji_kernel::accel::Accel;
@@ -46,9 +45,7 @@ pub struct Built {
 impl Built {
     /// The bytes its triangles, shading and moving triangles hold.
     pub fn bytes_held(&self) -> u64 {
-        memory::bytes_of::<Triangle>(self.triangles.capacity())
-            .saturating_add(memory::bytes_of::<Shading>(self.shading.capacity()))
-            .saturating_add(self.motion.bytes_held())
+        super::geometry::bytes_held(&self.triangles, &self.shading, &self.motion)
     }
 
     /// The kernel's view of this scene, static triangles traced with `accel`, moving ones by

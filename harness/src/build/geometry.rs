@@ -43,8 +43,20 @@ pub(super) struct Geometry {
     pub(super) max_bytes: u64,
 }
 
-/// The bytes one static triangle takes.
-const STATIC_BYTES: u64 = (size_of::<Triangle>() + size_of::<Shading>()) as u64;
+/// The bytes one static triangle takes (its triangle and its shading).
+pub(super) const STATIC_BYTES: u64 = (size_of::<Triangle>() + size_of::<Shading>()) as u64;
+
+/// The bytes that static triangles, their shading and moving triangles hold (capacity, not
+/// length: what the allocator gave).
+pub(super) fn bytes_held(
+    triangles: &Vec<Triangle>,
+    shading: &Vec<Shading>,
+    motion: &MotionParts,
+) -> u64 {
+    memory::bytes_of::<Triangle>(triangles.capacity())
+        .saturating_add(memory::bytes_of::<Shading>(shading.capacity()))
+        .saturating_add(motion.bytes_held())
+}
 
 static IDENTITY: TransformDef = TransformDef {
     translate: format::Point([0.0; 3]),
@@ -61,11 +73,8 @@ impl Geometry {
         }
     }
 
-    /// The bytes its triangles, shading and moving triangles hold.
     fn bytes_held(&self) -> u64 {
-        memory::bytes_of::<Triangle>(self.triangles.capacity())
-            .saturating_add(memory::bytes_of::<Shading>(self.shading.capacity()))
-            .saturating_add(self.motion.bytes_held())
+        bytes_held(&self.triangles, &self.shading, &self.motion)
     }
 
     fn budget(&self) -> Budget {
@@ -289,8 +298,12 @@ impl Geometry {
         src: &Source,
         span: Range<usize>,
     ) -> Result<()> {
-        let key_triangles =
-            |j: usize| -> Vec<Triangle> { keys.iter().map(|k| k.triangles[j]).collect() };
+        // One buffer for a triangle's keys, refilled for each.
+        let mut tri_keys: Vec<Triangle> = Vec::with_capacity(keys.len());
+        let refill = |buf: &mut Vec<Triangle>, j: usize| {
+            buf.clear();
+            buf.extend(keys.iter().map(|k| k.triangles[j]));
+        };
         let count = keys[0].triangles.len();
         let at_least = |bytes: u64| {
             held.check_at_least("the moving triangles", bytes)
@@ -304,7 +317,8 @@ impl Geometry {
             .map_err(|_| src.at(span.clone(), "cannot allocate the moving triangles"))?;
         let mut bytes = 0u64;
         for j in 0..count {
-            let per = spans_for(&key_triangles(j));
+            refill(&mut tri_keys, j);
+            let per = spans_for(&tri_keys);
             bytes = bytes.saturating_add(per_triangle(per));
             let rest = ((count - j - 1) as u64).saturating_mul(per_triangle(1));
             at_least(bytes.saturating_add(rest))?;
@@ -317,13 +331,9 @@ impl Geometry {
             .map_err(|m| src.at(span.clone(), m))?;
         for (j, sh) in keys[0].shading.iter().enumerate() {
             let normals: Vec<[Vec3; 3]> = keys.iter().map(|k| k.shading[j].normals).collect();
-            self.motion.push(
-                &key_triangles(j),
-                &normals,
-                spans[j],
-                sh.material,
-                sh.smooth,
-            )?;
+            refill(&mut tri_keys, j);
+            self.motion
+                .push(&tri_keys, &normals, spans[j], sh.material, sh.smooth)?;
         }
         Ok(())
     }

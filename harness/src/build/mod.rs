@@ -35,8 +35,7 @@ use fuji_kernel::integrator::{Integrator, PathSettings};
 use fuji_kernel::light::{DiscSampling, Light};
 use fuji_kernel::material::{Caustics, Material};
 use fuji_kernel::motion::Stages;
-use fuji_kernel::scene::{MAX_SPP, Settings, Shading};
-use fuji_kernel::triangle::Triangle;
+use fuji_kernel::scene::{MAX_SPP, Settings};
 use std::path::Path;
 
 /// The most pixels an image may have (64 Mi, a 768 MiB linear RGB buffer).
@@ -272,7 +271,6 @@ pub fn build_within(
 /// are counted as they are read.
 fn check_primitive_count(file: &SceneFile, src: &Source, max_bytes: u64) -> Result<()> {
     use crate::format::Shape;
-    let per_triangle = memory::bytes_of::<Triangle>(1) + memory::bytes_of::<Shading>(1);
     let budget = memory::Budget::new(max_bytes);
     let mut total: u64 = 0;
     for object in &file.objects {
@@ -309,7 +307,10 @@ fn check_primitive_count(file: &SceneFile, src: &Source, max_bytes: u64) -> Resu
             ));
         }
         budget
-            .check("the scene's primitives", total.saturating_mul(per_triangle))
+            .check(
+                "the scene's primitives",
+                total.saturating_mul(geometry::STATIC_BYTES),
+            )
             .map_err(|m| {
                 src.at(
                     object.shape.span(),
