@@ -217,13 +217,14 @@ impl Accels {
     }
 
     /// Milliseconds spent building the static grid, the moving grid (when there are moving
-    /// triangles) and the photon maps (tracing and kd-trees; 0 without photons).
+    /// triangles) and the photon maps (tracing, kd-trees and precomputed irradiance; 0 without
+    /// photons).
     pub fn build_ms(&self) -> (f64, Option<f64>, f64) {
         let grid_ms = |g: &BuiltGrid| g.count_ms + g.fill_ms;
         (
             self.static_grid.as_ref().map_or(0.0, grid_ms),
             self.motion_grid.as_ref().map(grid_ms),
-            self.photons.trace_ms + self.photons.build_ms,
+            self.photons.trace_ms + self.photons.build_ms + self.photons.irradiance_ms,
         )
     }
 

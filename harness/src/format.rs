@@ -56,6 +56,25 @@ pub struct PhotonsDef {
     pub radius: Positive,
     /// The most bounces of a photon.
     pub max_bounces: Int<0, MAX_DEPTH>,
+    /// Final gathering: `off`, or how its rays' landing points read the global map.
+    pub final_gather: FinalGatherDef,
+    /// Gather rays per shaded diffuse point.
+    pub gather_rays: Int<1, { fuji_kernel::photon::MAX_GATHER_RAYS }>,
+    /// Irradiance is precomputed at every this many photons of the global map.
+    pub irradiance_every: Int<1, { crate::photons::MAX_IRRADIANCE_EVERY }>,
+}
+
+/// `final_gather`: how the light after a diffuse bounce reaches a shaded diffuse point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FinalGatherDef {
+    /// No final gathering: the global map is read at the point itself.
+    #[default]
+    Off,
+    /// Gather rays whose landing points read precomputed irradiance.
+    Precomputed,
+    /// Gather rays whose landing points make a `k`-nearest estimate.
+    Estimate,
 }
 
 impl Default for PhotonsDef {
@@ -65,6 +84,9 @@ impl Default for PhotonsDef {
             gather: Int(64),
             radius: Positive(0.25),
             max_bounces: Int(16),
+            final_gather: FinalGatherDef::Off,
+            gather_rays: Int(64),
+            irradiance_every: Int(4),
         }
     }
 }

@@ -9,6 +9,7 @@ use fuji_kernel::integrator::{Integrator, PathSettings};
 use fuji_kernel::light::DiscSampling;
 use fuji_kernel::material::Caustics;
 use fuji_kernel::motion::Stages;
+use fuji_kernel::photon::Lookup;
 use fuji_kernel::scene::{MAX_SHADOW_RAYS, MAX_SPP, MAX_SUBSAMPLES};
 
 /// One knob.
@@ -46,10 +47,17 @@ pub enum Knob {
     PhotonGather,
     /// The search radius of a photon estimate.
     PhotonRadius,
+    /// Final gathering: `off`, `precomputed` (gather rays read precomputed irradiance) or
+    /// `estimate` (gather rays make a `k`-nearest estimate).
+    FinalGather,
+    /// Final-gather rays per shaded diffuse point.
+    GatherRays,
+    /// Photons of the global map per precomputed irradiance point.
+    IrradianceEvery,
 }
 
 /// Every knob with its command-line name.
-pub const KNOBS: [(Knob, &str); 15] = [
+pub const KNOBS: [(Knob, &str); 18] = [
     (Knob::Spp, "spp"),
     (Knob::ShadowRays, "shadow_rays"),
     (Knob::Disc, "disc"),
@@ -65,6 +73,9 @@ pub const KNOBS: [(Knob, &str); 15] = [
     (Knob::Photons, "photons"),
     (Knob::PhotonGather, "photon_gather"),
     (Knob::PhotonRadius, "photon_radius"),
+    (Knob::FinalGather, "final_gather"),
+    (Knob::GatherRays, "gather_rays"),
+    (Knob::IrradianceEvery, "irradiance_every"),
 ];
 
 impl Knob {
@@ -134,6 +145,9 @@ impl Knob {
                 Ok(v) if v.is_finite() && v > 0.0 => Ok(()),
                 _ => Err(bad("a positive number")),
             },
+            Knob::FinalGather => one_of(&["off", "precomputed", "estimate"]),
+            Knob::GatherRays => int(fuji_kernel::photon::MAX_GATHER_RAYS),
+            Knob::IrradianceEvery => int(crate::photons::MAX_IRRADIANCE_EVERY),
         }
     }
 }
@@ -174,6 +188,19 @@ pub fn apply(knob: Knob, value: &str, built: &mut Built, options: &mut Options) 
         Knob::Photons => built.photons.count = value.parse().unwrap_or(built.photons.count),
         Knob::PhotonGather => built.photons.gather = value.parse().unwrap_or(built.photons.gather),
         Knob::PhotonRadius => built.photons.radius = value.parse().unwrap_or(built.photons.radius),
+        Knob::FinalGather => {
+            built.photons.final_gather = match value {
+                "precomputed" => Some(Lookup::Precomputed),
+                "estimate" => Some(Lookup::Estimate),
+                _ => None,
+            }
+        }
+        Knob::GatherRays => {
+            built.photons.gather_rays = value.parse().unwrap_or(built.photons.gather_rays)
+        }
+        Knob::IrradianceEvery => {
+            built.photons.irradiance_every = value.parse().unwrap_or(built.photons.irradiance_every)
+        }
         Knob::ShadowRays => {
             if let Ok(n) = value.parse() {
                 built.lights.iter_mut().for_each(|l| l.shadow_rays = n);

@@ -75,7 +75,7 @@ struct StudyArgs {
     /// disc (table|random), disc_jitter (0 to 4), fresnel (exact|schlick), grid_density, motion_stages
     /// (all|whole|none), primary (ray|scanline), caustics (none|normal|refracted: the ray tracer's
     /// fakes; true: the path tracer's), integrator (whitted|path), lens_samples and time_samples (per
-    /// pixel sample), photons, photon_gather, photon_radius; caustics=photons uses photon maps.
+    /// pixel sample), photons, photon_gather, photon_radius, final_gather (off|precomputed|estimate), gather_rays, irradiance_every; caustics=photons uses photon maps.
     #[arg(long, value_name = "KNOB=VALUES", required = true)]
     vary: Vec<String>,
     /// A reference value replacing the default (the most accurate), `NAME=VALUE`.

@@ -1,6 +1,8 @@
 //! Photon maps for a scene: photons traced in parallel, in chunks of consecutive indices whose
 //! results are concatenated in index order, so the maps are the same bits whatever the thread
-//! count; then each map built into a kd-tree by the kernel.
+//! count; then each map built into a kd-tree by the kernel, and, for final gathering, the global
+//! map's irradiance precomputed at every `k`-th photon of its tree, in parallel chunks of
+//! points each a pure function of the map, and built into a kd-tree of its own.
 //!
 //! The maps hold at most [`DEFAULT_MAX_PHOTON_BYTES`] (4 GiB) unless `FUJI_MAX_PHOTON_BYTES`
 //! says otherwise: chunks stop being traced once the photons stored pass it, and the build
@@ -9,8 +11,9 @@
 
 use crate::error::{Error, Result};
 use fuji_kernel::photon::estimate::{Gather, MAX_GATHER};
-use fuji_kernel::photon::kdtree;
-use fuji_kernel::photon::{Photon, PhotonMaps};
+use fuji_kernel::photon::{
+    FinalGather, Lookup, MAX_GATHER_RAYS, Photon, PhotonMaps, irradiance, kdtree,
+};
 use fuji_kernel::photon_tracing::{Map, PhotonStats, trace_photon};
 use fuji_kernel::scene::Scene;
 use rayon::prelude::*;
@@ -47,7 +50,20 @@ pub struct PhotonSettings {
     pub max_bounces: u32,
     /// Whether the global map is kept (the caustic map always is).
     pub global: bool,
+    /// Final gathering's lookup at its rays' landing points, or `None` to read the global map at
+    /// the shaded points.
+    pub final_gather: Option<Lookup>,
+    /// Final-gather rays per shaded diffuse point.
+    pub gather_rays: u32,
+    /// Irradiance is precomputed at every this many photons of the global map.
+    pub irradiance_every: u32,
 }
+
+/// The most photons between two precomputed irradiance points.
+pub const MAX_IRRADIANCE_EVERY: u32 = 1024;
+
+/// Irradiance points per chunk of the parallel precomputation.
+const IRRADIANCE_CHUNK: usize = 1024;
 
 impl PhotonSettings {
     /// No photons.
@@ -57,6 +73,9 @@ impl PhotonSettings {
         radius: 0.25,
         max_bounces: 16,
         global: true,
+        final_gather: None,
+        gather_rays: 64,
+        irradiance_every: 4,
     };
 
     /// Checks the lookup.
@@ -69,6 +88,18 @@ impl PhotonSettings {
                 "photons: gather must be 1 to {MAX_GATHER} and the radius positive"
             )));
         }
+        if self.final_gather.is_some() {
+            if !(1..=MAX_GATHER_RAYS).contains(&self.gather_rays) {
+                return Err(Error::Render(format!(
+                    "photons: gather_rays must be 1 to {MAX_GATHER_RAYS}"
+                )));
+            }
+            if !(1..=MAX_IRRADIANCE_EVERY).contains(&self.irradiance_every) {
+                return Err(Error::Render(format!(
+                    "photons: irradiance_every must be 1 to {MAX_IRRADIANCE_EVERY}"
+                )));
+            }
+        }
         Ok(())
     }
 }
@@ -80,6 +111,10 @@ pub struct BuiltPhotons {
     pub caustic: Vec<Photon>,
     /// The global map, a kd-tree.
     pub global: Vec<Photon>,
+    /// The global map's precomputed irradiance points, a kd-tree (final gathering only).
+    pub irradiance: Vec<Photon>,
+    /// Final gathering, as the maps were built for it.
+    pub final_gather: Option<FinalGather>,
     /// What tracing did.
     pub stats: PhotonStats,
     /// The lookup.
@@ -88,6 +123,8 @@ pub struct BuiltPhotons {
     pub trace_ms: f64,
     /// kd-tree building time, milliseconds.
     pub build_ms: f64,
+    /// Irradiance precomputation time (estimates and their kd-tree), milliseconds.
+    pub irradiance_ms: f64,
 }
 
 impl BuiltPhotons {
@@ -108,6 +145,9 @@ impl BuiltPhotons {
         let seed = scene.settings().seed;
         let most = max_bytes / std::mem::size_of::<Photon>() as u64;
         let stored = AtomicU64::new(0);
+        // Final gathering's global map holds every diffuse landing: its gather rays need the
+        // light leaving the points they reach, direct light included.
+        let gathering = settings.final_gather.is_some();
         let chunks: Vec<Chunk> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
@@ -125,7 +165,14 @@ impl BuiltPhotons {
                         settings.max_bounces,
                         &mut stats,
                         &mut |map, p| match map {
-                            Map::Caustic => caustic.push(p),
+                            Map::Direct if gathering && settings.global => global.push(p),
+                            Map::Direct => {}
+                            Map::Caustic => {
+                                caustic.push(p);
+                                if gathering && settings.global {
+                                    global.push(p);
+                                }
+                            }
                             Map::Global if settings.global => global.push(p),
                             Map::Global => {}
                         },
@@ -169,6 +216,7 @@ impl BuiltPhotons {
             t.rays += s.rays;
             t.caustic += s.caustic;
             t.global += s.global;
+            t.direct += s.direct;
             t.emitted_power += s.emitted_power;
             t.absorbed_power += s.absorbed_power;
             t.escaped_power += s.escaped_power;
@@ -181,6 +229,31 @@ impl BuiltPhotons {
         a.and(b)
             .map_err(|e| Error::Render(format!("photon maps: {e}")))?;
         out.build_ms = start.elapsed().as_secs_f64() * 1e3;
+        if let Some(lookup) = settings.final_gather {
+            let start = Instant::now();
+            let every = settings.irradiance_every;
+            out.final_gather = Some(FinalGather {
+                rays: settings.gather_rays,
+                lookup,
+            });
+            if lookup == Lookup::Precomputed {
+                let points = irradiance::count(out.global.len(), every) as u64;
+                let size = std::mem::size_of::<Photon>() as u64;
+                if out.bytes() as u64 + points * size > max_bytes {
+                    return Err(Error::Render(format!(
+                        "photon maps: {n} photons and their {points} irradiance points store more \
+                         than {max_bytes} bytes ({MAX_PHOTON_BYTES_VARIABLE}); emit fewer photons, \
+                         raise irradiance_every, or raise the limit"
+                    )));
+                }
+                let gather = out.gather.unwrap_or(Gather {
+                    k: settings.gather,
+                    radius: settings.radius,
+                });
+                out.irradiance = precompute(&out.global, gather, every)?;
+            }
+            out.irradiance_ms = start.elapsed().as_secs_f64() * 1e3;
+        }
         Ok(out)
     }
 
@@ -193,12 +266,37 @@ impl BuiltPhotons {
                 global: &self.global,
                 caustic_gather: gather,
                 global_gather: gather,
+                final_gather: self.final_gather,
+                irradiance: &self.irradiance,
             },
         }
     }
 
     /// Bytes the maps hold.
     pub fn bytes(&self) -> usize {
-        (self.caustic.len() + self.global.len()) * std::mem::size_of::<Photon>()
+        (self.caustic.len() + self.global.len() + self.irradiance.len())
+            * std::mem::size_of::<Photon>()
     }
+}
+
+/// The irradiance points of the global map `global` (a built kd-tree), one every `every`
+/// photons, as a kd-tree: computed in parallel chunks, each point a function of the map alone.
+fn precompute(global: &[Photon], gather: Gather, every: u32) -> Result<Vec<Photon>> {
+    let len = irradiance::count(global.len(), every);
+    let mut points = Vec::new();
+    points.try_reserve_exact(len).map_err(|_| {
+        Error::Render(format!(
+            "photon maps: no memory for {len} irradiance points ({} bytes)",
+            len * std::mem::size_of::<Photon>()
+        ))
+    })?;
+    points.resize(len, Photon::ZERO);
+    points
+        .par_chunks_mut(IRRADIANCE_CHUNK)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            irradiance::fill(global, gather, every, c * IRRADIANCE_CHUNK, chunk);
+        });
+    kdtree::build(&mut points).map_err(|e| Error::Render(format!("irradiance points: {e}")))?;
+    Ok(points)
 }

@@ -19,6 +19,12 @@ pub struct Rays {
     pub refraction: u64,
     /// Diffuse bounce rays (path tracer).
     pub diffuse: u64,
+    /// Final-gather rays (one per segment).
+    pub gather: u64,
+    /// Gather rays' landing points answered by a precomputed irradiance point.
+    pub irradiance_lookups: u64,
+    /// Gather rays' landing points answered by a `k`-nearest estimate.
+    pub gather_estimates: u64,
     /// Photon rays, traced before the render (0 without photon maps).
     pub photon: u64,
     /// All rays.
@@ -33,6 +39,9 @@ impl From<RayStats> for Rays {
             reflection: s.reflection,
             refraction: s.refraction,
             diffuse: s.diffuse,
+            gather: s.gather,
+            irradiance_lookups: s.irradiance_lookups,
+            gather_estimates: s.gather_estimates,
             photon: 0,
             total: s.total_rays(),
         }
@@ -49,6 +58,9 @@ impl std::ops::Add for Rays {
             reflection: self.reflection + o.reflection,
             refraction: self.refraction + o.refraction,
             diffuse: self.diffuse + o.diffuse,
+            gather: self.gather + o.gather,
+            irradiance_lookups: self.irradiance_lookups + o.irradiance_lookups,
+            gather_estimates: self.gather_estimates + o.gather_estimates,
             photon: self.photon + o.photon,
             total: self.total + o.total,
         }
@@ -75,6 +87,10 @@ pub struct PhotonReport {
     pub caustic: u64,
     /// Photons in the global map.
     pub global: u64,
+    /// Precomputed irradiance points (final gathering).
+    pub irradiance_points: u64,
+    /// Precomputing irradiance, milliseconds.
+    pub irradiance_ms: f64,
     /// Bytes per stored photon.
     pub bytes_per_photon: usize,
     /// Emitted photons per second of tracing, millions.
@@ -93,8 +109,10 @@ impl PhotonReport {
         let s = &built.stats;
         (s.emitted > 0).then(|| Self {
             emitted: s.emitted,
-            caustic: s.caustic,
-            global: s.global,
+            caustic: built.caustic.len() as u64,
+            global: built.global.len() as u64,
+            irradiance_points: built.irradiance.len() as u64,
+            irradiance_ms: built.irradiance_ms,
             bytes_per_photon: std::mem::size_of::<fuji_kernel::photon::Photon>(),
             mphotons_per_second: s.emitted as f64 / (built.trace_ms * 1e3).max(1e-9),
             trace_ms: built.trace_ms,

@@ -86,6 +86,10 @@ pub fn reference_value(knob: Knob, values: &[String]) -> String {
             .filter_map(|v| v.parse::<f32>().ok())
             .fold(f32::INFINITY, f32::min)
             .to_string(),
+        // Final gathering is measured against the same path tracer; these only tune it.
+        Knob::FinalGather => "off".into(),
+        Knob::GatherRays => "64".into(),
+        Knob::IrradianceEvery => "4".into(),
     }
 }
 
@@ -94,8 +98,10 @@ fn render_built(built: &Built, options: &Options) -> Result<(Frame, f64)> {
     let scene = accels.scene(built)?;
     let start = Instant::now();
     let (frame, _) = render::render(&scene, options)?;
-    // Photon maps are part of the render's cost (the grids, shared by every setting, are not).
-    let photons = (accels.photons.trace_ms + accels.photons.build_ms) / 1e3;
+    // Photon maps and their irradiance are part of the render's cost (the grids, shared by every
+    // setting, are not).
+    let p = &accels.photons;
+    let photons = (p.trace_ms + p.build_ms + p.irradiance_ms) / 1e3;
     Ok((frame, start.elapsed().as_secs_f64() + photons))
 }
 
@@ -149,7 +155,14 @@ pub fn run(study: &Study) -> Result<Vec<Row>> {
         .map(|v| (v.knob, reference_value(v.knob, &v.values)))
         .collect();
     // Photon maps' global light is measured against the path tracer with interreflection.
-    let photon_knobs = [Knob::Photons, Knob::PhotonGather, Knob::PhotonRadius];
+    let photon_knobs = [
+        Knob::Photons,
+        Knob::PhotonGather,
+        Knob::PhotonRadius,
+        Knob::FinalGather,
+        Knob::GatherRays,
+        Knob::IrradianceEvery,
+    ];
     if reference.iter().any(|(k, _)| photon_knobs.contains(k))
         && !reference
             .iter()

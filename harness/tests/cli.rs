@@ -1097,3 +1097,52 @@ fn the_summary_line_names_every_phase_that_ran() {
         "{brute}"
     );
 }
+
+/// Final gathering's settings out of range are refused at their line and column, before any
+/// photon is traced; study knobs alike.
+#[test]
+fn bad_final_gather_settings() {
+    let photons = |line: &str| format!("{CAMERA}[photons]\ncount = 1000\n{line}\n");
+    assert_refused(
+        &photons("gather_rays = 0"),
+        &["scene.toml:6:15", "from 1 to 4096"],
+    );
+    assert_refused(
+        &photons("gather_rays = 4097"),
+        &["scene.toml:6:15", "from 1 to 4096"],
+    );
+    assert_refused(
+        &photons("irradiance_every = 0"),
+        &["scene.toml:6:20", "from 1 to 1024"],
+    );
+    assert_refused(
+        &photons("final_gather = \"always\""),
+        &["scene.toml:6:16", "unknown variant `always`"],
+    );
+    assert_refused(&photons("radius = 0"), &["scene.toml:6:10"]);
+    let (dir, _) = scene(&format!("{CAMERA}[photons]\ncount = 1000\n"));
+    for (vary, needle) in [
+        (
+            "gather_rays=0",
+            "gather_rays: expected an integer from 1 to 4096",
+        ),
+        (
+            "gather_rays=5000",
+            "gather_rays: expected an integer from 1 to 4096",
+        ),
+        (
+            "final_gather=on",
+            "final_gather: expected off or precomputed or estimate",
+        ),
+        (
+            "irradiance_every=0",
+            "irradiance_every: expected an integer from 1 to 1024",
+        ),
+    ] {
+        let out = fuji(dir.path(), &["study", "scene.toml", "--vary", vary]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{vary}: {err}");
+        assert!(err.contains(needle), "{vary}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{vary}: {err}");
+    }
+}

@@ -77,6 +77,7 @@ pub mod brute;
 pub mod camera;
 mod contact;
 pub mod disc;
+pub mod final_gather;
 pub mod fresnel;
 pub mod grid;
 pub mod integrator;

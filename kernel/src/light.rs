@@ -11,6 +11,7 @@
 //! irradiance is otherwise that of the point at its centre, so a ball's soft shadow is a pure
 //! visibility effect, as in the seed renderer.
 
+use crate::ray::Ray;
 use glam::Vec3;
 
 /// How a ball light's shadow rays choose their points on the disc.
@@ -70,4 +71,42 @@ impl Light {
         }
         self.intensity * (core::f32::consts::FRAC_1_PI / (self.radius * self.radius))
     }
+}
+
+/// Where `ray` first meets the outside of the sphere (`centre`, `radius`) within its interval,
+/// if it starts outside it (a ball emits outwards only).
+pub fn sphere_hit(ray: &Ray, centre: Vec3, radius: f32) -> Option<f32> {
+    let oc = ray.origin - centre;
+    let a = ray.dir.length_squared();
+    let c = oc.length_squared() - radius * radius;
+    if !(a > 0.0 && c > 0.0) {
+        return None;
+    }
+    let b = oc.dot(ray.dir);
+    let h = b * b - a * c;
+    if !(h >= 0.0) || !(b < 0.0) {
+        return None;
+    }
+    // The nearer root without cancellation: q = -b + sqrt(h) has no subtraction for b < 0.
+    let q = -b + libm::sqrtf(h);
+    let t = c / q;
+    (t > ray.tmin && t < ray.tmax).then_some(t)
+}
+
+/// The ball light of `lights` that `ray` meets first before `t_surface`, if any: the lowest
+/// index on equal distances.
+pub fn ball_hit<'a>(lights: &'a [Light], ray: &Ray, t_surface: f32) -> Option<&'a Light> {
+    let mut best: Option<(f32, &Light)> = None;
+    for light in lights.iter().filter(|l| !l.is_point()) {
+        let bounded = Ray {
+            tmax: t_surface.min(ray.tmax),
+            ..*ray
+        };
+        if let Some(t) = sphere_hit(&bounded, light.position, light.radius) {
+            if best.is_none_or(|(b, _)| t < b) {
+                best = Some((t, light));
+            }
+        }
+    }
+    best.map(|(_, l)| l)
 }

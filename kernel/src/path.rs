@@ -53,25 +53,7 @@ use crate::stats::RayStats;
 use core::f32::consts::FRAC_1_PI;
 use glam::Vec3;
 
-/// Where `ray` first meets the outside of the sphere (`centre`, `radius`) within its interval,
-/// if it starts outside it (a ball emits outwards only).
-pub fn sphere_hit(ray: &Ray, centre: Vec3, radius: f32) -> Option<f32> {
-    let oc = ray.origin - centre;
-    let a = ray.dir.length_squared();
-    let c = oc.length_squared() - radius * radius;
-    if !(a > 0.0 && c > 0.0) {
-        return None;
-    }
-    let b = oc.dot(ray.dir);
-    let h = b * b - a * c;
-    if !(h >= 0.0) || !(b < 0.0) {
-        return None;
-    }
-    // The nearer root without cancellation: q = -b + sqrt(h) has no subtraction for b < 0.
-    let q = -b + libm::sqrtf(h);
-    let t = c / q;
-    (t > ray.tmin && t < ray.tmax).then_some(t)
-}
+pub use crate::light::sphere_hit;
 
 /// A direction drawn uniformly within the cone a ball light subtends from `p`, with the cone's
 /// solid angle: `None` from inside the ball.
@@ -170,19 +152,7 @@ fn direct(
 
 /// The radiance of a ball light that `ray` meets before `t_surface`, if any (the nearest).
 fn light_hit(scene: &Scene, ray: &Ray, t_surface: f32) -> Option<Vec3> {
-    let mut best: Option<(f32, Vec3)> = None;
-    for light in scene.lights().iter().filter(|l| !l.is_point()) {
-        let bounded = Ray {
-            tmax: t_surface.min(ray.tmax),
-            ..*ray
-        };
-        if let Some(t) = sphere_hit(&bounded, light.position, light.radius) {
-            if best.is_none_or(|(b, _)| t < b) {
-                best = Some((t, light.ball_radiance()));
-            }
-        }
-    }
-    best.map(|(_, l)| l)
+    crate::light::ball_hit(scene.lights(), ray, t_surface).map(|light| light.ball_radiance())
 }
 
 /// The radiance arriving along the camera ray `ray` of the pixel sample `sampler`, path traced

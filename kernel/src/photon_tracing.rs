@@ -6,8 +6,8 @@
 //! of its light (`p` the light's share): the photons' powers sum to the lights' powers. A point
 //! light of intensity `I` emits `4 pi I` in all directions alike; a ball light (an emitter of
 //! radiance `I / (pi r^2)`, as the path tracer has it) the same power, from a uniform point of its
-//! sphere in a cosine-distributed direction. Photons see both sides of every surface, pass
-//! index-matched interfaces, and at each hit choose a lobe by Russian roulette: diffuse with
+//! sphere in a cosine-distributed direction. Photons see both sides of every surface, are absorbed by the ball
+//! lights they meet, pass index-matched interfaces, and at each hit choose a lobe by Russian roulette: diffuse with
 //! probability the largest channel of the diffuse albedo, specular with that of the mirror (or 1
 //! for a dielectric, where Fresnel then chooses reflection or refraction), absorption otherwise;
 //! a surviving photon's power is scaled by the lobe's albedo over its probability. Each photon is
@@ -15,16 +15,19 @@
 //! triangles where they are then, so a moving scene's maps hold the light of the whole shutter;
 //! static geometry does not look at the instant, so a static scene's maps do not change with it.
 //!
-//! Where a photon lands on a diffuse surface it is stored: in the caustic map if only specular
-//! bounces brought it there from the light, in the global map if it bounced diffusely before.
-//! First diffuse hits straight from the light are not stored: direct light is the shadow rays'.
+//! Where a photon lands on a diffuse surface it is handed to the caller's store, classed by how
+//! it came: straight from the light ([`Map::Direct`]), through specular bounces only
+//! ([`Map::Caustic`]), or after a diffuse bounce ([`Map::Global`]). The caustic map keeps the
+//! second kind and the global map the third; with final gathering the global map keeps all three,
+//! since the light leaving a gather ray's landing point includes the direct light there. Direct
+//! light at a camera path's own points is the shadow rays' either way.
 
 use crate::contact::Contact;
 use crate::fresnel;
-use crate::light::Light;
+use crate::light::{Light, ball_hit};
 use crate::media::Media;
 use crate::offset::offset_origin;
-use crate::photon::Photon;
+use crate::photon::{Photon, normal};
 use crate::ray::Ray;
 use crate::rng::{Stream, unit_f32};
 use crate::sampler::{
@@ -35,12 +38,14 @@ use crate::scatter::{cosine_around, interface_normal, mirror, reflect};
 use crate::scene::Scene;
 use glam::{DVec3, Vec3};
 
-/// Which map a stored photon goes to.
+/// How a photon that landed on a diffuse surface came there, which says the maps it goes to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Map {
-    /// Reached a diffuse surface through specular bounces only.
+    /// Straight from its light: only final gathering's global map keeps it.
+    Direct,
+    /// Through specular bounces only: the caustic map (and final gathering's global map).
     Caustic,
-    /// Reached a diffuse surface after a diffuse bounce.
+    /// After a diffuse bounce: the global map.
     Global,
 }
 
@@ -51,10 +56,12 @@ pub struct PhotonStats {
     pub emitted: u64,
     /// Rays cast (one per segment of a photon's path).
     pub rays: u64,
-    /// Photons stored, per map.
+    /// Photons that landed on a diffuse surface through specular bounces only.
     pub caustic: u64,
-    /// Photons stored in the global map.
+    /// Photons that landed on a diffuse surface after a diffuse bounce.
     pub global: u64,
+    /// Photons that landed on a diffuse surface straight from their light.
+    pub direct: u64,
     /// Power emitted.
     pub emitted_power: DVec3,
     /// Power absorbed: at each surface a photon meets, the part of its power that the surface
@@ -84,7 +91,8 @@ fn sphere_point(u: f32, v: f32) -> Vec3 {
 }
 
 /// Traces photon `index` of `count` (of `seed`) through `scene` for at most `max_bounces`
-/// bounces, handing every photon it stores to `store` and counting into `stats`.
+/// bounces, handing every photon that lands on a diffuse surface to `store` and counting into
+/// `stats`.
 pub fn trace_photon(
     scene: &Scene,
     seed: u64,
@@ -166,7 +174,14 @@ pub fn follow_photon(
     let mut bounce = 0u32;
     loop {
         stats.rays += 1;
-        let Some(hit) = scene.trace(&ray, &mut Default::default()) else {
+        let found = scene.trace(&ray, &mut Default::default());
+        // A ball light is an opaque emitter that reflects nothing, as the path tracer's paths
+        // end on one: a photon that meets one is absorbed.
+        if ball_hit(scene.lights(), &ray, found.map_or(f32::INFINITY, |h| h.t)).is_some() {
+            add(&mut stats.absorbed_power, power);
+            return;
+        }
+        let Some(hit) = found else {
             add(&mut stats.escaped_power, power);
             return;
         };
@@ -181,13 +196,16 @@ pub fn follow_photon(
             continue;
         }
         let wd = material.diffuse.max_element();
-        if wd > 0.0 && (diffuse_bounces > 0 || specular_bounces > 0) {
-            let map = if diffuse_bounces == 0 {
+        if wd > 0.0 {
+            let map = if diffuse_bounces > 0 {
+                Map::Global
+            } else if specular_bounces > 0 {
                 Map::Caustic
             } else {
-                Map::Global
+                Map::Direct
             };
             match map {
+                Map::Direct => stats.direct += 1,
                 Map::Caustic => stats.caustic += 1,
                 Map::Global => stats.global += 1,
             }
@@ -198,6 +216,7 @@ pub fn follow_photon(
                     power,
                     incoming: (-ray.dir).normalize_or_zero(),
                     axis: 0,
+                    normal: normal::encode(contact.ng),
                 },
             );
         }

@@ -53,6 +53,12 @@ pub const BOUNCE_PATH_DIRECTION: u32 = 5;
 pub const BOUNCE_PATH_FRESNEL: u32 = 6;
 /// Within a bounce of a path-traced sample: Russian roulette.
 pub const BOUNCE_PATH_ROULETTE: u32 = 7;
+/// Within a bounce: the scramble of a diffuse point's final-gather directions (one pattern
+/// over its gather rays).
+pub const BOUNCE_GATHER_DIRECTION: u32 = 8;
+/// Within a bounce: reflection or refraction where a gather ray meets a dielectric (one number
+/// per gather ray and specular step).
+pub const BOUNCE_GATHER_FRESNEL: u32 = 9;
 
 /// Photon emission: the point of a ball light's sphere, or a point light's direction (two
 /// dimensions from here).
@@ -462,6 +468,8 @@ mod tests {
             BOUNCE_PATH_DIRECTION,
             BOUNCE_PATH_FRESNEL,
             BOUNCE_PATH_ROULETTE,
+            BOUNCE_GATHER_DIRECTION,
+            BOUNCE_GATHER_FRESNEL,
         ];
         // The photon choices, each with the dimensions it spans.
         let photon = [

@@ -151,6 +151,9 @@ pub enum SceneError {
     /// A photon lookup gathers no photons, more than the estimate can hold, or has a radius
     /// that is not a positive number.
     BadPhotonGather,
+    /// Final gathering asks for no gather rays or more than
+    /// [`MAX_GATHER_RAYS`](crate::photon::MAX_GATHER_RAYS).
+    BadFinalGather,
     /// The camera was made for another image size than the settings'.
     CameraSize {
         /// The camera's width and height.
@@ -217,6 +220,11 @@ impl core::fmt::Display for SceneError {
                 f,
                 "a photon lookup must gather 1 to {} photons within a positive radius",
                 crate::photon::estimate::MAX_GATHER
+            ),
+            Self::BadFinalGather => write!(
+                f,
+                "final gathering must send 1 to {} gather rays per point",
+                crate::photon::MAX_GATHER_RAYS
             ),
             Self::CameraSize { camera, settings } => write!(
                 f,
@@ -408,7 +416,7 @@ impl<'a> Scene<'a> {
 
     /// The same scene lit also by photon maps `maps` (built kd-trees). Refused without the
     /// `photons` feature, or with a lookup of no photons or a radius that is not a positive
-    /// number.
+    /// number, or final gathering of no rays or too many.
     pub fn with_photons(self, maps: PhotonMaps<'a>) -> Result<Self, SceneError> {
         if maps.caustic.is_empty() && maps.global.is_empty() {
             return Ok(self);
@@ -420,6 +428,11 @@ impl<'a> Scene<'a> {
             let k_ok = g.k >= 1 && g.k as usize <= crate::photon::estimate::MAX_GATHER;
             if !(k_ok && g.radius > 0.0 && g.radius.is_finite()) {
                 return Err(SceneError::BadPhotonGather);
+            }
+        }
+        if let Some(gather) = maps.final_gather {
+            if !(1..=crate::photon::MAX_GATHER_RAYS).contains(&gather.rays) {
+                return Err(SceneError::BadFinalGather);
             }
         }
         Ok(Self {

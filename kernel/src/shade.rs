@@ -1,7 +1,8 @@
 //! The ray tracer: Lambert diffuse under point lights (hard shadows) and ball lights (soft
 //! shadows from the disc table), perfect and glossy mirrors, and dielectrics (Snell refraction
 //! with a Fresnel reflection at every refraction hit, total internal reflection, nested media and
-//! the seed's fake caustics on shadow rays), plus the photon maps' estimate where they are given.
+//! the seed's fake caustics on shadow rays), plus the photon maps' estimate where they are given,
+//! read at each diffuse point or through its final-gather rays ([`final_gather`]).
 //!
 //! The path of one camera sample is followed iteratively (no recursion): at each hit the direct
 //! light of every light is gathered through a shadow ray, then a mirror continues along the
@@ -12,6 +13,7 @@
 use crate::basis::Basis;
 use crate::contact::Contact;
 use crate::disc;
+use crate::final_gather::{self, GatherPoint};
 use crate::fresnel;
 use crate::light::{DiscSampling, Light};
 use crate::media::Media;
@@ -250,7 +252,24 @@ fn follow(
             }
             let maps = scene.photons();
             if !maps.is_empty() {
-                *result += throughput * maps.radiance(p, ng, material.diffuse);
+                *result += throughput
+                    * match maps.final_gather {
+                        None => maps.radiance(p, ng, material.diffuse),
+                        Some(gather) => {
+                            let at = GatherPoint {
+                                origin,
+                                ns,
+                                ng,
+                                time: ray.time,
+                                depth,
+                                media: media.clone(),
+                            };
+                            let indirect =
+                                final_gather::incoming(scene, gather, &at, sampler, stats);
+                            maps.caustic_radiance(p, ng, material.diffuse)
+                                + material.diffuse * indirect
+                        }
+                    };
             }
         }
 

@@ -15,6 +15,12 @@ pub struct RayStats {
     pub refraction: u64,
     /// Diffuse bounce rays (path tracing only).
     pub diffuse: u64,
+    /// Final-gather rays, one per segment (a gather ray goes on through mirrors and glass).
+    pub gather: u64,
+    /// Gather rays' landing points answered by a precomputed irradiance point.
+    pub irradiance_lookups: u64,
+    /// Gather rays' landing points answered by a `k`-nearest estimate of the global map.
+    pub gather_estimates: u64,
     /// Samples whose radiance was NaN or infinite and was replaced by black.
     pub non_finite_samples: u64,
     /// What the MB triangle tests did.
@@ -32,6 +38,9 @@ impl core::ops::Add for RayStats {
             reflection: self.reflection + other.reflection,
             refraction: self.refraction + other.refraction,
             diffuse: self.diffuse + other.diffuse,
+            gather: self.gather + other.gather,
+            irradiance_lookups: self.irradiance_lookups + other.irradiance_lookups,
+            gather_estimates: self.gather_estimates + other.gather_estimates,
             non_finite_samples: self.non_finite_samples + other.non_finite_samples,
             motion: self.motion + other.motion,
         }
@@ -41,6 +50,6 @@ impl core::ops::Add for RayStats {
 impl RayStats {
     /// All rays cast.
     pub fn total_rays(&self) -> u64 {
-        self.camera + self.shadow + self.reflection + self.refraction + self.diffuse
+        self.camera + self.shadow + self.reflection + self.refraction + self.diffuse + self.gather
     }
 }

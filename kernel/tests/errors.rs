@@ -48,6 +48,7 @@ fn every_error_prints_one_line_of_words() {
         SceneError::PathDisabled,
         SceneError::PhotonsDisabled,
         SceneError::BadPhotonGather,
+        SceneError::BadFinalGather,
         SceneError::CameraSize {
             camera: [4, 4],
             settings: [8, 2],

@@ -140,7 +140,7 @@ proptest! {
     fn photon_tree_build_and_queries(points in prop::collection::vec((v3(), v3()), 0..40), at in v3(), r in any_f32()) {
         let mut photons: Vec<Photon> = points
             .iter()
-            .map(|&(position, power)| Photon { position, power, incoming: Vec3::Y, axis: 0 })
+            .map(|&(position, power)| Photon { position, power, incoming: Vec3::Y, ..Photon::ZERO })
             .collect();
         prop_assert!(kdtree::build(&mut photons).is_ok());
         let found = kdtree::nearest::<4>(&photons, at, r, 9);

@@ -2,7 +2,8 @@
 //! tree whatever the input order, and queries equal to brute force.
 
 use fuji_kernel::photon::Photon;
-use fuji_kernel::photon::kdtree::{Found, build, left_size, nearest, within};
+use fuji_kernel::photon::kdtree::{Found, build, left_size, nearest, nearest_where, within};
+use fuji_kernel::photon::{irradiance, normal};
 use glam::Vec3;
 use proptest::prelude::*;
 
@@ -11,7 +12,7 @@ fn photon(p: [f32; 3], power: f32) -> Photon {
         position: Vec3::from_array(p),
         power: Vec3::splat(power),
         incoming: Vec3::Y,
-        axis: 0,
+        ..Photon::ZERO
     }
 }
 
@@ -20,6 +21,29 @@ fn photons() -> impl Strategy<Value = Vec<Photon>> {
     prop::collection::vec((prop::array::uniform3(-8i32..8), 0u8..4), 0..300).prop_map(|v| {
         v.into_iter()
             .map(|(p, w)| photon(p.map(|c| c as f32 * 0.25), f32::from(w)))
+            .collect()
+    })
+}
+
+/// The six axis directions, the normals of [`oriented`] photons.
+const AXES: [Vec3; 6] = [
+    Vec3::X,
+    Vec3::NEG_X,
+    Vec3::Y,
+    Vec3::NEG_Y,
+    Vec3::Z,
+    Vec3::NEG_Z,
+];
+
+/// Photons of [`photons`], each on a surface facing one of [`AXES`].
+fn oriented() -> impl Strategy<Value = Vec<Photon>> {
+    (photons(), prop::collection::vec(0usize..6, 300)).prop_map(|(v, normals)| {
+        v.into_iter()
+            .zip(normals)
+            .map(|(p, n)| Photon {
+                normal: normal::encode(AXES[n]),
+                ..p
+            })
             .collect()
     })
 }
@@ -124,6 +148,40 @@ proptest! {
             let found = nearest::<16>(&tree, at, r, k);
             prop_assert_eq!(&found[..], &want[..], "k = {}", k);
         }
+    }
+
+    /// Among the photons a filter keeps (here: those on surfaces facing one way), the nearest
+    /// are those brute force finds, as if the others were not in the tree.
+    #[test]
+    fn nearest_where_equals_brute_force_among_the_kept(v in oriented(), q in prop::array::uniform3(-9.0f32..9.0), r in 0.0f32..30.0, facing in 0usize..6) {
+        let mut tree = v;
+        build(&mut tree).unwrap();
+        let at = Vec3::from_array(q);
+        let keep = |p: &Photon| p.normal().dot(AXES[facing]) >= 0.9;
+        for k in [1usize, 4, 16] {
+            let want: Vec<Found> = brute_nearest(&tree, at, r, usize::MAX)
+                .into_iter()
+                .filter(|f| keep(&tree[f.index as usize]))
+                .take(k)
+                .collect();
+            let found = nearest_where::<16>(&tree, at, r, k, keep);
+            prop_assert_eq!(&found[..], &want[..], "k = {}", k);
+        }
+    }
+
+    /// A precomputed-irradiance lookup answers with the nearest point whose normal agrees, the
+    /// lower index on equal distances, and with nothing where none does within the radius.
+    #[test]
+    fn irradiance_lookup_is_the_nearest_agreeing_point(v in oriented(), q in prop::array::uniform3(-9.0f32..9.0), radius in 0.0f32..6.0, facing in 0usize..6) {
+        let mut tree = v;
+        build(&mut tree).unwrap();
+        let at = Vec3::from_array(q);
+        let n = AXES[facing];
+        let want = brute_nearest(&tree, at, radius * radius, usize::MAX)
+            .into_iter()
+            .find(|f| tree[f.index as usize].normal().dot(n) >= irradiance::NORMAL_AGREEMENT)
+            .map(|f| tree[f.index as usize].power);
+        prop_assert_eq!(irradiance::lookup(&tree, at, n, radius), want);
     }
 
     #[test]

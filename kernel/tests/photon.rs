@@ -18,7 +18,7 @@ fn closed_box(
     a: f32,
     photons: u32,
     reverse: bool,
-) -> (PhotonStats, Vec<Photon>, Vec<Photon>, Vec3) {
+) -> (PhotonStats, Vec<Photon>, Vec<Photon>, Vec3, Vec<Photon>) {
     let tris: Vec<Triangle> = cube()
         .iter()
         .map(|t| {
@@ -49,7 +49,7 @@ fn closed_box(
     )
     .unwrap();
     let mut stats = PhotonStats::default();
-    let (mut caustic, mut global) = (Vec::new(), Vec::new());
+    let (mut caustic, mut global, mut direct) = (Vec::new(), Vec::new(), Vec::new());
     let order: Vec<u32> = if reverse {
         (0..photons).rev().collect()
     } else {
@@ -64,12 +64,13 @@ fn closed_box(
             64,
             &mut stats,
             &mut |map, p| match map {
+                Map::Direct => direct.push(p),
                 Map::Caustic => caustic.push(p),
                 Map::Global => global.push(p),
             },
         );
     }
-    (stats, caustic, global, light_power(&lights[0]))
+    (stats, caustic, global, light_power(&lights[0]), direct)
 }
 
 fn sum(photons: &[Photon]) -> [f64; 3] {
@@ -86,7 +87,7 @@ fn sum(photons: &[Photon]) -> [f64; 3] {
 fn power_is_emitted_and_conserved() {
     let a = 0.5f32;
     let n = 20_000;
-    let (stats, caustic, global, power) = closed_box(a, n, false);
+    let (stats, caustic, global, power, direct) = closed_box(a, n, false);
     // The photons carry the light's power.
     for (e, p) in stats.emitted_power.to_array().iter().zip(power.to_array()) {
         assert!(
@@ -121,16 +122,90 @@ fn power_is_emitted_and_conserved() {
         );
     }
     assert_eq!(stats.global as usize, global.len());
+    // Every photon's first landing is on a diffuse wall, straight from the light, with all of its
+    // power: the direct landings carry the emitted power, and each knows its wall's normal.
+    assert_eq!(stats.direct, u64::from(n));
+    assert_eq!(direct.len() as u32, n);
+    for (s, e) in sum(&direct).iter().zip(stats.emitted_power.to_array()) {
+        assert!((s / e - 1.0).abs() < 1e-4, "{s} against {e}");
+    }
+    for p in &direct {
+        let normal = p.normal();
+        let axis = normal.abs().max_element();
+        assert!(axis > 0.9999, "{normal} is not a wall's normal");
+        // The normal faces the light, which sits inside the box: it points into the box.
+        assert!(normal.dot(p.position) < 0.0, "{normal} at {}", p.position);
+    }
 }
 
 /// Traced last to first, the same photons are stored (in the opposite order of photons).
 #[test]
 fn photons_are_a_function_of_their_index() {
     let key = |p: &Photon| p.position.to_array().map(f32::to_bits);
-    let (_, _, mut forward, _) = closed_box(0.7, 400, false);
-    let (_, _, mut backward, _) = closed_box(0.7, 400, true);
+    let (_, _, mut forward, _, _) = closed_box(0.7, 400, false);
+    let (_, _, mut backward, _, _) = closed_box(0.7, 400, true);
     assert!(!forward.is_empty());
     forward.sort_by_key(key);
     backward.sort_by_key(key);
     assert_eq!(forward, backward);
+}
+
+/// A ball light is opaque and black to photons, as to the path tracer's paths: a beam aimed at
+/// one from below is absorbed there, whole, and stores nothing; a beam beside it lands on the
+/// floor beyond, straight from its source.
+#[test]
+fn a_ball_light_absorbs_the_photons_that_meet_it() {
+    use fuji_kernel::photon_tracing::follow_photon;
+    use fuji_kernel::ray::Ray;
+    use fuji_kernel::rng::Stream;
+    let floor: Vec<Triangle> = fuji_kernel::shapes::quad()
+        .iter()
+        .map(|t| Triangle::new(t.v[0] * 20.0, t.v[1] * 20.0, t.v[2] * 20.0))
+        .collect();
+    let shading = vec![Shading::flat(0); floor.len()];
+    let materials = [Material::new(Vec3::splat(0.5), Vec3::ZERO)];
+    let lights = [Light::ball(Vec3::new(0.0, 3.0, 0.0), Vec3::ONE, 0.5, 4)];
+    let camera = Camera::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 40.0, 1, 1, [0.0; 2]).unwrap();
+    let settings = Settings {
+        width: 1,
+        height: 1,
+        ..Settings::DEFAULT
+    };
+    let scene = Scene::new(
+        &floor,
+        &shading,
+        &materials,
+        &lights,
+        camera,
+        settings,
+        Accel::Brute,
+    )
+    .unwrap();
+    // A beam straight down from above the ball, at `x` from its axis.
+    let shoot = |x: f32| {
+        let mut stats = PhotonStats::default();
+        let mut stored = Vec::new();
+        let down = Ray::new(Vec3::new(x, 6.0, 0.0), -Vec3::Y);
+        let stream = Stream::new(1, 2, 3);
+        follow_photon(
+            &scene,
+            down,
+            Vec3::ONE,
+            &stream,
+            4,
+            &mut stats,
+            &mut |m, p| stored.push((m, p)),
+        );
+        (stats, stored)
+    };
+    let (met, stored) = shoot(0.2);
+    assert!(stored.is_empty(), "{stored:?}");
+    assert_eq!(met.absorbed_power, glam::DVec3::ONE);
+    assert_eq!(met.escaped_power, glam::DVec3::ZERO);
+    assert_eq!(met.rays, 1);
+    // Beside the ball, the same beam lands on the floor, straight from where it started.
+    let (beside, landed) = shoot(0.7);
+    assert_eq!(landed[0].0, Map::Direct);
+    assert!((landed[0].1.normal() - Vec3::Y).length() < 1e-3);
+    assert_eq!(beside.direct, 1);
 }

@@ -242,6 +242,11 @@ fn cornell() {
 }
 
 #[test]
+fn cornell_gather() {
+    golden("cornell_gather");
+}
+
+#[test]
 fn motion_translate() {
     golden("motion_translate");
 }
@@ -306,6 +311,7 @@ fn every_golden_scene_has_a_test() {
             "bunny",
             "caustics",
             "cornell",
+            "cornell_gather",
             "dof",
             "dof_wide",
             "glass",

@@ -25,7 +25,9 @@ use geometry::Geometry;
 use overrides::check_override;
 
 use crate::error::{Error, Result};
-use crate::format::{CausticsDef, DiscSamplingDef, FresnelDef, IntegratorDef, MAX_SIDE, SceneFile};
+use crate::format::{
+    CausticsDef, DiscSamplingDef, FinalGatherDef, FresnelDef, IntegratorDef, MAX_SIDE, SceneFile,
+};
 use crate::memory;
 use crate::photons::PhotonSettings;
 use fuji_kernel::Vec3;
@@ -35,6 +37,7 @@ use fuji_kernel::integrator::{Integrator, PathSettings};
 use fuji_kernel::light::{DiscSampling, Light};
 use fuji_kernel::material::{Caustics, Material};
 use fuji_kernel::motion::Stages;
+use fuji_kernel::photon::Lookup;
 use fuji_kernel::scene::{MAX_SPP, Settings};
 use std::path::Path;
 
@@ -262,6 +265,13 @@ pub fn build_within(
             radius: file.photons.radius.0,
             max_bounces: file.photons.max_bounces.0,
             global: true,
+            final_gather: match file.photons.final_gather {
+                FinalGatherDef::Off => None,
+                FinalGatherDef::Precomputed => Some(Lookup::Precomputed),
+                FinalGatherDef::Estimate => Some(Lookup::Estimate),
+            },
+            gather_rays: file.photons.gather_rays.0,
+            irradiance_every: file.photons.irradiance_every.0,
         },
     })
 }

@@ -7,7 +7,7 @@
 //! subtree before and its right subtree after, so no index or pointer is stored and the tree is
 //! the photon slice itself, permuted. Each root splits along the axis of largest extent of its
 //! subtree's photons, at the photon of that rank under a total order (the coordinate along the
-//! axis, then the others, then the power and direction bits), so the permutation — and every
+//! axis, then the others, then the power, direction and normal bits), so the permutation — and every
 //! query's answer — is the same on every target.
 
 use super::Photon;
@@ -43,7 +43,7 @@ pub const fn left_size(n: usize) -> usize {
     left as usize
 }
 
-fn key(p: &Photon, axis: usize) -> [u32; 9] {
+fn key(p: &Photon, axis: usize) -> [u32; 10] {
     let a = p.position.to_array();
     let order = [axis, (axis + 1) % 3, (axis + 2) % 3];
     let total = |v: f32| {
@@ -61,6 +61,7 @@ fn key(p: &Photon, axis: usize) -> [u32; 9] {
         p.incoming.x.to_bits(),
         p.incoming.y.to_bits(),
         p.incoming.z.to_bits(),
+        u32::from_be_bytes([0, p.normal[0], p.normal[1], p.normal[2]]),
     ]
 }
 
@@ -270,6 +271,17 @@ pub fn nearest<const N: usize>(
     max_dist2: f32,
     k: usize,
 ) -> heapless::Vec<Found, N> {
+    nearest_where(photons, at, max_dist2, k, |_| true)
+}
+
+/// [`nearest`] among the photons that `keep` accepts: the others are passed over as if absent.
+pub fn nearest_where<const N: usize>(
+    photons: &[Photon],
+    at: Vec3,
+    max_dist2: f32,
+    k: usize,
+    keep: impl Fn(&Photon) -> bool,
+) -> heapless::Vec<Found, N> {
     let k = k.min(N);
     let mut heap = BinaryHeap::<Found, Max, N>::new();
     if k == 0 {
@@ -277,12 +289,15 @@ pub fn nearest<const N: usize>(
     }
     within(photons, at, max_dist2, |index, dist2| {
         let f = Found { index, dist2 };
-        if heap.len() < k {
-            // Below `k <= N`: the push cannot fail.
-            let _ = heap.push(f);
-        } else if let Some(mut farthest) = heap.peek_mut() {
-            if f < *farthest {
-                *farthest = f;
+        // A photon `keep` refuses leaves the heap, and so the radius, as they were.
+        if photons.get(index as usize).is_some_and(&keep) {
+            if heap.len() < k {
+                // Below `k <= N`: the push cannot fail.
+                let _ = heap.push(f);
+            } else if let Some(mut farthest) = heap.peek_mut() {
+                if f < *farthest {
+                    *farthest = f;
+                }
             }
         }
         match heap.peek() {
