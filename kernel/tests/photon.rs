@@ -209,3 +209,59 @@ fn a_ball_light_absorbs_the_photons_that_meet_it() {
     assert!((landed[0].1.normal() - Vec3::Y).length() < 1e-3);
     assert_eq!(beside.direct, 1);
 }
+
+/// Final gathering of no rays, or of more than the kernel allows, is refused with the scene;
+/// one ray to the most is taken.
+#[test]
+fn final_gathering_asks_for_one_to_the_most_rays() {
+    use fuji_kernel::photon::{FinalGather, Lookup, MAX_GATHER_RAYS, PhotonMaps, estimate::Gather};
+    use fuji_kernel::scene::SceneError;
+    let (_, _, global, _, _) = closed_box(0.5, 200, false);
+    let mut global = global;
+    fuji_kernel::photon::kdtree::build(&mut global).unwrap();
+    let tris: Vec<Triangle> = cube().to_vec();
+    let shading = vec![Shading::flat(0); tris.len()];
+    let materials = [Material::new(Vec3::splat(0.5), Vec3::ZERO)];
+    let lights = [Light::point(Vec3::ZERO, Vec3::ONE)];
+    let camera = Camera::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 40.0, 1, 1, [0.0; 2]).unwrap();
+    let settings = Settings {
+        width: 1,
+        height: 1,
+        ..Settings::DEFAULT
+    };
+    let gather = Gather { k: 8, radius: 0.5 };
+    for (rays, ok) in [
+        (0, false),
+        (1, true),
+        (MAX_GATHER_RAYS, true),
+        (MAX_GATHER_RAYS + 1, false),
+    ] {
+        let scene = Scene::new(
+            &tris,
+            &shading,
+            &materials,
+            &lights,
+            camera,
+            settings,
+            Accel::Brute,
+        )
+        .unwrap();
+        let maps = PhotonMaps {
+            global: &global,
+            global_gather: gather,
+            caustic_gather: gather,
+            final_gather: Some(FinalGather {
+                rays,
+                lookup: Lookup::Estimate,
+            }),
+            ..PhotonMaps::NONE
+        };
+        let result = scene.with_photons(maps).map(|_| ());
+        let want = if ok {
+            Ok(())
+        } else {
+            Err(SceneError::BadFinalGather)
+        };
+        assert_eq!(result, want, "{rays} rays");
+    }
+}
