@@ -13,6 +13,32 @@ use fuji_kernel::shapes::cube;
 use fuji_kernel::triangle::Triangle;
 use glam::Vec3;
 
+/// A one-pixel scene of `tris` (flat, material 0 of `materials`) under `lights`, traced by brute
+/// force.
+fn scene<'a>(
+    tris: &'a [Triangle],
+    shading: &'a [Shading],
+    materials: &'a [Material],
+    lights: &'a [Light],
+) -> Scene<'a> {
+    let camera = Camera::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 40.0, 1, 1, [0.0; 2]).unwrap();
+    let settings = Settings {
+        width: 1,
+        height: 1,
+        ..Settings::DEFAULT
+    };
+    Scene::new(
+        tris,
+        shading,
+        materials,
+        lights,
+        camera,
+        settings,
+        Accel::Brute,
+    )
+    .unwrap()
+}
+
 /// A closed box of grey albedo `a` around a point light, and the photons it stores.
 fn closed_box(
     a: f32,
@@ -32,22 +58,7 @@ fn closed_box(
         Vec3::new(0.3, 0.5, -0.2),
         Vec3::new(2.0, 1.0, 0.5),
     )];
-    let camera = Camera::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 40.0, 1, 1, [0.0; 2]).unwrap();
-    let settings = Settings {
-        width: 1,
-        height: 1,
-        ..Settings::DEFAULT
-    };
-    let scene = Scene::new(
-        &tris,
-        &shading,
-        &materials,
-        &lights,
-        camera,
-        settings,
-        Accel::Brute,
-    )
-    .unwrap();
+    let scene = scene(&tris, &shading, &materials, &lights);
     let mut stats = PhotonStats::default();
     let (mut caustic, mut global, mut direct) = (Vec::new(), Vec::new(), Vec::new());
     let order: Vec<u32> = if reverse {
@@ -165,22 +176,7 @@ fn a_ball_light_absorbs_the_photons_that_meet_it() {
     let shading = vec![Shading::flat(0); floor.len()];
     let materials = [Material::new(Vec3::splat(0.5), Vec3::ZERO)];
     let lights = [Light::ball(Vec3::new(0.0, 3.0, 0.0), Vec3::ONE, 0.5, 4)];
-    let camera = Camera::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 40.0, 1, 1, [0.0; 2]).unwrap();
-    let settings = Settings {
-        width: 1,
-        height: 1,
-        ..Settings::DEFAULT
-    };
-    let scene = Scene::new(
-        &floor,
-        &shading,
-        &materials,
-        &lights,
-        camera,
-        settings,
-        Accel::Brute,
-    )
-    .unwrap();
+    let scene = scene(&floor, &shading, &materials, &lights);
     // A beam straight down from above the ball, at `x` from its axis.
     let shoot = |x: f32| {
         let mut stats = PhotonStats::default();
@@ -223,12 +219,6 @@ fn final_gathering_asks_for_one_to_the_most_rays() {
     let shading = vec![Shading::flat(0); tris.len()];
     let materials = [Material::new(Vec3::splat(0.5), Vec3::ZERO)];
     let lights = [Light::point(Vec3::ZERO, Vec3::ONE)];
-    let camera = Camera::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 40.0, 1, 1, [0.0; 2]).unwrap();
-    let settings = Settings {
-        width: 1,
-        height: 1,
-        ..Settings::DEFAULT
-    };
     let gather = Gather { k: 8, radius: 0.5 };
     for (rays, ok) in [
         (0, false),
@@ -236,16 +226,7 @@ fn final_gathering_asks_for_one_to_the_most_rays() {
         (MAX_GATHER_RAYS, true),
         (MAX_GATHER_RAYS + 1, false),
     ] {
-        let scene = Scene::new(
-            &tris,
-            &shading,
-            &materials,
-            &lights,
-            camera,
-            settings,
-            Accel::Brute,
-        )
-        .unwrap();
+        let scene = scene(&tris, &shading, &materials, &lights);
         let maps = PhotonMaps {
             global: &global,
             global_gather: gather,
