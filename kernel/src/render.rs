@@ -7,7 +7,7 @@
 use crate::integrator::Integrator;
 use crate::raster::RasterError;
 use crate::ray::Ray;
-use crate::sampler::{DIM_LENS, DIM_PIXEL, DIM_TIME, PixelSampler};
+use crate::sampler::{Cmj, DIM_LENS, DIM_PIXEL, DIM_TIME, PixelSampler};
 use crate::scene::Scene;
 use crate::shade::{radiance, radiance_from};
 use crate::stats::RayStats;
@@ -81,29 +81,67 @@ pub fn rays_per_pixel(scene: &Scene) -> u32 {
 /// Camera ray `s` of pixel `(x, y)` (of [`rays_per_pixel`]), and its sampler. Ray `s` is time
 /// sample `s % T` of lens sample `(s / T) % L` of pixel sample `s / (L T)`: the subpixel position
 /// is stratified over the pixel samples, the lens point over all `spp L` lens samples, the time
-/// over all `spp T` time samples. With `L = T = 1` ray `s` is pixel sample `s`. Camera rays cull
-/// back faces, as reflection and shadow rays in air do.
+/// over all `spp T` time samples (in a static scene, where no instant differs from another, the
+/// shutter's opening). With `L = T = 1` ray `s` is pixel sample `s`. Camera rays cull back faces,
+/// as reflection and shadow rays in air do.
 pub fn camera_sample(scene: &Scene, x: u32, y: u32, s: u32) -> (Ray, PixelSampler) {
-    let settings = scene.settings();
-    let (l, t) = subsamples(scene);
-    let pixel = y.wrapping_mul(settings.width).wrapping_add(x);
-    let spp = settings.spp;
-    let (ps, ls, ts) = (s / (l * t), s / t, (s / (l * t)) * t + s % t);
-    let at = |index: u32, count: u32| PixelSampler::new(settings.seed, pixel, index, count);
-    let [jx, jy] = at(ps, spp).stratified_2d(DIM_PIXEL);
-    let time = at(ts, spp * t).stratified_1d(DIM_TIME);
-    let camera = scene.camera();
-    let ray = if camera.has_lens() {
-        camera.lens_ray(
-            x as f32 + jx,
-            y as f32 + jy,
+    CameraSamples::new(scene, x, y).sample(scene, s)
+}
+
+/// What the camera rays of one pixel share, worked out once for all of them: the pixel's
+/// scramble of the subpixel pattern and that pattern's grid.
+struct CameraSamples {
+    x: u32,
+    y: u32,
+    pixel: u32,
+    lens: u32,
+    time: u32,
+    subpixel: Cmj,
+    subpixel_key: u32,
+}
+
+impl CameraSamples {
+    fn new(scene: &Scene, x: u32, y: u32) -> Self {
+        let settings = scene.settings();
+        let (lens, time) = subsamples(scene);
+        let pixel = y.wrapping_mul(settings.width).wrapping_add(x);
+        let subpixel_key = PixelSampler::new(settings.seed, pixel, 0, 1).pattern_key(DIM_PIXEL);
+        Self {
+            x,
+            y,
+            pixel,
+            lens,
             time,
-            at(ls, spp * l).disc_point(DIM_LENS),
-        )
-    } else {
-        camera.ray(x as f32 + jx, y as f32 + jy, time)
-    };
-    (ray.culling(true), at(s, spp * l * t))
+            subpixel: Cmj::new(settings.spp),
+            subpixel_key,
+        }
+    }
+
+    /// [`camera_sample`] `s` of this pixel.
+    fn sample(&self, scene: &Scene, s: u32) -> (Ray, PixelSampler) {
+        let settings = scene.settings();
+        let (l, t) = (self.lens, self.time);
+        let spp = settings.spp;
+        let (ps, ls, ts) = (s / (l * t), s / t, (s / (l * t)) * t + s % t);
+        let at =
+            |index: u32, count: u32| PixelSampler::new(settings.seed, self.pixel, index, count);
+        let [jx, jy] = self.subpixel.point(ps, self.subpixel_key);
+        // Nothing moves in a static scene, so no instant of the shutter differs from another
+        // there: its rays take the opening instant and skip the time pattern.
+        let time = if scene.motion().is_empty() {
+            0.0
+        } else {
+            at(ts, spp * t).stratified_1d(DIM_TIME)
+        };
+        let camera = scene.camera();
+        let (x, y) = (self.x as f32 + jx, self.y as f32 + jy);
+        let ray = if camera.has_lens() {
+            camera.lens_ray(x, y, time, at(ls, spp * l).disc_point(DIM_LENS))
+        } else {
+            camera.ray(x, y, time)
+        };
+        (ray.culling(true), at(s, spp * l * t))
+    }
 }
 
 /// Pixel `(x, y)` from its samples' radiances given by `sample(s, ray, sampler)`: summed in
@@ -122,8 +160,9 @@ fn pixel_of(
     let mut sum = Vec3::ZERO;
     // The mean summed term by term, for the pixel whose plain sum overflows.
     let mut scaled = Vec3::ZERO;
+    let samples = CameraSamples::new(scene, x, y);
     for s in 0..rays {
-        let (ray, sampler) = camera_sample(scene, x, y, s);
+        let (ray, sampler) = samples.sample(scene, s);
         stats.camera += 1;
         let l = sample(s, ray, &sampler, stats);
         if l.is_finite() {
@@ -287,8 +326,9 @@ pub fn traced_visibility(
     let mut k = 0;
     for y in tile.y..tile.y + tile.height {
         for x in tile.x..tile.x + tile.width {
+            let samples = CameraSamples::new(scene, x, y);
             for s in 0..spp {
-                let (ray, _) = camera_sample(scene, x, y, s);
+                let (ray, _) = samples.sample(scene, s);
                 visible[k] = scene
                     .closest_hit(&ray)
                     .map_or(crate::raster::NONE, |h| h.index);

@@ -182,30 +182,56 @@ pub const fn jitter(mut i: u32, key: u32) -> f32 {
 /// Sample `s` of the `count`-point correlated multi-jittered pattern scrambled by `key`, in
 /// `[0, 1)^2`. Indices past `count` wrap around.
 pub fn cmj_2d(s: u32, count: u32, key: u32) -> [f32; 2] {
-    let count = count.max(1);
-    let s = s % count;
-    // m = floor(sqrt(count)) columns, n = ceil(count / m) rows.
-    let wide = u64::from(count);
-    let mut m = u64::from(libm::sqrtf(count as f32) as u32).max(1);
-    while m > 1 && m * m > wide {
-        m -= 1;
+    Cmj::new(count).point(s, key)
+}
+
+/// The correlated multi-jittered pattern of `count` points, its `m x n` grid worked out once for
+/// all of its points: [`Cmj::point`] is [`cmj_2d`] for this count.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Cmj {
+    count: u32,
+    m: u32,
+    n: u32,
+}
+
+impl Cmj {
+    /// The pattern of `count` points (at least one).
+    pub fn new(count: u32) -> Self {
+        let count = count.max(1);
+        // m = floor(sqrt(count)) columns, n = ceil(count / m) rows.
+        let wide = u64::from(count);
+        let mut m = u64::from(libm::sqrtf(count as f32) as u32).max(1);
+        while m > 1 && m * m > wide {
+            m -= 1;
+        }
+        while (m + 1) * (m + 1) <= wide {
+            m += 1;
+        }
+        let m = m as u32;
+        Self {
+            count,
+            m,
+            n: count.div_ceil(m),
+        }
     }
-    while (m + 1) * (m + 1) <= wide {
-        m += 1;
+
+    /// Point `s` of the pattern scrambled by `key`, in `[0, 1)^2`. Indices past the count wrap
+    /// around.
+    pub fn point(&self, s: u32, key: u32) -> [f32; 2] {
+        let Self { count, m, n } = *self;
+        let s = s % count;
+        let s = permute(s, count, key.wrapping_mul(0x5163_3E2D));
+        let sx = permute(s % m, m, key.wrapping_mul(0x68BC_21EB));
+        let sy = permute(s / m, n, key.wrapping_mul(0x02E5_BE93));
+        let jx = jitter(s, key.wrapping_mul(0x967A_889B));
+        let jy = jitter(s, key.wrapping_mul(0x368C_C8B7));
+        let x = (sx as f32 + (sy as f32 + jx) / n as f32) / m as f32;
+        let y = (s as f32 + jy) / count as f32;
+        [
+            into_stratum(x, sx * n + sy, m * n),
+            into_stratum(y, s, count),
+        ]
     }
-    let m = m as u32;
-    let n = count.div_ceil(m);
-    let s = permute(s, count, key.wrapping_mul(0x5163_3E2D));
-    let sx = permute(s % m, m, key.wrapping_mul(0x68BC_21EB));
-    let sy = permute(s / m, n, key.wrapping_mul(0x02E5_BE93));
-    let jx = jitter(s, key.wrapping_mul(0x967A_889B));
-    let jy = jitter(s, key.wrapping_mul(0x368C_C8B7));
-    let x = (sx as f32 + (sy as f32 + jx) / n as f32) / m as f32;
-    let y = (s as f32 + jy) / count as f32;
-    [
-        into_stratum(x, sx * n + sy, m * n),
-        into_stratum(y, s, count),
-    ]
 }
 
 /// `v` moved by the few units in the last place that rounding may have taken it out of stratum

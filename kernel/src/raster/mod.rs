@@ -19,7 +19,7 @@
 pub mod clip;
 
 use crate::camera::Camera;
-use crate::sampler::{DIM_PIXEL, PixelSampler};
+use crate::sampler::{Cmj, DIM_PIXEL, PixelSampler};
 use crate::scene::Scene;
 use crate::tile::Tile;
 use crate::triangle::Triangle;
@@ -258,12 +258,14 @@ pub fn rasterize_tile(
 /// ([`buffer_len`] long): the ray path's sample positions, snapped.
 pub fn sample_positions(scene: &Scene, tile: &Tile, samples: &mut [[i64; 2]]) {
     let s = scene.settings();
+    let pattern = Cmj::new(s.spp);
     let mut k = 0;
     for y in tile.y..tile.y + tile.height {
         for x in tile.x..tile.x + tile.width {
             let pixel = y.wrapping_mul(s.width).wrapping_add(x);
+            let key = PixelSampler::new(s.seed, pixel, 0, 1).pattern_key(DIM_PIXEL);
             for i in 0..s.spp {
-                let [jx, jy] = PixelSampler::new(s.seed, pixel, i, s.spp).stratified_2d(DIM_PIXEL);
+                let [jx, jy] = pattern.point(i, key);
                 if let Some(slot) = samples.get_mut(k) {
                     *slot = [
                         snap(f64::from(x as f32 + jx)),
