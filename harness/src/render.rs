@@ -161,8 +161,10 @@ pub fn scanline_visibility(scene: &Scene) -> Result<Vec<u32>> {
     for (i, tile) in tiles(s.width, s.height, TILE_SIZE).enumerate() {
         let n = raster::buffer_len(&tile, s.spp);
         let (mut samples, mut depth, mut visible) = (vec![[0; 2]; n], vec![0.0; n], vec![0; n]);
+        let mut offsets = vec![[0.0; 2]; n];
         let mut buf = TileBuffers {
             samples: &mut samples,
+            offsets: &mut offsets,
             depth: &mut depth,
             visible: &mut visible,
         };
@@ -187,8 +189,9 @@ pub fn traced_visibility(scene: &Scene) -> Result<Vec<u32>> {
     Ok(all)
 }
 
-/// Bytes the scanline pass keeps per camera sample: its position, depth and visible triangle.
-const SCANLINE_BYTES_PER_SAMPLE: usize = 16 + 8 + 4;
+/// Bytes the scanline pass keeps per camera sample: its position, subpixel offset, depth and
+/// visible triangle.
+const SCANLINE_BYTES_PER_SAMPLE: usize = 16 + 8 + 8 + 4;
 
 /// The most bytes of scanline buffers one worker holds. A tile whose samples need more is
 /// rasterized in strips (a pixel does not depend on the tile it is rendered in), so a render at
@@ -258,12 +261,14 @@ fn render_one(
         .max()
         .unwrap_or(0);
     let mut samples = memory::zeroed::<[i64; 2]>(largest, "scanline samples")?;
+    let mut offsets = memory::zeroed::<[f32; 2]>(largest, "scanline offsets")?;
     let mut depth = memory::zeroed::<f64>(largest, "scanline depths")?;
     let mut visible = memory::zeroed::<u32>(largest, "scanline visibility")?;
     let candidates = bins.get(index).map_or(&[][..], Vec::as_slice);
     if let [only] = pieces.as_slice() {
         let mut buffers = TileBuffers {
             samples: &mut samples,
+            offsets: &mut offsets,
             depth: &mut depth,
             visible: &mut visible,
         };
@@ -277,6 +282,7 @@ fn render_one(
         let n = raster::buffer_len(&piece, scene.settings().spp);
         let mut buffers = TileBuffers {
             samples: &mut samples[..n],
+            offsets: &mut offsets[..n],
             depth: &mut depth[..n],
             visible: &mut visible[..n],
         };

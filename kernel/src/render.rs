@@ -119,13 +119,19 @@ impl CameraSamples {
 
     /// [`camera_sample`] `s` of this pixel.
     fn sample(&self, scene: &Scene, s: u32) -> (Ray, PixelSampler) {
+        let (l, t) = (self.lens, self.time);
+        let offset = self.subpixel.point(s / (l * t), self.subpixel_key);
+        self.sample_at(scene, s, offset)
+    }
+
+    /// [`camera_sample`] `s` of this pixel, whose subpixel offset `[jx, jy]` is already known.
+    fn sample_at(&self, scene: &Scene, s: u32, [jx, jy]: [f32; 2]) -> (Ray, PixelSampler) {
         let settings = scene.settings();
         let (l, t) = (self.lens, self.time);
         let spp = settings.spp;
-        let (ps, ls, ts) = (s / (l * t), s / t, (s / (l * t)) * t + s % t);
+        let (ls, ts) = (s / t, (s / (l * t)) * t + s % t);
         let at =
             |index: u32, count: u32| PixelSampler::new(settings.seed, self.pixel, index, count);
-        let [jx, jy] = self.subpixel.point(ps, self.subpixel_key);
         // Nothing moves in a static scene, so no instant of the shutter differs from another
         // there: its rays take the opening instant and skip the time pattern.
         let time = if scene.motion().is_empty() {
@@ -144,7 +150,8 @@ impl CameraSamples {
     }
 }
 
-/// Pixel `(x, y)` from its samples' radiances given by `sample(s, ray, sampler)`: summed in
+/// Pixel `(x, y)` from its samples' radiances given by `sample(s, ray, sampler)` (the samples'
+/// subpixel offsets taken from `offsets` where given, drawn otherwise): summed in
 /// sample order, non-finite ones counted and replaced by black, divided by the count. Samples so
 /// bright that their sum overflows are averaged term by term instead, so a pixel is always
 /// finite.
@@ -153,6 +160,7 @@ fn pixel_of(
     x: u32,
     y: u32,
     stats: &mut RayStats,
+    offsets: Option<&[[f32; 2]]>,
     mut sample: impl FnMut(u32, Ray, &PixelSampler, &mut RayStats) -> Vec3,
 ) -> Vec3 {
     let rays = rays_per_pixel(scene);
@@ -162,7 +170,10 @@ fn pixel_of(
     let mut scaled = Vec3::ZERO;
     let samples = CameraSamples::new(scene, x, y);
     for s in 0..rays {
-        let (ray, sampler) = samples.sample(scene, s);
+        let (ray, sampler) = match offsets.and_then(|o| o.get(s as usize)) {
+            Some(&offset) => samples.sample_at(scene, s, offset),
+            None => samples.sample(scene, s),
+        };
         stats.camera += 1;
         let l = sample(s, ray, &sampler, stats);
         if l.is_finite() {
@@ -183,11 +194,11 @@ fn pixel_of(
 /// The linear RGB value of pixel `(x, y)`, every camera ray traced.
 pub fn render_pixel(scene: &Scene, x: u32, y: u32, stats: &mut RayStats) -> Vec3 {
     match scene.settings().integrator {
-        Integrator::Whitted => pixel_of(scene, x, y, stats, |_, ray, sampler, stats| {
+        Integrator::Whitted => pixel_of(scene, x, y, stats, None, |_, ray, sampler, stats| {
             radiance(scene, ray, sampler, stats)
         }),
         #[cfg(feature = "path")]
-        Integrator::Path(limits) => pixel_of(scene, x, y, stats, |_, ray, sampler, stats| {
+        Integrator::Path(limits) => pixel_of(scene, x, y, stats, None, |_, ray, sampler, stats| {
             crate::path::radiance(scene, ray, limits, sampler, stats)
         }),
         // Refused by `Scene::new`.
@@ -242,13 +253,23 @@ pub fn render_tile_scanline(
     for y in tile.y..tile.y + tile.height {
         for x in tile.x..tile.x + tile.width {
             let visible = &buffers.visible[k * spp..(k + 1) * spp];
-            let c = pixel_of(scene, x, y, &mut stats, |s, ray, sampler, stats| {
-                let v = visible
-                    .get(s as usize)
-                    .copied()
-                    .unwrap_or(crate::raster::NONE);
-                scanline_sample(scene, v, ray, sampler, stats)
-            });
+            // The scanline pass takes only pinhole cameras on static scenes: one camera ray per
+            // pixel sample, whose offset the pass drew.
+            let offsets = buffers.offsets.get(k * spp..(k + 1) * spp);
+            let c = pixel_of(
+                scene,
+                x,
+                y,
+                &mut stats,
+                offsets,
+                |s, ray, sampler, stats| {
+                    let v = visible
+                        .get(s as usize)
+                        .copied()
+                        .unwrap_or(crate::raster::NONE);
+                    scanline_sample(scene, v, ray, sampler, stats)
+                },
+            );
             if let Some(px) = pixels.next() {
                 px.copy_from_slice(&c.to_array());
             }

@@ -73,7 +73,7 @@ fn every_error_prints_one_line_of_words() {
     }
     let raster = RasterError::BufferLength {
         expected: 16,
-        actual: [16, 3, 16],
+        actual: [16, 16, 3, 16],
     };
     for e in [RasterError::TileOutOfImage, raster] {
         one_line(&e);
@@ -236,8 +236,10 @@ fn the_scanline_pass_reports_its_own_cause() {
     let n = 4 * 4 * 2;
     let (mut samples, mut depth, mut visible) =
         (vec![[0i64; 2]; n], vec![0.0f64; n - 1], vec![0u32; n]);
+    let mut offsets = vec![[0f32; 2]; n];
     let mut buffers = TileBuffers {
         samples: &mut samples,
+        offsets: &mut offsets,
         depth: &mut depth,
         visible: &mut visible,
     };
@@ -247,7 +249,7 @@ fn the_scanline_pass_reports_its_own_cause() {
         result.err(),
         Some(RenderError::Raster(RasterError::BufferLength {
             expected: n,
-            actual: [n, n - 1, n],
+            actual: [n, n, n - 1, n],
         }))
     );
 }

@@ -118,8 +118,8 @@ fn closed_mesh_covers_every_sample_once_per_layer() {
     let (mut twice, mut once) = (0usize, 0usize);
     for tile in tiles(s.width, s.height, TILE_SIZE) {
         let n = raster::buffer_len(&tile, s.spp);
-        let mut samples = vec![[0i64; 2]; n];
-        raster::sample_positions(&scene, &tile, &mut samples);
+        let (mut samples, mut offsets) = (vec![[0i64; 2]; n], vec![[0f32; 2]; n]);
+        raster::sample_positions(&scene, &tile, &mut samples, &mut offsets);
         let count = |cull: bool| {
             let mut c = vec![0u32; n];
             for tri in scene.triangles() {

@@ -48,6 +48,9 @@ pub const NONE: u32 = u32::MAX;
 pub struct TileBuffers<'a> {
     /// Sample positions, fixed point.
     pub samples: &'a mut [[i64; 2]],
+    /// The samples' subpixel offsets as the ray path draws them (what `samples` snaps), so the
+    /// shading that follows builds each camera ray without drawing its position again.
+    pub offsets: &'a mut [[f32; 2]],
     /// Interpolated `1 / z` of the nearest triangle so far.
     pub depth: &'a mut [f64],
     /// The nearest triangle so far, or [`NONE`].
@@ -69,8 +72,8 @@ pub enum RasterError {
     BufferLength {
         /// What the tile needs.
         expected: usize,
-        /// The lengths given: samples, depths, visible triangles.
-        actual: [usize; 3],
+        /// The lengths given: positions, offsets, depths, visible triangles.
+        actual: [usize; 4],
     },
 }
 
@@ -80,9 +83,9 @@ impl core::fmt::Display for RasterError {
             Self::TileOutOfImage => f.write_str("the tile reaches outside the image"),
             Self::BufferLength { expected, actual } => write!(
                 f,
-                "the scanline buffers must hold {expected} samples each, not {} / {} / {} \
-                 (positions / depths / visible triangles)",
-                actual[0], actual[1], actual[2]
+                "the scanline buffers must hold {expected} samples each, not {} / {} / {} / {} \
+                 (positions / offsets / depths / visible triangles)",
+                actual[0], actual[1], actual[2], actual[3]
             ),
         }
     }
@@ -207,7 +210,7 @@ fn covers(e: i64, owned: bool) -> bool {
 
 /// Writes the sample positions of `tile` and clears its depths and visible triangles.
 fn reset(scene: &Scene, tile: &Tile, buf: &mut TileBuffers) {
-    sample_positions(scene, tile, buf.samples);
+    sample_positions(scene, tile, buf.samples, buf.offsets);
     buf.depth.fill(f64::NEG_INFINITY);
     buf.visible.fill(NONE);
 }
@@ -227,8 +230,13 @@ pub fn rasterize_tile(
     if !inside {
         return Err(RasterError::TileOutOfImage);
     }
-    let actual = [buf.samples.len(), buf.depth.len(), buf.visible.len()];
-    if actual != [n; 3] {
+    let actual = [
+        buf.samples.len(),
+        buf.offsets.len(),
+        buf.depth.len(),
+        buf.visible.len(),
+    ];
+    if actual != [n; 4] {
         return Err(RasterError::BufferLength {
             expected: n,
             actual,
@@ -254,9 +262,14 @@ pub fn rasterize_tile(
     Ok(())
 }
 
-/// Writes the fixed-point positions of the samples of `tile` into `samples`
-/// ([`buffer_len`] long): the ray path's sample positions, snapped.
-pub fn sample_positions(scene: &Scene, tile: &Tile, samples: &mut [[i64; 2]]) {
+/// Writes the fixed-point positions of the samples of `tile` into `samples` and their subpixel
+/// offsets into `offsets` (each [`buffer_len`] long): the ray path's sample positions, snapped.
+pub fn sample_positions(
+    scene: &Scene,
+    tile: &Tile,
+    samples: &mut [[i64; 2]],
+    offsets: &mut [[f32; 2]],
+) {
     let s = scene.settings();
     let pattern = Cmj::new(s.spp);
     let mut k = 0;
@@ -271,6 +284,9 @@ pub fn sample_positions(scene: &Scene, tile: &Tile, samples: &mut [[i64; 2]]) {
                         snap(f64::from(x as f32 + jx)),
                         snap(f64::from(y as f32 + jy)),
                     ];
+                }
+                if let Some(slot) = offsets.get_mut(k) {
+                    *slot = [jx, jy];
                 }
                 k += 1;
             }
