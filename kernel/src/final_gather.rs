@@ -22,7 +22,7 @@ use crate::offset::offset_origin;
 use crate::photon::{Answered, FinalGather, Lookup};
 use crate::ray::Ray;
 use crate::rng::unit_f32;
-use crate::sampler::{BOUNCE_GATHER_DIRECTION, BOUNCE_GATHER_FRESNEL, PixelSampler, cmj_2d};
+use crate::sampler::{BOUNCE_GATHER_DIRECTION, BOUNCE_GATHER_FRESNEL, Cmj, PixelSampler};
 use crate::scatter::{cosine_around, interface_normal, mirror, reflect};
 use crate::scene::Scene;
 use crate::stats::RayStats;
@@ -58,9 +58,10 @@ pub fn incoming(
     let stream = sampler.stream();
     let key =
         (stream.bits(PixelSampler::bounce_dim(at.depth, BOUNCE_GATHER_DIRECTION)) >> 32) as u32;
+    let pattern = Cmj::new(n);
     let mut sum = Vec3::ZERO;
     for j in 0..n {
-        let [u, v] = cmj_2d(j, n, key);
+        let [u, v] = pattern.point(j, key);
         let dir = cosine_around(at.ns, u, v);
         if !(dir.dot(at.ng) > 0.0) {
             continue;
