@@ -191,11 +191,12 @@ impl BuiltPhotons {
         }
         let total = |map: fn(&Chunk) -> usize| chunks.iter().map(map).sum::<usize>();
         let (caustic_len, global_len) = (total(|c| c.0.len()), total(|c| c.1.len()));
+        let gather = Gather {
+            k: settings.gather,
+            radius: settings.radius,
+        };
         let mut out = Self {
-            gather: Some(Gather {
-                k: settings.gather,
-                radius: settings.radius,
-            }),
+            gather: Some(gather),
             ..Self::default()
         };
         let reserve = |map: &mut Vec<Photon>, len: usize| {
@@ -246,10 +247,6 @@ impl BuiltPhotons {
                          raise irradiance_every, or raise the limit"
                     )));
                 }
-                let gather = out.gather.unwrap_or(Gather {
-                    k: settings.gather,
-                    radius: settings.radius,
-                });
                 out.irradiance = precompute(&out.global, gather, every)?;
             }
             out.irradiance_ms = start.elapsed().as_secs_f64() * 1e3;

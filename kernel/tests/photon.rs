@@ -2,8 +2,6 @@
 //! after each bounce is what the previous bounce did not absorb; photons are a pure function of
 //! their index.
 
-use fuji_kernel::accel::Accel;
-use fuji_kernel::camera::Camera;
 use fuji_kernel::light::Light;
 use fuji_kernel::material::Material;
 use fuji_kernel::photon::Photon;
@@ -13,30 +11,22 @@ use fuji_kernel::shapes::cube;
 use fuji_kernel::triangle::Triangle;
 use glam::Vec3;
 
-/// A one-pixel scene of `tris` (flat, material 0 of `materials`) under `lights`, traced by brute
-/// force.
+// Shared with the shading tests, some of whose helpers these do not call.
+#[allow(dead_code)]
+mod common;
+
+/// The one-pixel scene of `tris` under `lights`, traced by brute force.
 fn scene<'a>(
     tris: &'a [Triangle],
     shading: &'a [Shading],
     materials: &'a [Material],
     lights: &'a [Light],
 ) -> Scene<'a> {
-    let camera = Camera::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 40.0, 1, 1, [0.0; 2]).unwrap();
     let settings = Settings {
-        width: 1,
-        height: 1,
-        ..Settings::DEFAULT
+        spp: Settings::DEFAULT.spp,
+        ..common::one_pixel()
     };
-    Scene::new(
-        tris,
-        shading,
-        materials,
-        lights,
-        camera,
-        settings,
-        Accel::Brute,
-    )
-    .unwrap()
+    common::one_pixel_scene(tris, shading, materials, lights, settings)
 }
 
 /// A closed box of grey albedo `a` around a point light, and the photons it stores.

@@ -1,5 +1,5 @@
 //! Shared by the kernel's integration tests: one ray shaded in a one-pixel scene, the setup of
-//! every closed-form shading test.
+//! every closed-form shading test, and that scene itself.
 
 use fuji_kernel::accel::Accel;
 use fuji_kernel::camera::Camera;
@@ -51,9 +51,24 @@ pub fn shade_shaded(
     ray: Ray,
     sampler: &PixelSampler,
 ) -> (Vec3, RayStats) {
+    let scene = one_pixel_scene(triangles, shading, materials, lights, settings);
+    let mut stats = RayStats::default();
+    let l = radiance(&scene, ray, sampler, &mut stats);
+    (l, stats)
+}
+
+/// The scene of `triangles` with `shading` under `lights`, seen by a one-pixel camera that plays
+/// no part, traced by brute force.
+pub fn one_pixel_scene<'a>(
+    triangles: &'a [Triangle],
+    shading: &'a [Shading],
+    materials: &'a [Material],
+    lights: &'a [Light],
+    settings: Settings,
+) -> Scene<'a> {
     let camera = Camera::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 40.0, 1, 1, [0.0; 2])
         .expect("a valid camera");
-    let scene = Scene::new(
+    Scene::new(
         triangles,
         shading,
         materials,
@@ -62,8 +77,5 @@ pub fn shade_shaded(
         settings,
         Accel::Brute,
     )
-    .expect("a valid scene");
-    let mut stats = RayStats::default();
-    let l = radiance(&scene, ray, sampler, &mut stats);
-    (l, stats)
+    .expect("a valid scene")
 }
