@@ -8,8 +8,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 venv=target/peers-venv
-if [ ! -x "$venv/bin/python" ]; then
-  python3 -m venv "$venv"
+if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import embreex, numpy" 2>/dev/null; then
+  [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
   "$venv/bin/pip" install -q "embreex==4.4.0.post1" "numpy<3"
 fi
 cargo build --release -q -p fuji-harness
