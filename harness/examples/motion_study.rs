@@ -1,9 +1,10 @@
 //! What motion blur costs: the Stanford bunny moving over a floor, rendered with its motion and
-//! frozen at mid-frame (the same scene, static), for small and large motion, rigid and deforming,
-//! with both bounding spheres, the whole-motion sphere alone, and neither (the ablation). Prints a
-//! Markdown table of median render times (each variant timed in turn, round after round, so that
-//! the machine's drift hits all alike), the grid build times (one build each) and the MB test
-//! counters.
+//! frozen at mid-frame (the same scene, static), for small and large motion, rigid and deforming:
+//! with one moving grid over the whole frame and with the time slabs the motion asks for (the
+//! default), and with the slabs the whole-motion sphere alone and neither sphere (the ablation).
+//! Prints a Markdown table of median render times (each variant timed in turn, round after round,
+//! so that the machine's drift hits all alike), the grid build times (one build each), the MB
+//! test counters and the memory of geometry and grids against the static scene's.
 //!
 //! `cargo run --release -p fuji-harness --example motion_study [ROUNDS [CASE]]` (CASE: a part of
 //! a case's name, to run that case alone)
@@ -106,6 +107,12 @@ fn build_grids(built: &Built) -> (Accels, f64) {
     (accels, start.elapsed().as_secs_f64())
 }
 
+/// Bytes the scene's geometry and grids hold.
+fn bytes(built: &Built, accels: &Accels) -> usize {
+    let m = fuji_harness::stats::Memory::of(built, accels);
+    m.triangles + m.shading + m.motion + m.grid + m.motion_grid
+}
+
 fn main() {
     let rounds: usize = std::env::args()
         .nth(1)
@@ -121,60 +128,73 @@ fn main() {
         ("translate 0.3 (large)", translate(0.3)),
         ("spin 1.5 degrees (small)", spin(1.5)),
         ("spin 20 degrees (large)", spin(20.0)),
+        ("spin 30 degrees (large)", spin(30.0)),
         ("twist 20 deg/unit (small)", twist(20.0)),
         ("twist 200 deg/unit (large)", twist(200.0)),
     ];
     println!(
-        "| motion | static render (s) | both spheres | whole sphere only | no sphere | grid build static / moving (s) | refs per MB triangle | MB tests per camera ray | rejected by whole / at time / missed |"
+        "| motion | static render (s) | one grid: render | build static / moving (s) | refs per MB triangle | MB tests per camera ray | time slabs | render | build (s) | refs per MB triangle | MB tests per camera ray | memory (x static) | whole sphere only / no sphere |"
     );
-    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!(
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+    );
     for (name, motion) in cases.into_iter().filter(|(n, _)| n.contains(&only)) {
-        let moving = load(scene(&motion));
+        let mut moving = load(scene(&motion));
         let frozen = moving.posed(0.5).expect("posed");
         let (frozen_grids, frozen_build) = build_grids(&frozen);
-        let (moving_grids, moving_build) = build_grids(&moving);
-        let refs = moving_grids.motion_grid.as_ref().map_or(0.0, |g| {
-            g.stats(moving.motion.triangles.len()).refs_per_triangle
-        });
+        let (slab_grids, slab_build) = build_grids(&moving);
+        let slabs = slab_grids.motion_grid.as_ref().map_or(1, |g| g.slabs());
+        let mut one = moving.clone();
+        one.time_slabs = Some(1);
+        let (one_grids, one_build) = build_grids(&one);
+        moving.time_slabs = None;
+        let refs = |a: &Accels| {
+            a.motion_grid.as_ref().map_or(0.0, |g| {
+                g.stats(moving.motion.triangles.len()).refs_per_triangle
+            })
+        };
         let frozen_scene = frozen_grids.scene(&frozen).expect("scene");
-        let moving_scene = moving_grids.scene(&moving).expect("scene");
-        let variants: [(&Scene, Stages); 4] = [
+        let one_scene = one_grids.scene(&one).expect("scene");
+        let slab_scene = slab_grids.scene(&moving).expect("scene");
+        let variants: [(&Scene, Stages); 5] = [
             (&frozen_scene, Stages::ALL),
-            (&moving_scene, Stages::ALL),
-            (&moving_scene, whole_only),
-            (&moving_scene, Stages::NONE),
+            (&one_scene, Stages::ALL),
+            (&slab_scene, Stages::ALL),
+            (&slab_scene, whole_only),
+            (&slab_scene, Stages::NONE),
         ];
         let mut times = vec![Vec::new(); variants.len()];
-        let mut stats = MotionStats::default();
+        let mut stats = [MotionStats::default(); 2];
         for _ in 0..rounds {
             for (i, (scene, st)) in variants.iter().enumerate() {
                 let (t, s) = time(scene, *st);
                 times[i].push(t);
-                if i == 1 {
-                    stats = s;
+                if i == 1 || i == 2 {
+                    stats[i - 1] = s;
                 }
             }
         }
         let t: Vec<f64> = times.into_iter().map(median).collect();
         let camera =
             f64::from(moving.settings.width * moving.settings.height * moving.settings.spp);
-        let pct = |x: u64| 100.0 * x as f64 / stats.tests.max(1) as f64;
         println!(
-            "| {name} | {:.3} | {:.3} ({:.2}x) | {:.3} ({:.2}x) | {:.3} ({:.2}x) | {:.3} / {:.3} | {:.1} | {:.1} | {:.1} % / {:.1} % / {:.1} % |",
+            "| {name} | {:.3} | {:.3} ({:.2}x) | {:.3} / {:.3} | {:.1} | {:.1} | {slabs} | {:.3} ({:.2}x) | {:.3} ({:.1}x) | {:.1} | {:.1} | {:.2} | {:.2}x / {:.2}x |",
             t[0],
             t[1],
             t[1] / t[0],
+            frozen_build,
+            one_build,
+            refs(&one_grids),
+            stats[0].tests as f64 / camera,
             t[2],
             t[2] / t[0],
-            t[3],
+            slab_build,
+            slab_build / frozen_build,
+            refs(&slab_grids),
+            stats[1].tests as f64 / camera,
+            bytes(&moving, &slab_grids) as f64 / bytes(&frozen, &frozen_grids) as f64,
             t[3] / t[0],
-            frozen_build,
-            moving_build,
-            refs,
-            stats.tests as f64 / camera,
-            pct(stats.rejected_whole),
-            pct(stats.rejected_at_time),
-            pct(stats.missed),
+            t[4] / t[0],
         );
     }
 }

@@ -7,19 +7,26 @@ use crate::error::{Error, Result};
 use crate::memory::{self, Budget};
 use crate::photons::BuiltPhotons;
 use fuji_kernel::accel::Accel;
-use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan};
+use fuji_kernel::grid::MAX_SLABS;
+use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan, GridSizes, TimeSlabs};
+use fuji_kernel::motion::{Motion, Window, slabs_for};
 use fuji_kernel::primitives::Listing;
 use fuji_kernel::scene::Scene;
 use fuji_kernel::triangle::Triangle;
+use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
 
-/// A grid and the storage it lives in.
+/// A grid and the storage it lives in, or one grid per slab of time laid out one after another.
 #[derive(Clone, Debug)]
 pub struct BuiltGrid {
     levels: Vec<GridLevel>,
     cells: Vec<Cell>,
     refs: Vec<u32>,
+    /// Where each slab's part of the storage ends (one entry for a single grid).
+    ends: Vec<GridSizes>,
+    /// The frame times the slabs divide.
+    shutter: [f32; 2],
     /// Milliseconds spent in the counting pass.
     pub count_ms: f64,
     /// Milliseconds spent in the fill pass.
@@ -35,8 +42,10 @@ pub struct GridStats {
     pub cells_per_depth: Vec<u64>,
     /// Nested grids at each depth, the root's first.
     pub grids_per_depth: Vec<u64>,
-    /// Root resolution per axis.
+    /// Root resolution per axis (of the first slab's grid when there are several).
     pub root_resolution: [u32; 3],
+    /// Slabs of time with a grid each (1: one grid for all times).
+    pub time_slabs: usize,
     /// Triangle references in leaf cells.
     pub refs: usize,
     /// References per triangle.
@@ -99,9 +108,124 @@ impl BuiltGrid {
             levels,
             cells,
             refs,
+            ends: vec![sizes],
+            shutter: [0.0, 1.0],
             count_ms,
             fill_ms: start.elapsed().as_secs_f64() * 1e3,
         })
+    }
+
+    /// One grid per slab of `slabs` over `motion` seen through the slab's window, counted and
+    /// filled on all threads (each slab's bytes depend on nothing else), within `budget`. One
+    /// slab is the grid over the whole frame.
+    pub fn build_slabs_within(
+        motion: &Motion,
+        shutter: [f32; 2],
+        slabs: u32,
+        params: &GridParams,
+        name: &str,
+        budget: Budget,
+    ) -> Result<Self> {
+        if slabs <= 1 {
+            return Self::build_within(motion, params, name, budget);
+        }
+        let fail = |e| Error::Render(format!("grid build: {e}"));
+        let start = Instant::now();
+        let windows: Vec<Window> = (0..slabs)
+            .map(|j| {
+                let (from, to) = TimeSlabs::window(shutter, j, slabs);
+                Window::new(motion, from, to)
+            })
+            .collect();
+        let counting = format!("{name}'s counting pass");
+        let planned = windows
+            .par_iter()
+            .map(|w| {
+                let plan = GridPlan::new(w, params).map_err(fail)?;
+                let scratch_len = plan.count_scratch_len(w);
+                budget
+                    .check(&counting, memory::bytes_of::<u32>(scratch_len))
+                    .map_err(Error::Render)?;
+                let mut scratch = memory::zeroed::<u32>(scratch_len, &counting)?;
+                let sizes = plan.count(w, &mut scratch).map_err(fail)?;
+                Ok((plan, sizes))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let mut total = GridSizes::default();
+        let mut ends = Vec::with_capacity(planned.len());
+        for (_, sizes) in &planned {
+            total.levels = total.levels.saturating_add(sizes.levels);
+            total.cells = total.cells.saturating_add(sizes.cells);
+            total.refs = total.refs.saturating_add(sizes.refs);
+            ends.push(total);
+        }
+        budget
+            .check(name, storage_bytes(total.levels, total.cells, total.refs))
+            .map_err(Error::Render)?;
+        let count_ms = start.elapsed().as_secs_f64() * 1e3;
+        let start = Instant::now();
+        let mut levels = memory::filled(total.levels, GridLevel::EMPTY, "the grid's levels")?;
+        let mut cells = memory::zeroed::<Cell>(total.cells, "the grid's cells")?;
+        let mut refs = memory::zeroed::<u32>(total.refs, "the grid's references")?;
+        // Each slab's part of the three slices, split off in slab order.
+        let mut parts = Vec::with_capacity(planned.len());
+        let (mut l, mut c, mut r) = (&mut levels[..], &mut cells[..], &mut refs[..]);
+        for (_, sizes) in &planned {
+            let (lp, lr) = std::mem::take(&mut l).split_at_mut(sizes.levels);
+            let (cp, cr) = std::mem::take(&mut c).split_at_mut(sizes.cells);
+            let (rp, rr) = std::mem::take(&mut r).split_at_mut(sizes.refs);
+            parts.push((lp, cp, rp));
+            (l, c, r) = (lr, cr, rr);
+        }
+        parts
+            .into_par_iter()
+            .zip(planned.par_iter())
+            .zip(windows.par_iter())
+            .map(|(((lp, cp, rp), (plan, sizes)), w)| {
+                let filled = plan.fill(w, lp, cp, rp).map_err(fail)?;
+                if filled != *sizes {
+                    return Err(Error::Render(format!(
+                        "grid build: the fill pass wrote {filled:?}, the counting pass said \
+                         {sizes:?}"
+                    )));
+                }
+                Ok(())
+            })
+            .collect::<Result<()>>()?;
+        Ok(Self {
+            levels,
+            cells,
+            refs,
+            ends,
+            shutter,
+            count_ms,
+            fill_ms: start.elapsed().as_secs_f64() * 1e3,
+        })
+    }
+
+    /// The storage: levels, cells, references, and where each slab's part of them ends.
+    pub fn storage(&self) -> (&[GridLevel], &[Cell], &[u32], &[GridSizes]) {
+        (&self.levels, &self.cells, &self.refs, &self.ends)
+    }
+
+    /// The number of slabs of time (1 for a single grid).
+    pub fn slabs(&self) -> usize {
+        self.ends.len()
+    }
+
+    /// The accelerator over this storage: the grid, or the slabs' grids.
+    pub fn accel(&self) -> Accel<'_> {
+        if self.ends.len() > 1 {
+            Accel::Slabs(TimeSlabs::new(
+                self.shutter,
+                &self.levels,
+                &self.cells,
+                &self.refs,
+                &self.ends,
+            ))
+        } else {
+            Accel::Grid(self.grid())
+        }
     }
 
     /// The bytes its storage holds.
@@ -113,27 +237,32 @@ impl BuiltGrid {
         )
     }
 
-    /// The grid, for traversal.
+    /// The grid, for traversal (of one grid; slabs are traversed through [`BuiltGrid::accel`]).
     pub fn grid(&self) -> Grid<'_> {
         Grid::new(&self.levels, &self.cells, &self.refs)
     }
 
     /// Statistics for `--stats`.
     pub fn stats(&self, triangles: usize) -> GridStats {
-        // Depth of every level: children are listed by their parents' cells.
+        // Depth of every level, slab by slab: children are listed by their parents' cells.
         let mut depth = vec![0usize; self.levels.len()];
-        for (index, level) in self.levels.iter().enumerate() {
-            let first = level.first_cell as usize;
-            let cells = self
-                .cells
-                .get(first..first + level.cell_count() as usize)
-                .unwrap_or(&[]);
-            let below = depth[index] + 1;
-            for child in cells.iter().filter_map(Cell::nested) {
-                if let Some(d) = depth.get_mut(child as usize) {
-                    *d = below;
+        let mut first_level = 0;
+        for end in &self.ends {
+            let grid = self.slab(first_level);
+            for (index, level) in grid.levels().iter().enumerate() {
+                let first = level.first_cell as usize;
+                let cells = grid
+                    .cells()
+                    .get(first..first + level.cell_count() as usize)
+                    .unwrap_or(&[]);
+                let below = depth[first_level + index] + 1;
+                for child in cells.iter().filter_map(Cell::nested) {
+                    if let Some(d) = depth.get_mut(first_level + child as usize) {
+                        *d = below;
+                    }
                 }
             }
+            first_level = end.levels;
         }
         let deepest = depth.iter().copied().max().unwrap_or(0);
         let mut cells_per_depth = vec![0u64; deepest + 1];
@@ -147,12 +276,27 @@ impl BuiltGrid {
             cells_per_depth,
             grids_per_depth,
             root_resolution: self.levels.first().map_or([0; 3], |l| l.res),
+            time_slabs: self.ends.len(),
             refs: self.refs.len(),
             refs_per_triangle: self.refs.len() as f64 / triangles.max(1) as f64,
-            bytes: self.grid().bytes(),
+            bytes: self.bytes(),
             build_ms: self.count_ms + self.fill_ms,
             count_ms: self.count_ms,
         }
+    }
+
+    /// The grid of the slab whose levels start at `first_level`.
+    fn slab(&self, first_level: usize) -> Grid<'_> {
+        let j = self.ends.partition_point(|e| e.levels <= first_level);
+        match self.accel() {
+            Accel::Slabs(slabs) => slabs.grid(j),
+            _ => self.grid(),
+        }
+    }
+
+    /// Bytes of storage the grids use.
+    pub fn bytes(&self) -> usize {
+        storage_bytes(self.levels.len(), self.cells.len(), self.refs.len()) as usize
     }
 }
 
@@ -200,8 +344,19 @@ impl Accels {
                     "building the grid over {} moving triangles",
                     built.motion.triangles.len()
                 );
+                let shutter = built.camera.shutter();
+                let slabs = built
+                    .time_slabs
+                    .unwrap_or_else(|| slabs_for(&motion, shutter, MAX_SLABS));
                 accels.motion_grid = Some(busy::step(show, &what, || {
-                    BuiltGrid::build_within(&motion, &built.grid, "the moving grid", budget)
+                    BuiltGrid::build_slabs_within(
+                        &motion,
+                        shutter,
+                        slabs,
+                        &built.grid,
+                        "the moving grid",
+                        budget,
+                    )
                 })?);
             }
         }
@@ -229,8 +384,7 @@ impl Accels {
     }
 
     fn traced<'a>(&'a self, built: &'a Built) -> Result<Scene<'a>> {
-        let of =
-            |g: &'a Option<BuiltGrid>| g.as_ref().map_or(Accel::Brute, |g| Accel::Grid(g.grid()));
+        let of = |g: &'a Option<BuiltGrid>| g.as_ref().map_or(Accel::Brute, BuiltGrid::accel);
         built.scene_with(of(&self.static_grid), of(&self.motion_grid))
     }
 

@@ -97,13 +97,62 @@ impl Default for PhotonsDef {
 pub struct GridDef {
     /// A factor on the measured default cell densities (cells per triangle).
     pub density: Positive,
+    /// Slabs of the shutter the moving triangles get a grid each for.
+    pub time_slabs: TimeSlabsDef,
 }
 
 impl Default for GridDef {
     fn default() -> Self {
         Self {
             density: Positive(1.0),
+            time_slabs: TimeSlabsDef::Auto,
         }
+    }
+}
+
+/// `time_slabs`: `"auto"` (from the motion's size) or a count from 1 to
+/// [`MAX_SLABS`](fuji_kernel::grid::MAX_SLABS).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TimeSlabsDef {
+    /// As many as the motion's size asks for ([`fuji_kernel::motion::slabs_for`]).
+    #[default]
+    Auto,
+    /// This many.
+    Count(u32),
+}
+
+impl<'de> Deserialize<'de> for TimeSlabsDef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = TimeSlabsDef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(
+                    f,
+                    "\"auto\" or an integer from 1 to {}",
+                    fuji_kernel::grid::MAX_SLABS
+                )
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<TimeSlabsDef, E> {
+                if v == "auto" {
+                    Ok(TimeSlabsDef::Auto)
+                } else {
+                    Err(E::invalid_value(de::Unexpected::Str(v), &self))
+                }
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<TimeSlabsDef, E> {
+                match u32::try_from(v) {
+                    Ok(n) if (1..=fuji_kernel::grid::MAX_SLABS).contains(&n) => {
+                        Ok(TimeSlabsDef::Count(n))
+                    }
+                    _ => Err(E::invalid_value(de::Unexpected::Signed(v), &self)),
+                }
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<TimeSlabsDef, E> {
+                self.visit_i64(i64::try_from(v).unwrap_or(i64::MAX))
+            }
+        }
+        d.deserialize_any(V)
     }
 }
 

@@ -248,7 +248,7 @@ pub struct Memory {
 impl Memory {
     /// The memory of `built` rendered with `accels`.
     pub fn of(built: &crate::build::Built, accels: &crate::accel::Accels) -> Self {
-        let grid = |g: &Option<BuiltGrid>| g.as_ref().map_or(0, |g| g.grid().bytes());
+        let grid = |g: &Option<BuiltGrid>| g.as_ref().map_or(0, BuiltGrid::bytes);
         let m = &built.motion;
         Self {
             triangles: std::mem::size_of_val(built.triangles.as_slice()),

@@ -1101,6 +1101,19 @@ fn the_summary_line_names_every_phase_that_ran() {
 /// Final gathering's settings out of range are refused at their line and column, before any
 /// photon is traced; study knobs alike.
 #[test]
+fn bad_time_slabs() {
+    for (value, column) in [("0", "14"), ("65", "14"), ("\"many\"", "14"), ("1.5", "14")] {
+        assert_refused(
+            &format!("[grid]\ntime_slabs = {value}\n{CAMERA}"),
+            &[
+                &format!("scene.toml:2:{column}"),
+                "\"auto\" or an integer from 1 to 64",
+            ],
+        );
+    }
+}
+
+#[test]
 fn bad_final_gather_settings() {
     let photons = |line: &str| format!("{CAMERA}[photons]\ncount = 1000\n{line}\n");
     assert_refused(

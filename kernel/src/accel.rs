@@ -4,7 +4,7 @@
 //! return exactly what [`brute`] returns.
 
 use crate::brute;
-use crate::grid::Grid;
+use crate::grid::{Grid, TimeSlabs};
 use crate::primitives::Intersector;
 use crate::ray::Ray;
 use crate::triangle::{Hit, Triangle};
@@ -18,6 +18,9 @@ pub enum Accel<'a> {
     Brute,
     /// Walk the Fuji grid built over the same triangles.
     Grid(Grid<'a>),
+    /// Walk the grid of the ray's slab of time, each built over the same moving triangles seen
+    /// through its slab.
+    Slabs(TimeSlabs<'a>),
 }
 
 impl Accel<'_> {
@@ -26,6 +29,10 @@ impl Accel<'_> {
         match self {
             Accel::Brute => brute::closest_hit(triangles, ray),
             Accel::Grid(grid) => grid.closest_hit(triangles, ray),
+            Accel::Slabs(slabs) => match slabs.at(ray.time) {
+                Some(grid) => grid.closest_hit(triangles, ray),
+                None => brute::closest_hit(triangles, ray),
+            },
         }
     }
 
@@ -34,6 +41,10 @@ impl Accel<'_> {
         match self {
             Accel::Brute => brute::any_hit(triangles, ray),
             Accel::Grid(grid) => grid.any_hit(triangles, ray),
+            Accel::Slabs(slabs) => match slabs.at(ray.time) {
+                Some(grid) => grid.any_hit(triangles, ray),
+                None => brute::any_hit(triangles, ray),
+            },
         }
     }
 
@@ -48,6 +59,10 @@ impl Accel<'_> {
         match self {
             Accel::Brute => brute::closest_with(prims, ray, best),
             Accel::Grid(grid) => grid.closest_with(prims, ray, best),
+            Accel::Slabs(slabs) => match slabs.at(ray.time) {
+                Some(grid) => grid.closest_with(prims, ray, best),
+                None => brute::closest_with(prims, ray, best),
+            },
         }
     }
 
@@ -56,6 +71,10 @@ impl Accel<'_> {
         match self {
             Accel::Brute => brute::any_with(prims, ray),
             Accel::Grid(grid) => grid.any_with(prims, ray),
+            Accel::Slabs(slabs) => match slabs.at(ray.time) {
+                Some(grid) => grid.any_with(prims, ray),
+                None => brute::any_with(prims, ray),
+            },
         }
     }
 }

@@ -13,13 +13,19 @@ use glam::Vec3;
 
 /// Primitives a spatial index can list in its cells.
 pub trait Listing {
+    /// What the cell test needs of one primitive, worked out once for all the cells it is
+    /// tested against.
+    type Shape;
     /// How many there are.
     fn count(&self) -> usize;
     /// The box of primitive `i`, or `None` if no ray can ever hit it (it is then listed nowhere).
     fn bounds(&self, i: u32) -> Option<Aabb>;
-    /// Whether primitive `i` may meet the closed box `centre ± half`; `true` must hold whenever
-    /// it does.
-    fn overlaps(&self, i: u32, centre: Vec3, half: Vec3) -> bool;
+    /// Primitive `i`'s box (as [`Listing::bounds`] gives it) and its shape for the cell test, or
+    /// `None` if no ray can ever hit it.
+    fn shape(&self, i: u32) -> Option<(Aabb, Self::Shape)>;
+    /// Whether the primitive of `shape` may meet the closed box `centre ± half`; `true` must hold
+    /// whenever it does.
+    fn overlaps(&self, shape: &Self::Shape, centre: Vec3, half: Vec3) -> bool;
 }
 
 /// The hit test a walk runs on the primitives it finds.
@@ -37,6 +43,8 @@ fn hittable(tri: &Triangle) -> bool {
 }
 
 impl Listing for [Triangle] {
+    type Shape = Triangle;
+
     fn count(&self) -> usize {
         self.len()
     }
@@ -51,9 +59,13 @@ impl Listing for [Triangle] {
     }
 
     #[inline]
-    fn overlaps(&self, i: u32, centre: Vec3, half: Vec3) -> bool {
-        self.get(i as usize)
-            .is_some_and(|t| crate::overlap::triangle_box(&t.v, centre, half))
+    fn shape(&self, i: u32) -> Option<(Aabb, Triangle)> {
+        Some((self.bounds(i)?, *self.get(i as usize)?))
+    }
+
+    #[inline]
+    fn overlaps(&self, tri: &Triangle, centre: Vec3, half: Vec3) -> bool {
+        crate::overlap::triangle_box(&tri.v, centre, half)
     }
 }
 
@@ -73,6 +85,8 @@ impl Intersector for Triangles<'_> {
 }
 
 impl Listing for Motion<'_> {
+    type Shape = u32;
+
     fn count(&self) -> usize {
         self.len()
     }
@@ -81,7 +95,11 @@ impl Listing for Motion<'_> {
         Motion::bounds(self, i)
     }
 
-    fn overlaps(&self, i: u32, centre: Vec3, half: Vec3) -> bool {
+    fn shape(&self, i: u32) -> Option<(Aabb, u32)> {
+        Some((Motion::bounds(self, i)?, i))
+    }
+
+    fn overlaps(&self, &i: &u32, centre: Vec3, half: Vec3) -> bool {
         self.may_overlap(i, centre, half)
     }
 }

@@ -1,12 +1,16 @@
 //! MB triangles: the triangle at a time, the spheres that bound it, the grid cells that list it.
 
 use fuji_kernel::accel::Accel;
-use fuji_kernel::grid::{Cell, GridLevel, GridParams, GridPlan, build::build_into};
+use fuji_kernel::grid::{
+    Cell, GridLevel, GridParams, GridPlan, GridSizes, TimeSlabs, build::build_into,
+};
 use fuji_kernel::motion::bound::SphereRay;
 use fuji_kernel::motion::{
-    Motion, MotionStats, MotionTriangle, Segment, Span, Stages, bound_motion, spans_for,
+    Motion, MotionStats, MotionTriangle, Segment, Span, Stages, Window, bound_motion, slabs_for,
+    spans_for,
 };
 use fuji_kernel::overlap::triangle_box;
+use fuji_kernel::primitives::Listing;
 use fuji_kernel::primitives::MotionQuery;
 use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
@@ -230,8 +234,10 @@ proptest! {
     }
 }
 
-/// Builds a grid over `motion` in fresh vectors.
-fn grid_storage(motion: &Motion) -> (Vec<GridLevel>, Vec<Cell>, Vec<u32>, GridPlan) {
+/// Builds a grid over `motion` (or a window of it) in fresh vectors.
+fn grid_storage<P: Listing + ?Sized>(
+    motion: &P,
+) -> (Vec<GridLevel>, Vec<Cell>, Vec<u32>, GridPlan) {
     let (plan, sizes) = GridPlan::sized(motion, &GridParams::DEFAULT, |n| vec![0u32; n]).unwrap();
     (
         vec![GridLevel::EMPTY; sizes.levels],
@@ -393,6 +399,154 @@ fn moving_closed_mesh_is_watertight() {
         stats.hits()
     );
     assert!(stats.rejected_at_time > 0 && stats.missed > 0);
+}
+
+/// A window's grid lists every MB triangle in every cell it meets at any time of the window
+/// (ends included, and times just outside the frame for windows that reach past it), and its
+/// box holds the triangle then: far from the origin and tiny too.
+#[test]
+fn windows_list_every_mb_triangle_where_it_can_be() {
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
+        failure_persistence: None,
+        ..ProptestConfig::with_cases(96)
+    });
+    runner
+        .run(
+            &(
+                prop::collection::vec(placed_keys(), 1..12),
+                -0.1f32..1.1,
+                0.0f32..0.6,
+                prop::collection::vec(0.0f32..=1.0, 12),
+            ),
+            |(placed, from, width, fractions)| {
+                let lists: Vec<Vec<Triangle>> = placed.into_iter().map(|(k, _, _)| k).collect();
+                let store = Store::of(&lists);
+                let motion = store.motion();
+                let to = from + width;
+                let window = Window::new(&motion, from, to);
+                let (mut levels, mut cells, mut refs, plan) = grid_storage(&window);
+                let grid = build_into(&plan, &window, &mut levels, &mut cells, &mut refs).unwrap();
+                let times: Vec<f32> = fractions
+                    .iter()
+                    .map(|f| from + width * f)
+                    .chain([from, to])
+                    .collect();
+                for i in 0..motion.len() as u32 {
+                    let b = window.bounds(i).unwrap();
+                    for &t in &times {
+                        let tri = motion.triangle_at(i, t).unwrap();
+                        for v in tri.v {
+                            prop_assert!(
+                                v.cmpge(b.min).all() && v.cmple(b.max).all(),
+                                "t {t}: {v} outside {b:?}"
+                            );
+                        }
+                        check_cells(grid.levels(), grid.cells(), grid.refs(), i, &tri)
+                            .map_err(proptest::test_runner::TestCaseError::fail)?;
+                    }
+                }
+                Ok(())
+            },
+        )
+        .unwrap();
+}
+
+/// Builds one grid per slab of `shutter` over `motion` in fresh vectors laid out one after
+/// another.
+fn slab_storage(
+    motion: &Motion,
+    shutter: [f32; 2],
+    n: u32,
+) -> (Vec<GridLevel>, Vec<Cell>, Vec<u32>, Vec<GridSizes>) {
+    let (mut levels, mut cells, mut refs, mut ends) = (vec![], vec![], vec![], vec![]);
+    for j in 0..n {
+        let (from, to) = TimeSlabs::window(shutter, j, n);
+        let window = Window::new(motion, from, to);
+        let (mut l, mut c, mut r, plan) = grid_storage(&window);
+        build_into(&plan, &window, &mut l, &mut c, &mut r).unwrap();
+        levels.extend(l);
+        cells.extend(c);
+        refs.extend(r);
+        ends.push(GridSizes {
+            levels: levels.len(),
+            cells: cells.len(),
+            refs: refs.len(),
+        });
+    }
+    (levels, cells, refs, ends)
+}
+
+/// The slabs' grids against the oracle that builds every triangle: the same hit, bit for bit,
+/// for rays at any time of the shutter, and (by brute force) outside it.
+#[test]
+fn slab_grids_equal_the_oracle() {
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
+        failure_persistence: None,
+        ..ProptestConfig::with_cases(32)
+    });
+    runner
+        .run(
+            &(
+                prop::collection::vec(keys(), 1..40),
+                0.0f32..1.0,
+                0.0f32..1.0,
+                1u32..9,
+            ),
+            |(lists, a, b, n)| {
+                let store = Store::of(&lists);
+                let motion = store.motion();
+                let shutter = [a.min(b), a.max(b)];
+                let (levels, cells, refs, ends) = slab_storage(&motion, shutter, n);
+                let accel = Accel::Slabs(TimeSlabs::new(shutter, &levels, &cells, &refs, &ends));
+                for k in 0..300u32 {
+                    let s = Stream::new(6, k, 0);
+                    let p = |d| {
+                        Vec3::new(s.uniform(d), s.uniform(d + 1), s.uniform(d + 2)) * 12.0 - 6.0
+                    };
+                    // Most rays in the shutter, at its ends and at the slabs' boundaries too.
+                    let u = match k % 10 {
+                        0 => 0.0,
+                        1 => 1.0,
+                        2 => (k / 10 % n) as f32 / n as f32,
+                        3 => s.uniform(7) * 1.4 - 0.2,
+                        _ => s.uniform(7),
+                    };
+                    let time = shutter[0] + (shutter[1] - shutter[0]) * u;
+                    let ray = Ray::new(p(0), p(3) - p(0)).at_time(time);
+                    let expected = motion.brute_closest(&ray, 0);
+                    let mut stats = MotionStats::default();
+                    let mut q = MotionQuery::new(&motion, 0, Stages::ALL, &mut stats);
+                    prop_assert_eq!(accel.closest_with(&mut q, &ray, None), expected);
+                    prop_assert_eq!(accel.any_with(&mut q, &ray), expected.is_some());
+                }
+                Ok(())
+            },
+        )
+        .unwrap();
+}
+
+/// The slab count: one grid for motion no larger than the triangles, none for an instant, more
+/// as the motion grows, never more than asked.
+#[test]
+fn slabs_follow_the_motion() {
+    let t = Triangle::new(Vec3::ZERO, Vec3::X * 0.1, Vec3::Y * 0.1);
+    let moved = |d: f32| Triangle {
+        v: t.v.map(|v| v + Vec3::X * d),
+    };
+    let count = |d: f32, shutter: [f32; 2]| {
+        let store = Store::of(&[vec![t, moved(d)]]);
+        slabs_for(&store.motion(), shutter, 64)
+    };
+    assert_eq!(count(0.0, [0.0, 1.0]), 1);
+    assert_eq!(count(0.1, [0.0, 1.0]), 1);
+    assert_eq!(count(10.0, [0.5, 0.5]), 1);
+    assert!(count(1.0, [0.0, 1.0]) > 1);
+    assert!(count(2.0, [0.0, 1.0]) > count(1.0, [0.0, 1.0]));
+    assert!(count(2.0, [0.0, 0.5]) < count(2.0, [0.0, 1.0]));
+    assert_eq!(count(1e6, [0.0, 1.0]), 64);
+    let store = Store::of(&[vec![t, moved(1e6)]]);
+    assert_eq!(slabs_for(&store.motion(), [0.0, 1.0], 5), 5);
+    assert_eq!(slabs_for(&Motion::EMPTY, [0.0, 1.0], 64), 1);
 }
 
 /// Grid and brute force over MB triangles, with and without spheres, against the oracle that

@@ -161,6 +161,42 @@ fn motion_renders_do_not_depend_on_threads() {
 }
 
 /// A scene without motion reserves nothing for it and tests no MB triangle.
+/// `[grid] time_slabs` changes no bit: one grid over the whole frame, a few slabs, the count
+/// the motion asks for and the most; and the slabs' grids are the same bytes whatever the
+/// thread count that builds them.
+#[test]
+fn time_slabs_change_no_bit() {
+    let src = golden("motion_translate");
+    let with_slabs = |slabs: &str| {
+        let text = format!("[grid]\ntime_slabs = {slabs}\n\n{}", src.text);
+        build(&with_text(&src, text)).unwrap()
+    };
+    let auto = with_slabs("\"auto\"");
+    let reference = bits(&render_built(&auto, Some(2)));
+    let accels = Accels::build(&auto, true).unwrap();
+    let slabs = accels.motion_grid.as_ref().unwrap().slabs();
+    assert!(slabs > 1, "the golden's motion asks for slabs: {slabs}");
+    for n in ["1", "3", "64"] {
+        assert_eq!(
+            bits(&render_built(&with_slabs(n), Some(2))),
+            reference,
+            "{n} slabs"
+        );
+    }
+    let storage = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let accels = Accels::build(&auto, true).unwrap();
+            let (l, c, r, e) = accels.motion_grid.as_ref().unwrap().storage();
+            (l.to_vec(), c.to_vec(), r.to_vec(), e.to_vec())
+        })
+    };
+    assert!(storage(1) == storage(3));
+}
+
 #[test]
 fn static_scenes_pay_nothing_for_motion() {
     let built = build(&golden("shadows")).unwrap();

@@ -31,6 +31,9 @@ pub struct Built {
     pub settings: Settings,
     /// How finely the grid divides space.
     pub grid: GridParams,
+    /// Slabs of the shutter the moving triangles get a grid each for; `None`: from the motion's
+    /// size.
+    pub time_slabs: Option<u32>,
     /// Photon maps to build.
     pub photons: PhotonSettings,
     /// Moving triangles; scene triangle `triangles.len() + i` is MB triangle `i`.

@@ -258,6 +258,10 @@ pub fn build_within(
         camera,
         settings,
         grid: GridParams::scaled(overrides.grid_density.unwrap_or(file.grid.density.0)),
+        time_slabs: match file.grid.time_slabs {
+            crate::format::TimeSlabsDef::Auto => None,
+            crate::format::TimeSlabsDef::Count(n) => Some(n),
+        },
         motion: geometry.motion,
         photons: PhotonSettings {
             count: file.photons.count.0,

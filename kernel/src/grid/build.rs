@@ -296,10 +296,8 @@ struct Filler<'p, 't, 'a, P: Listing + ?Sized> {
 impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
     fn candidate(&self, from: Candidates, k: usize) -> Option<u32> {
         match from {
-            Candidates::All => {
-                let k = u32::try_from(k).ok()?;
-                self.triangles.bounds(k).map(|_| k)
-            }
+            // A triangle that cannot be hit has no shape, and is listed nowhere.
+            Candidates::All => u32::try_from(k).ok(),
             Candidates::Run { first, .. } => self.refs.get(first + k).copied(),
         }
     }
@@ -416,8 +414,12 @@ fn for_each_cell<P: Listing + ?Sized>(
     t: u32,
     f: impl FnMut([u32; 3]),
 ) {
-    if let Some(b) = triangles.bounds(t) {
-        level.for_each_listed(&b, |centre, half| triangles.overlaps(t, centre, half), f);
+    if let Some((b, shape)) = triangles.shape(t) {
+        level.for_each_listed(
+            &b,
+            |centre, half| triangles.overlaps(&shape, centre, half),
+            f,
+        );
     }
 }
 

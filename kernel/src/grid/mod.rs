@@ -12,6 +12,7 @@
 //!   geometry shared by the build and the walk.
 //! - [`build`]: the counting pass and the fill pass into caller-provided slices.
 //! - [`traverse`]: closest-hit and any-hit by Amanatides–Woo stepping.
+//! - [`slabs`]: one grid per slab of the frame's time, for moving geometry that travels far.
 //!
 //! ## Exactness
 //! Cells are filled by the exact triangle–box test ([`overlap`](crate::overlap)) against cells
@@ -29,10 +30,12 @@
 
 pub mod build;
 pub mod level;
+pub mod slabs;
 pub mod traverse;
 
 pub use build::{GridError, GridPlan, GridSizes, GridStorage};
 pub use level::GridLevel;
+pub use slabs::{MAX_SLABS, TimeSlabs};
 
 /// How finely to divide space.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -87,6 +87,16 @@ impl Span {
         pad: 0.0,
     };
 
+    /// The box of the span's two end spheres, which holds every interpolated sphere between
+    /// them (centre and radius are linear in the parameter).
+    #[inline]
+    pub fn sphere_box(&self) -> (Vec3, Vec3) {
+        let (r, q) = (Vec3::splat(self.radius[0]), Vec3::splat(self.radius[1]));
+        let lo = (self.centre[0] - r).min(self.centre[1] - q);
+        let hi = (self.centre[0] + r).max(self.centre[1] + q);
+        (lo, hi)
+    }
+
     /// The interpolated sphere at parameter `w` of the span.
     #[inline]
     pub fn at(&self, w: f32) -> Sphere {

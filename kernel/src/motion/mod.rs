@@ -36,8 +36,10 @@
 pub mod bound;
 pub mod spline;
 pub mod sweep;
+pub mod window;
 
 pub use bound::{MAX_SPANS, Segment, Span, Sphere, bound_motion, spans_for};
+pub use window::{SIZES_PER_SLAB, Window, slabs_for};
 
 use crate::aabb::Aabb;
 use crate::ray::Ray;
@@ -396,9 +398,7 @@ impl<'a> Motion<'a> {
         for (k, span) in p.spans.iter().enumerate() {
             // The span's spheres hold it: their box, against the cell, rejects most spans
             // before their end triangles are built.
-            let (r, q) = (Vec3::splat(span.radius[0]), Vec3::splat(span.radius[1]));
-            let lo = (span.centre[0] - r).min(span.centre[1] - q);
-            let hi = (span.centre[0] + r).max(span.centre[1] + q);
+            let (lo, hi) = span.sphere_box();
             if (lo - centre).cmpgt(half).any() || (hi - centre).cmplt(-half).any() {
                 continue;
             }
@@ -411,25 +411,7 @@ impl<'a> Motion<'a> {
                 return true;
             };
             carried = Some((k, end));
-            let (a, b) = (&start.v, &end.v);
-            let grown = half + Vec3::splat(span.pad);
-            // The triangle at the span's start against the box grown by the path's extent (see
-            // `sweep`): conservative, and tight enough alone when the path is short against
-            // the box.
-            let extent = (b[0] - a[0])
-                .abs()
-                .max((b[1] - a[1]).abs())
-                .max((b[2] - a[2]).abs());
-            let near = crate::overlap::triangle_box(a, centre, grown + extent);
-            if !near {
-                continue;
-            }
-            // A span end inside the box settles it: the sweep holds both end triangles.
-            if extent.cmple(half * 0.25).all()
-                || crate::overlap::triangle_box(a, centre, grown)
-                || crate::overlap::triangle_box(b, centre, grown)
-                || sweep::prism_box(a, b, centre, grown)
-            {
+            if sweep::may_meet(&start.v, &end.v, span.pad, centre, half) {
                 return true;
             }
         }

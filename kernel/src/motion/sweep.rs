@@ -28,6 +28,26 @@
 
 use glam::Vec3;
 
+/// Whether a triangle moving from `a` to `b` (within `pad` of the chord motion between them) may
+/// meet the closed box `centre ± half` on the way: the start triangle against the box grown by
+/// the paths' extent first (conservative, and tight enough alone when the paths are short
+/// against the box), then either end triangle inside the grown box, then the prism.
+#[inline]
+pub fn may_meet(a: &[Vec3; 3], b: &[Vec3; 3], pad: f32, centre: Vec3, half: Vec3) -> bool {
+    let grown = half + Vec3::splat(pad);
+    let extent = (b[0] - a[0])
+        .abs()
+        .max((b[1] - a[1]).abs())
+        .max((b[2] - a[2]).abs());
+    if !crate::overlap::triangle_box(a, centre, grown + extent) {
+        return false;
+    }
+    extent.cmple(half * 0.25).all()
+        || crate::overlap::triangle_box(a, centre, grown)
+        || crate::overlap::triangle_box(b, centre, grown)
+        || prism_box(a, b, centre, grown)
+}
+
 /// Whether the hull of the key triangles `a` and `b` may meet the closed box of centre `centre`
 /// and half-extent `half`. NaN answers `true`.
 pub fn prism_box(a: &[Vec3; 3], b: &[Vec3; 3], centre: Vec3, half: Vec3) -> bool {
