@@ -88,17 +88,19 @@ impl BuiltGrid {
             .map_err(Error::Render)?;
         let mut scratch = memory::zeroed::<u32>(scratch_len, &counting)?;
         let sizes = plan.count(triangles, &mut scratch).map_err(fail)?;
-        let storage = storage_bytes(sizes.levels, sizes.cells, sizes.refs);
+        // The fill pass lists each level in one sweep in the counting pass's scratch, kept.
+        let storage = storage_bytes(sizes.levels, sizes.cells, sizes.refs)
+            .saturating_add(memory::bytes_of::<u32>(scratch_len));
         budget.check(name, storage).map_err(Error::Render)?;
-        drop(scratch);
         let count_ms = start.elapsed().as_secs_f64() * 1e3;
         let start = Instant::now();
         let mut levels = memory::filled(sizes.levels, GridLevel::EMPTY, "the grid's levels")?;
         let mut cells = memory::zeroed::<Cell>(sizes.cells, "the grid's cells")?;
         let mut refs = memory::zeroed::<u32>(sizes.refs, "the grid's references")?;
         let filled = plan
-            .fill(triangles, &mut levels, &mut cells, &mut refs)
+            .fill_with(triangles, &mut levels, &mut cells, &mut refs, &mut scratch)
             .map_err(fail)?;
+        drop(scratch);
         if filled != sizes {
             return Err(Error::Render(format!(
                 "grid build: the fill pass wrote {filled:?}, the counting pass said {sizes:?}"
@@ -148,19 +150,27 @@ impl BuiltGrid {
                     .map_err(Error::Render)?;
                 let mut scratch = memory::zeroed::<u32>(scratch_len, &counting)?;
                 let sizes = plan.count(w, &mut scratch).map_err(fail)?;
-                Ok((plan, sizes))
+                Ok((plan, sizes, scratch_len))
             })
             .collect::<Result<Vec<_>>>()?;
         let mut total = GridSizes::default();
         let mut ends = Vec::with_capacity(planned.len());
-        for (_, sizes) in &planned {
+        for (_, sizes, _) in &planned {
             total.levels = total.levels.saturating_add(sizes.levels);
             total.cells = total.cells.saturating_add(sizes.cells);
             total.refs = total.refs.saturating_add(sizes.refs);
             ends.push(total);
         }
+        // Each thread lists its slab's levels in one sweep in a scratch of the counting pass's
+        // size.
+        let widest = planned.iter().map(|p| p.2).max().unwrap_or(0);
+        let listing =
+            memory::bytes_of::<u32>(widest).saturating_mul(rayon::current_num_threads() as u64);
         budget
-            .check(name, storage_bytes(total.levels, total.cells, total.refs))
+            .check(
+                name,
+                storage_bytes(total.levels, total.cells, total.refs).saturating_add(listing),
+            )
             .map_err(Error::Render)?;
         let count_ms = start.elapsed().as_secs_f64() * 1e3;
         let start = Instant::now();
@@ -170,7 +180,7 @@ impl BuiltGrid {
         // Each slab's part of the three slices, split off in slab order.
         let mut parts = Vec::with_capacity(planned.len());
         let (mut l, mut c, mut r) = (&mut levels[..], &mut cells[..], &mut refs[..]);
-        for (_, sizes) in &planned {
+        for (_, sizes, _) in &planned {
             let (lp, lr) = std::mem::take(&mut l).split_at_mut(sizes.levels);
             let (cp, cr) = std::mem::take(&mut c).split_at_mut(sizes.cells);
             let (rp, rr) = std::mem::take(&mut r).split_at_mut(sizes.refs);
@@ -181,8 +191,9 @@ impl BuiltGrid {
             .into_par_iter()
             .zip(planned.par_iter())
             .zip(windows.par_iter())
-            .map(|(((lp, cp, rp), (plan, sizes)), w)| {
-                let filled = plan.fill(w, lp, cp, rp).map_err(fail)?;
+            .map(|(((lp, cp, rp), (plan, sizes, scratch_len)), w)| {
+                let mut scratch = memory::zeroed::<u32>(*scratch_len, &counting)?;
+                let filled = plan.fill_with(w, lp, cp, rp, &mut scratch).map_err(fail)?;
                 if filled != *sizes {
                     return Err(Error::Render(format!(
                         "grid build: the fill pass wrote {filled:?}, the counting pass said \

@@ -139,3 +139,46 @@ proptest! {
         let _ = grid.any_hit(&tris, &ray);
     }
 }
+
+/// Triangles of any size anywhere in a box, some degenerate, some clustered (so that root cells
+/// nest).
+fn soup() -> impl Strategy<Value = Vec<Triangle>> {
+    let point = |r: f32| (-r..r, -r..r, -r..r).prop_map(|(x, y, z)| Vec3::new(x, y, z));
+    let tri = (point(4.0), point(0.6), point(0.6), 0u8..8).prop_map(|(a, d, e, kind)| match kind {
+        0 => Triangle::new(a, a, a),
+        1 => Triangle::new(a, a + d, a + d * 2.0),
+        2 => Triangle::new(a, a + d * 8.0, a + e * 8.0),
+        _ => Triangle::new(a * 0.1, a * 0.1 + d * 0.2, a * 0.1 + e * 0.2),
+    });
+    prop::collection::vec(tri, 1..400)
+}
+
+/// The grid as the two-sweep fill writes it, or with a listing scratch of `scratch` values.
+fn filled(tris: &[Triangle], scratch: Option<usize>) -> (Vec<GridLevel>, Vec<Cell>, Vec<u32>) {
+    let (plan, sizes) = GridPlan::sized(tris, &GridParams::DEFAULT, |n| vec![0u32; n]).unwrap();
+    let mut levels = vec![GridLevel::EMPTY; sizes.levels];
+    let mut cells = vec![Cell::default(); sizes.cells];
+    let mut refs = vec![0u32; sizes.refs];
+    let written = match scratch {
+        None => plan.fill(tris, &mut levels, &mut cells, &mut refs),
+        Some(n) => plan.fill_with(tris, &mut levels, &mut cells, &mut refs, &mut vec![7; n]),
+    };
+    assert_eq!(written.unwrap(), sizes);
+    (levels, cells, refs)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Listing each level once in a scratch writes the grid the two sweeps write, byte for byte,
+    /// whether every level fits in the scratch, some do, or none.
+    #[test]
+    fn one_sweep_fill_writes_the_same_grid(tris in soup(), small in 0usize..64) {
+        let two_sweeps = filled(&tris, None);
+        let (plan, _) = GridPlan::sized(&tris[..], &GridParams::DEFAULT, |n| vec![0u32; n]).unwrap();
+        let roomy = 2 * plan.count_scratch_len(&tris[..]) + 2;
+        prop_assert!(filled(&tris, Some(roomy)) == two_sweeps);
+        prop_assert!(filled(&tris, Some(small)) == two_sweeps);
+        prop_assert!(filled(&tris, Some(roomy / 3)) == two_sweeps);
+    }
+}

@@ -251,6 +251,21 @@ impl GridPlan {
         cells: &'a mut [Cell],
         refs: &'a mut [u32],
     ) -> Result<GridSizes, GridError> {
+        self.fill_with(triangles, levels, cells, refs, &mut [])
+    }
+
+    /// [`GridPlan::fill`] with a scratch slice of any length (the counting pass's, say): a level
+    /// whose listings (two values each) fit in it is listed in one sweep over its triangles
+    /// instead of two, so each cell test runs once. The grid written is the same, byte for byte,
+    /// whatever the scratch.
+    pub fn fill_with<'a, P: Listing + ?Sized>(
+        &self,
+        triangles: &P,
+        levels: &'a mut [GridLevel],
+        cells: &'a mut [Cell],
+        refs: &'a mut [u32],
+        scratch: &mut [u32],
+    ) -> Result<GridSizes, GridError> {
         if triangles.count() != self.triangles as usize || levels.is_empty() {
             return Err(GridError::StorageTooSmall);
         }
@@ -260,6 +275,7 @@ impl GridPlan {
             levels,
             cells,
             refs,
+            pairs: scratch,
             sizes: GridSizes {
                 levels: 1,
                 cells: self.root.cell_count() as usize,
@@ -290,6 +306,8 @@ struct Filler<'p, 't, 'a, P: Listing + ?Sized> {
     levels: &'a mut [GridLevel],
     cells: &'a mut [Cell],
     refs: &'a mut [u32],
+    /// Room for one level's listings, `(cell, triangle)` in listing order.
+    pairs: &'a mut [u32],
     sizes: GridSizes,
 }
 
@@ -309,6 +327,34 @@ impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
         }
     }
 
+    /// Lists the `n` candidates of `level` once into the pair scratch, `(cell within the level,
+    /// triangle)` in the order the two-sweep fill visits them; the pairs' length, or `None` when
+    /// they do not fit.
+    fn list_once(&mut self, level: &GridLevel, from: Candidates, n: usize) -> Option<usize> {
+        let mut len = 0usize;
+        let mut fits = true;
+        for k in 0..n {
+            let Some(t) = self.candidate(from, k) else {
+                continue;
+            };
+            let pairs = &mut *self.pairs;
+            for_each_cell(level, self.triangles, t, |i| {
+                match pairs.get_mut(len..len + 2) {
+                    Some(pair) if fits => {
+                        pair[0] = local_index(level, i) as u32;
+                        pair[1] = t;
+                        len += 2;
+                    }
+                    _ => fits = false,
+                }
+            });
+            if !fits {
+                return None;
+            }
+        }
+        Some(len)
+    }
+
     fn fill_level(&mut self, index: usize, from: Candidates, depth: u32) -> Result<(), GridError> {
         let level = *self.levels.get(index).ok_or(GridError::StorageTooSmall)?;
         let first = level.first_cell as usize;
@@ -319,17 +365,26 @@ impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
             .ok_or(GridError::StorageTooSmall)?
             .fill(Cell::default());
         let n = self.candidate_count(from);
+        let listed = self.list_once(&level, from, n);
         // Count.
-        for k in 0..n {
-            let Some(t) = self.candidate(from, k) else {
-                continue;
-            };
-            let cells = &mut *self.cells;
-            for_each_cell(&level, self.triangles, t, |i| {
-                if let Some(c) = cells.get_mut(level.cell_index(i)) {
+        if let Some(len) = listed {
+            for pair in self.pairs[..len].chunks_exact(2) {
+                if let Some(c) = self.cells.get_mut(first + pair[0] as usize) {
                     c.count += 1;
                 }
-            });
+            }
+        } else {
+            for k in 0..n {
+                let Some(t) = self.candidate(from, k) else {
+                    continue;
+                };
+                let cells = &mut *self.cells;
+                for_each_cell(&level, self.triangles, t, |i| {
+                    if let Some(c) = cells.get_mut(level.cell_index(i)) {
+                        c.count += 1;
+                    }
+                });
+            }
         }
         // Place the runs.
         let mut next = self.sizes.refs;
@@ -343,19 +398,30 @@ impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
         }
         self.sizes.refs = next;
         // Write the references, in triangle order.
-        for k in 0..n {
-            let Some(t) = self.candidate(from, k) else {
-                continue;
-            };
-            let (cells, refs) = (&mut *self.cells, &mut *self.refs);
-            for_each_cell(&level, self.triangles, t, |i| {
-                if let Some(c) = cells.get_mut(level.cell_index(i)) {
-                    if let Some(slot) = refs.get_mut(c.first as usize + c.count as usize) {
-                        *slot = t;
+        if let Some(len) = listed {
+            for pair in self.pairs[..len].chunks_exact(2) {
+                if let Some(c) = self.cells.get_mut(first + pair[0] as usize) {
+                    if let Some(slot) = self.refs.get_mut(c.first as usize + c.count as usize) {
+                        *slot = pair[1];
                     }
                     c.count += 1;
                 }
-            });
+            }
+        } else {
+            for k in 0..n {
+                let Some(t) = self.candidate(from, k) else {
+                    continue;
+                };
+                let (cells, refs) = (&mut *self.cells, &mut *self.refs);
+                for_each_cell(&level, self.triangles, t, |i| {
+                    if let Some(c) = cells.get_mut(level.cell_index(i)) {
+                        if let Some(slot) = refs.get_mut(c.first as usize + c.count as usize) {
+                            *slot = t;
+                        }
+                        c.count += 1;
+                    }
+                });
+            }
         }
         if depth >= self.plan.params.max_depth {
             return Ok(());
@@ -505,12 +571,16 @@ impl<'a> GridStorage<'a> {
             .ok_or(GridError::StorageTooSmall)?;
         let sizes = plan.count(triangles, scratch)?;
         let too_small = GridError::StorageTooSmall;
-        build_into(
-            &plan,
-            triangles,
+        let (levels, cells, refs) = (
             self.levels.get_mut(..sizes.levels).ok_or(too_small)?,
             self.cells.get_mut(..sizes.cells).ok_or(too_small)?,
             self.refs.get_mut(..sizes.refs).ok_or(too_small)?,
-        )
+        );
+        let filled = plan.fill_with(triangles, levels, cells, refs, self.scratch)?;
+        Ok(Grid::new(
+            &levels[..filled.levels],
+            &cells[..filled.cells],
+            &refs[..filled.refs],
+        ))
     }
 }
