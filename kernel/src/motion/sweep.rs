@@ -29,12 +29,19 @@
 use glam::Vec3;
 
 /// Whether a triangle moving from `a` to `b` (within `pad` of the chord motion between them) may
-/// meet the closed box `centre ± half` on the way: the start triangle against the box grown by
-/// the paths' extent first (conservative, and tight enough alone when the paths are short
-/// against the box), then either end triangle inside the grown box, then the prism.
+/// meet the closed box `centre ± half` on the way: the start triangle inside the box grown by the
+/// pad, then (to reject) the start triangle against the box grown by the paths' extent too
+/// (conservative, and tight enough alone when the paths are short against the box), then the end
+/// triangle inside the grown box, then the prism.
 #[inline]
 pub fn may_meet(a: &[Vec3; 3], b: &[Vec3; 3], pad: f32, centre: Vec3, half: Vec3) -> bool {
     let grown = half + Vec3::splat(pad);
+    // The start triangle inside the box settles it first (most listed cells). The box test only
+    // grows with the box, in floating point too (its bounds are sums and products of
+    // non-negative numbers), so this answers as the grown-box test below would.
+    if crate::overlap::triangle_box(a, centre, grown) {
+        return true;
+    }
     let extent = (b[0] - a[0])
         .abs()
         .max((b[1] - a[1]).abs())
@@ -43,7 +50,6 @@ pub fn may_meet(a: &[Vec3; 3], b: &[Vec3; 3], pad: f32, centre: Vec3, half: Vec3
         return false;
     }
     extent.cmple(half * 0.25).all()
-        || crate::overlap::triangle_box(a, centre, grown)
         || crate::overlap::triangle_box(b, centre, grown)
         || prism_box(a, b, centre, grown)
 }
