@@ -7,7 +7,8 @@
 //! test counters and the memory of geometry and grids against the static scene's.
 //!
 //! `cargo run --release -p fuji-harness --example motion_study [ROUNDS [CASE]]` (CASE: a part of
-//! a case's name, to run that case alone)
+//! a case's name, to run that case alone); `motion_study scaling` prints the build time against
+//! the triangle count for a fixed motion instead.
 
 use fuji_harness::accel::Accels;
 use fuji_harness::build::{Built, Source};
@@ -113,7 +114,54 @@ fn bytes(built: &Built, accels: &Accels) -> usize {
     m.triangles + m.shading + m.motion + m.grid + m.motion_grid
 }
 
+/// Build time against the triangle count for a fixed motion: an icosphere of radius 1 moving by
+/// half its radius over the frame, subdivided 4 to 7 times (5,120 to 327,680 triangles), with one
+/// moving grid and with time slabs.
+fn scaling() {
+    println!(
+        "| triangles | static build (ms) | one grid: build (ms) | ns per triangle | refs per MB triangle | time slabs | build (ms) | ns per triangle | refs per MB triangle |"
+    );
+    println!("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    for subdivisions in 4..=7 {
+        let text = |object: &str| {
+            format!(
+                "[camera]\nposition = [0.0, 0.5, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n\n\
+                 [[objects]]\nshape = \"icosphere\"\nsubdivisions = {subdivisions}\n{object}\n"
+            )
+        };
+        let frozen = load(text(""));
+        let mut moving = load(text(
+            "motion = { transforms = [ { translate = [-0.25, 0.0, 0.0] }, { translate = [0.25, 0.0, 0.0] } ] }",
+        ));
+        let n = moving.motion.triangles.len();
+        let (_, frozen_build) = build_grids(&frozen);
+        let (slab_grids, slab_build) = build_grids(&moving);
+        moving.time_slabs = Some(1);
+        let (one_grids, one_build) = build_grids(&moving);
+        let refs = |a: &Accels| {
+            a.motion_grid
+                .as_ref()
+                .map_or(0.0, |g| g.stats(n).refs_per_triangle)
+        };
+        let slabs = slab_grids.motion_grid.as_ref().map_or(1, |g| g.slabs());
+        let per = |s: f64| s * 1e9 / n as f64;
+        println!(
+            "| {n} | {:.1} | {:.0} | {:.0} | {:.1} | {slabs} | {:.0} | {:.0} | {:.1} |",
+            frozen_build * 1e3,
+            one_build * 1e3,
+            per(one_build),
+            refs(&one_grids),
+            slab_build * 1e3,
+            per(slab_build),
+            refs(&slab_grids),
+        );
+    }
+}
+
 fn main() {
+    if std::env::args().nth(1).as_deref() == Some("scaling") {
+        return scaling();
+    }
     let rounds: usize = std::env::args()
         .nth(1)
         .and_then(|a| a.parse().ok())

@@ -119,7 +119,7 @@ impl BuiltGrid {
 
     /// One grid per slab of `slabs` over `motion` seen through the slab's window, counted and
     /// filled on all threads (each slab's bytes depend on nothing else), within `budget`. One
-    /// slab is the grid over the whole frame.
+    /// slab of a shutter that covers the whole frame is the grid over the whole frame.
     pub fn build_slabs_within(
         motion: &Motion,
         shutter: [f32; 2],
@@ -128,9 +128,12 @@ impl BuiltGrid {
         name: &str,
         budget: Budget,
     ) -> Result<Self> {
-        if slabs <= 1 {
+        // One slab of the whole frame is the grid of the whole frame; a shorter shutter (an
+        // instant, say) gets its one slab.
+        if slabs <= 1 && shutter[0] <= 0.0 && shutter[1] >= 1.0 {
             return Self::build_within(motion, params, name, budget);
         }
+        let slabs = slabs.max(1);
         let fail = |e| Error::Render(format!("grid build: {e}"));
         let start = Instant::now();
         let windows: Vec<Window> = (0..slabs)
@@ -226,7 +229,7 @@ impl BuiltGrid {
 
     /// The accelerator over this storage: the grid, or the slabs' grids.
     pub fn accel(&self) -> Accel<'_> {
-        if self.ends.len() > 1 {
+        if self.ends.len() > 1 || self.shutter != [0.0, 1.0] {
             Accel::Slabs(TimeSlabs::new(
                 self.shutter,
                 &self.levels,
