@@ -168,7 +168,12 @@ fn filled(tris: &[Triangle], scratch: Option<usize>) -> (Vec<GridLevel>, Vec<Cel
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig {
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_TARGET_TMPDIR"), "/proptest-regressions/kernel-grid-fill.txt")),
+        )),
+        ..ProptestConfig::with_cases(64)
+    })]
 
     /// Listing each level once in a scratch writes the grid the two sweeps write, byte for byte,
     /// whether every level fits in the scratch, some do, or none.
