@@ -73,6 +73,10 @@ impl<'m, 'a> Window<'m, 'a> {
         let (from, to) = (self.from.clamp(0.0, 1.0), self.to.clamp(0.0, 1.0));
         // Spans are equal in time: span `k` of `n` covers `[k / n, (k + 1) / n]`.
         let n = p.spans.len();
+        if n == 0 {
+            // `Motion::new` gives every MB triangle a span; nothing to list otherwise.
+            return true;
+        }
         let time = |k: usize| k as f64 / n as f64;
         let first = (libm::floor(from * n as f64) as usize).min(n.saturating_sub(1));
         let last = (libm::ceil(to * n as f64) as usize).clamp(first + 1, n);
