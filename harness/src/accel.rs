@@ -66,55 +66,22 @@ impl BuiltGrid {
 
     /// Counts, allocates and fills a grid over any primitives (static or moving triangles), within
     /// the build's limit in force.
-    pub fn build_over<P: Listing + ?Sized>(triangles: &P, params: &GridParams) -> Result<Self> {
+    pub fn build_over<P: Listing + Sync + ?Sized>(
+        triangles: &P,
+        params: &GridParams,
+    ) -> Result<Self> {
         Self::build_within(triangles, params, "the grid", Budget::from_env())
     }
 
     /// Counts, allocates and fills the grid `name` over any primitives, refusing before it
     /// allocates a counting scratch or a storage that does not fit `budget`.
-    pub fn build_within<P: Listing + ?Sized>(
+    pub fn build_within<P: Listing + Sync + ?Sized>(
         triangles: &P,
         params: &GridParams,
         name: &str,
         budget: Budget,
     ) -> Result<Self> {
-        let fail = |e| Error::Render(format!("grid build: {e}"));
-        let start = Instant::now();
-        let plan = GridPlan::new(triangles, params).map_err(fail)?;
-        let scratch_len = plan.count_scratch_len(triangles);
-        let counting = format!("{name}'s counting pass");
-        budget
-            .check(&counting, memory::bytes_of::<u32>(scratch_len))
-            .map_err(Error::Render)?;
-        let mut scratch = memory::zeroed::<u32>(scratch_len, &counting)?;
-        let sizes = plan.count(triangles, &mut scratch).map_err(fail)?;
-        // The fill pass lists each level in one sweep in the counting pass's scratch, kept.
-        let storage = storage_bytes(sizes.levels, sizes.cells, sizes.refs)
-            .saturating_add(memory::bytes_of::<u32>(scratch_len));
-        budget.check(name, storage).map_err(Error::Render)?;
-        let count_ms = start.elapsed().as_secs_f64() * 1e3;
-        let start = Instant::now();
-        let mut levels = memory::filled(sizes.levels, GridLevel::EMPTY, "the grid's levels")?;
-        let mut cells = memory::zeroed::<Cell>(sizes.cells, "the grid's cells")?;
-        let mut refs = memory::zeroed::<u32>(sizes.refs, "the grid's references")?;
-        let filled = plan
-            .fill_with(triangles, &mut levels, &mut cells, &mut refs, &mut scratch)
-            .map_err(fail)?;
-        drop(scratch);
-        if filled != sizes {
-            return Err(Error::Render(format!(
-                "grid build: the fill pass wrote {filled:?}, the counting pass said {sizes:?}"
-            )));
-        }
-        Ok(Self {
-            levels,
-            cells,
-            refs,
-            ends: vec![sizes],
-            shutter: [0.0, 1.0],
-            count_ms,
-            fill_ms: start.elapsed().as_secs_f64() * 1e3,
-        })
+        Self::build_parts(&[triangles], [0.0, 1.0], params, name, budget)
     }
 
     /// One grid per slab of `slabs` over `motion` seen through the slab's window, counted and
@@ -134,25 +101,39 @@ impl BuiltGrid {
             return Self::build_within(motion, params, name, budget);
         }
         let slabs = slabs.max(1);
-        let fail = |e| Error::Render(format!("grid build: {e}"));
-        let start = Instant::now();
         let windows: Vec<Window> = (0..slabs)
             .map(|j| {
                 let (from, to) = TimeSlabs::window(shutter, j, slabs);
                 Window::new(motion, from, to)
             })
             .collect();
+        let parts: Vec<&Window> = windows.iter().collect();
+        Self::build_parts(&parts, shutter, params, name, budget)
+    }
+
+    /// A grid over each of `parts`, laid out one after another: counted on all threads (each
+    /// part refused before it allocates a counting scratch that does not fit `budget`), then,
+    /// once the storage and the fill pass's scratches are known to fit, filled on all threads.
+    fn build_parts<P: Listing + Sync + ?Sized>(
+        parts: &[&P],
+        shutter: [f32; 2],
+        params: &GridParams,
+        name: &str,
+        budget: Budget,
+    ) -> Result<Self> {
+        let fail = |e| Error::Render(format!("grid build: {e}"));
+        let start = Instant::now();
         let counting = format!("{name}'s counting pass");
-        let planned = windows
+        let planned = parts
             .par_iter()
-            .map(|w| {
-                let plan = GridPlan::new(w, params).map_err(fail)?;
-                let scratch_len = plan.count_scratch_len(w);
+            .map(|p| {
+                let plan = GridPlan::new(*p, params).map_err(fail)?;
+                let scratch_len = plan.count_scratch_len(*p);
                 budget
                     .check(&counting, memory::bytes_of::<u32>(scratch_len))
                     .map_err(Error::Render)?;
                 let mut scratch = memory::zeroed::<u32>(scratch_len, &counting)?;
-                let sizes = plan.count(w, &mut scratch).map_err(fail)?;
+                let sizes = plan.count(*p, &mut scratch).map_err(fail)?;
                 Ok((plan, sizes, scratch_len))
             })
             .collect::<Result<Vec<_>>>()?;
@@ -164,11 +145,11 @@ impl BuiltGrid {
             total.refs = total.refs.saturating_add(sizes.refs);
             ends.push(total);
         }
-        // Each thread lists its slab's levels in one sweep in a scratch of the counting pass's
+        // Each thread lists its part's levels in one sweep in a scratch of the counting pass's
         // size.
         let widest = planned.iter().map(|p| p.2).max().unwrap_or(0);
-        let listing =
-            memory::bytes_of::<u32>(widest).saturating_mul(rayon::current_num_threads() as u64);
+        let threads = rayon::current_num_threads().min(planned.len()).max(1);
+        let listing = memory::bytes_of::<u32>(widest).saturating_mul(threads as u64);
         budget
             .check(
                 name,
@@ -180,23 +161,23 @@ impl BuiltGrid {
         let mut levels = memory::filled(total.levels, GridLevel::EMPTY, "the grid's levels")?;
         let mut cells = memory::zeroed::<Cell>(total.cells, "the grid's cells")?;
         let mut refs = memory::zeroed::<u32>(total.refs, "the grid's references")?;
-        // Each slab's part of the three slices, split off in slab order.
-        let mut parts = Vec::with_capacity(planned.len());
+        // Each part's share of the three slices, split off in order.
+        let mut shares = Vec::with_capacity(planned.len());
         let (mut l, mut c, mut r) = (&mut levels[..], &mut cells[..], &mut refs[..]);
         for (_, sizes, _) in &planned {
             let (lp, lr) = std::mem::take(&mut l).split_at_mut(sizes.levels);
             let (cp, cr) = std::mem::take(&mut c).split_at_mut(sizes.cells);
             let (rp, rr) = std::mem::take(&mut r).split_at_mut(sizes.refs);
-            parts.push((lp, cp, rp));
+            shares.push((lp, cp, rp));
             (l, c, r) = (lr, cr, rr);
         }
-        parts
+        shares
             .into_par_iter()
             .zip(planned.par_iter())
-            .zip(windows.par_iter())
-            .map(|(((lp, cp, rp), (plan, sizes, scratch_len)), w)| {
+            .zip(parts.par_iter())
+            .map(|(((lp, cp, rp), (plan, sizes, scratch_len)), p)| {
                 let mut scratch = memory::zeroed::<u32>(*scratch_len, &counting)?;
-                let filled = plan.fill_with(w, lp, cp, rp, &mut scratch).map_err(fail)?;
+                let filled = plan.fill_with(*p, lp, cp, rp, &mut scratch).map_err(fail)?;
                 if filled != *sizes {
                     return Err(Error::Render(format!(
                         "grid build: the fill pass wrote {filled:?}, the counting pass said \
