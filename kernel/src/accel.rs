@@ -23,28 +23,37 @@ pub enum Accel<'a> {
     Slabs(TimeSlabs<'a>),
 }
 
-impl Accel<'_> {
+/// What one ray walks: a grid, or every primitive.
+enum Walk<'a> {
+    Brute,
+    Grid(Grid<'a>),
+}
+
+impl<'a> Accel<'a> {
+    /// The structure that serves a ray of frame time `time`: slabs give the grid of the time's
+    /// slab, or brute force for a time outside them.
+    #[inline]
+    fn walk_at(&self, time: f32) -> Walk<'a> {
+        match self {
+            Accel::Brute => Walk::Brute,
+            Accel::Grid(grid) => Walk::Grid(*grid),
+            Accel::Slabs(slabs) => slabs.at(time).map_or(Walk::Brute, Walk::Grid),
+        }
+    }
+
     /// The closest hit of `ray` among `triangles`.
     pub fn closest_hit(&self, triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
-        match self {
-            Accel::Brute => brute::closest_hit(triangles, ray),
-            Accel::Grid(grid) => grid.closest_hit(triangles, ray),
-            Accel::Slabs(slabs) => match slabs.at(ray.time) {
-                Some(grid) => grid.closest_hit(triangles, ray),
-                None => brute::closest_hit(triangles, ray),
-            },
+        match self.walk_at(ray.time) {
+            Walk::Brute => brute::closest_hit(triangles, ray),
+            Walk::Grid(grid) => grid.closest_hit(triangles, ray),
         }
     }
 
     /// Whether `ray` hits anything among `triangles`.
     pub fn any_hit(&self, triangles: &[Triangle], ray: &Ray) -> bool {
-        match self {
-            Accel::Brute => brute::any_hit(triangles, ray),
-            Accel::Grid(grid) => grid.any_hit(triangles, ray),
-            Accel::Slabs(slabs) => match slabs.at(ray.time) {
-                Some(grid) => grid.any_hit(triangles, ray),
-                None => brute::any_hit(triangles, ray),
-            },
+        match self.walk_at(ray.time) {
+            Walk::Brute => brute::any_hit(triangles, ray),
+            Walk::Grid(grid) => grid.any_hit(triangles, ray),
         }
     }
 
@@ -56,25 +65,17 @@ impl Accel<'_> {
         ray: &Ray,
         best: Option<Hit>,
     ) -> Option<Hit> {
-        match self {
-            Accel::Brute => brute::closest_with(prims, ray, best),
-            Accel::Grid(grid) => grid.closest_with(prims, ray, best),
-            Accel::Slabs(slabs) => match slabs.at(ray.time) {
-                Some(grid) => grid.closest_with(prims, ray, best),
-                None => brute::closest_with(prims, ray, best),
-            },
+        match self.walk_at(ray.time) {
+            Walk::Brute => brute::closest_with(prims, ray, best),
+            Walk::Grid(grid) => grid.closest_with(prims, ray, best),
         }
     }
 
     /// Whether `ray` hits any of the primitives behind `prims`.
     pub fn any_with<I: Intersector>(&self, prims: &mut I, ray: &Ray) -> bool {
-        match self {
-            Accel::Brute => brute::any_with(prims, ray),
-            Accel::Grid(grid) => grid.any_with(prims, ray),
-            Accel::Slabs(slabs) => match slabs.at(ray.time) {
-                Some(grid) => grid.any_with(prims, ray),
-                None => brute::any_with(prims, ray),
-            },
+        match self.walk_at(ray.time) {
+            Walk::Brute => brute::any_with(prims, ray),
+            Walk::Grid(grid) => grid.any_with(prims, ray),
         }
     }
 }
