@@ -4,7 +4,7 @@
 use fuji_kernel::aabb::Aabb;
 use fuji_kernel::brute;
 use fuji_kernel::grid::build::build_into;
-use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan};
+use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan, clearance};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
 use fuji_kernel::shapes::{cube, icosphere_triangle};
@@ -155,7 +155,16 @@ fn soup() -> impl Strategy<Value = Vec<Triangle>> {
 
 /// The grid as the two-sweep fill writes it, or with a listing scratch of `scratch` values.
 fn filled(tris: &[Triangle], scratch: Option<usize>) -> (Vec<GridLevel>, Vec<Cell>, Vec<u32>) {
-    let (plan, sizes) = GridPlan::sized(tris, &GridParams::DEFAULT, |n| vec![0u32; n]).unwrap();
+    filled_at(tris, scratch, &GridParams::DEFAULT)
+}
+
+/// [`filled`] with other grid parameters.
+fn filled_at(
+    tris: &[Triangle],
+    scratch: Option<usize>,
+    params: &GridParams,
+) -> (Vec<GridLevel>, Vec<Cell>, Vec<u32>) {
+    let (plan, sizes) = GridPlan::sized(tris, params, |n| vec![0u32; n]).unwrap();
     let mut levels = vec![GridLevel::EMPTY; sizes.levels];
     let mut cells = vec![Cell::default(); sizes.cells];
     let mut refs = vec![0u32; sizes.refs];
@@ -185,5 +194,102 @@ proptest! {
         prop_assert!(filled(&tris, Some(roomy)) == two_sweeps);
         prop_assert!(filled(&tris, Some(small)) == two_sweeps);
         prop_assert!(filled(&tris, Some(roomy / 3)) == two_sweeps);
+    }
+}
+
+/// A few small triangles far apart in a large box: most cells are empty and far from any
+/// triangle, so walks jump.
+fn sparse() -> impl Strategy<Value = Vec<Triangle>> {
+    let point = |r: f32| (-r..r, -r..r, -r..r).prop_map(|(x, y, z)| Vec3::new(x, y, z));
+    let tri = (point(8.0), point(0.4), point(0.4), 0u8..4).prop_map(|(a, d, e, kind)| match kind {
+        // Axis-aligned, so that rays run along their planes and edges.
+        0 => Triangle::new(
+            a,
+            a + Vec3::new(d.x, 0.0, 0.0),
+            a + Vec3::new(0.0, e.y, 0.0),
+        ),
+        _ => Triangle::new(a, a + d, a + e),
+    });
+    prop::collection::vec(tri, 1..40)
+}
+
+/// The cell index of every cell of a level, in storage order.
+fn cells_of(level: &GridLevel) -> impl Iterator<Item = [i64; 3]> + '_ {
+    (0..level.res[2]).flat_map(move |z| {
+        (0..level.res[1])
+            .flat_map(move |y| (0..level.res[0]).map(move |x| [x, y, z].map(i64::from)))
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_TARGET_TMPDIR"), "/proptest-regressions/kernel-grid-clearance.txt")),
+        )),
+        ..ProptestConfig::with_cases(64)
+    })]
+
+    /// Every empty cell's clearance is the chessboard distance to the nearest non-empty cell of
+    /// its level, found by comparing every pair of cells.
+    #[test]
+    fn clearance_is_the_distance_to_the_nearest_listed_cell(
+        tris in prop_oneof![soup(), sparse()],
+        density in prop_oneof![Just(0.5f32), Just(8.0)],
+    ) {
+        let (levels, cells, _) = filled_at(&tris, None, &GridParams::scaled(density / 0.5));
+        for level in &levels {
+            let own = &cells[level.first_cell as usize..][..level.cell_count() as usize];
+            let occupied: Vec<[i64; 3]> = cells_of(level)
+                .zip(own)
+                .filter(|(_, c)| c.count != 0)
+                .map(|(i, _)| i)
+                .collect();
+            for (i, c) in cells_of(level).zip(own) {
+                let Some(clearance) = c.clearance() else { continue };
+                let nearest = occupied
+                    .iter()
+                    .map(|o| (0..3).map(|a| (o[a] - i[a]).unsigned_abs()).max().unwrap_or(0))
+                    .min()
+                    .map_or(clearance::FAR, |d| d as u32);
+                prop_assert_eq!(clearance, nearest, "cell {:?} of a level of {:?}", i, level.res);
+            }
+        }
+    }
+
+    /// Walks that jump over empty cells find what brute force finds: rays at random, aimed at
+    /// vertices and edges, and along the planes of cell boundaries.
+    #[test]
+    fn jumps_find_what_brute_force_finds(
+        tris in sparse(),
+        density in prop_oneof![Just(0.5f32), Just(8.0), Just(64.0)],
+        picks in prop::collection::vec((0usize..40, 0u8..4, prop::array::uniform3(-12.0f32..12.0), prop::array::uniform3(0.0f32..1.0)), 1..24),
+    ) {
+        let (levels, cells, refs) = filled_at(&tris, None, &GridParams::scaled(density / 0.5));
+        let grid = Grid::new(&levels, &cells, &refs);
+        let root = levels[0];
+        for (k, kind, o, w) in picks {
+            let tri = tris[k % tris.len()];
+            let o = Vec3::from(o);
+            let ray = match kind {
+                0 => Ray::new(o, tri.v[0] - o),
+                1 => Ray::new(o, (tri.v[1] + tri.v[2]) * 0.5 - o),
+                2 => Ray::new(o, tri.point([w[0], w[1], 1.0 - w[0] - w[1]].map(|b| b.max(0.0))) - o),
+                _ => {
+                    // Along an axis, on a boundary plane of the root's cells through the
+                    // triangle's first vertex.
+                    let axis = k % 3;
+                    let side = (axis + 1) % 3;
+                    let mut from = tri.v[0];
+                    from[axis] = o[axis];
+                    let i = root.index(side, from[side]);
+                    from[side] = root.boundary(side, i);
+                    let mut dir = Vec3::ZERO;
+                    dir[axis] = if o[axis] < tri.v[0][axis] { 1.0 } else { -1.0 };
+                    Ray::new(from, dir)
+                }
+            };
+            prop_assert_eq!(grid.closest_hit(&tris, &ray), brute::closest_hit(&tris, &ray), "{:?}", ray);
+            prop_assert_eq!(grid.any_hit(&tris, &ray), brute::any_hit(&tris, &ray), "{:?}", ray);
+        }
     }
 }

@@ -2,7 +2,7 @@
 
 use fuji_kernel::accel::Accel;
 use fuji_kernel::grid::{
-    Cell, GridLevel, GridParams, GridPlan, GridSizes, TimeSlabs, build::build_into,
+    Cell, Grid, GridLevel, GridParams, GridPlan, GridSizes, TimeSlabs, build::build_into,
 };
 use fuji_kernel::motion::bound::SphereRay;
 use fuji_kernel::motion::{
@@ -256,6 +256,7 @@ fn check_cells(
     i: u32,
     tri: &Triangle,
 ) -> Result<(), String> {
+    let grid = Grid::new(levels, cells, refs);
     for level in levels {
         for z in 0..level.res[2] {
             for y in 0..level.res[1] {
@@ -266,7 +267,7 @@ fn check_cells(
                     }
                     let b = level.cell_box([x, y, z]);
                     let meets = triangle_box(&tri.v, (b.min + b.max) * 0.5, (b.max - b.min) * 0.5);
-                    let run = &refs[cell.first as usize..(cell.first + cell.count) as usize];
+                    let run = grid.run(&cell);
                     if meets && !run.contains(&i) {
                         return Err(format!(
                             "cell {x},{y},{z} of level at {:?} misses MB triangle {i}",

@@ -404,7 +404,7 @@ fn builds_are_deterministic() {
         let first = level.first_cell as usize;
         for cell in &a.cells()[first..first + level.cell_count() as usize] {
             if cell.nested().is_none() {
-                let run = &a.refs()[cell.first as usize..(cell.first + cell.count) as usize];
+                let run = a.run(cell);
                 assert!(run.windows(2).all(|w| w[0] < w[1]));
             }
         }

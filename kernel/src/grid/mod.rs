@@ -12,6 +12,7 @@
 //!   geometry shared by the build and the walk.
 //! - [`build`]: the counting pass and the fill pass into caller-provided slices.
 //! - [`traverse`]: closest-hit and any-hit by Amanatides–Woo stepping.
+//! - [`clearance`]: how far a walk may jump from an empty cell.
 //! - [`slabs`]: one grid per slab of the frame's time, for moving geometry that travels far.
 //!
 //! ## Exactness
@@ -29,6 +30,7 @@
 //! in index order, cells in row-major order, nested grids depth first.
 
 pub mod build;
+pub mod clearance;
 pub mod level;
 pub mod slabs;
 pub mod traverse;
@@ -85,7 +87,8 @@ impl Default for GridParams {
 /// A grid cell: a run of triangle references, or a nested grid.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Cell {
-    /// First reference of the run, or the index of the nested level.
+    /// First reference of the run, the index of the nested level, or for an empty cell its
+    /// [clearance](clearance).
     pub first: u32,
     /// Number of references, or [`Cell::NESTED`].
     pub count: u32,
@@ -98,6 +101,12 @@ impl Cell {
     /// The nested level this cell holds, if any.
     pub fn nested(&self) -> Option<u32> {
         (self.count == Self::NESTED).then_some(self.first)
+    }
+
+    /// For an empty cell, the distance in cells (maximum norm) to the nearest non-empty cell of
+    /// its level ([`clearance`]).
+    pub fn clearance(&self) -> Option<u32> {
+        (self.count == 0).then_some(self.first)
     }
 }
 

@@ -9,6 +9,11 @@
 //! corner) the lower axis steps first and the cell in between is visited with zero length, which
 //! costs a little and loses nothing.
 //!
+//! From an empty cell whose [clearance](super::clearance) says the cells around it are empty too,
+//! the walk jumps to where the ray leaves that cube of empty cells, instead of stepping through
+//! them one by one; the cells it lands in and visits after are the ones a step-by-step walk would
+//! reach, so the hits are the same.
+//!
 //! The closest-hit walk tests every reference of each leaf cell against the full ray interval,
 //! keeps the best hit under [`Hit::is_closer_than`], and stops once that hit lies strictly before
 //! the current cell's exit. Nested levels are walked the same way inside their parent cell, to a
@@ -39,7 +44,8 @@ impl Grid<'_> {
         self.levels.get(index as usize)
     }
 
-    fn run(&self, cell: &Cell) -> &[u32] {
+    /// The triangle references of a leaf cell (none for an empty or nested cell).
+    pub fn run(&self, cell: &Cell) -> &[u32] {
         let first = cell.first as usize;
         self.refs
             .get(first..first.saturating_add(cell.count as usize))
@@ -163,6 +169,19 @@ impl Grid<'_> {
             if !(t_exit < t1) {
                 break;
             }
+            if let Some(d) = cell.clearance().filter(|&d| d >= 2) {
+                match jump(level, ray, inv, &mut i, &mut next, step, d - 1, t1) {
+                    Jump::Landed(t) => {
+                        // The stop rule at the end of the empty cells jumped over.
+                        if visit(self, &Cell::default(), t) == Flow::Stop {
+                            return Flow::Stop;
+                        }
+                        continue;
+                    }
+                    Jump::Out => break,
+                    Jump::Stay => {}
+                }
+            }
             // Step across the nearest boundary; ties go to the lowest axis.
             let a = if next[0] <= next[1] && next[0] <= next[2] {
                 0
@@ -189,6 +208,93 @@ impl Grid<'_> {
         }
         Flow::Continue
     }
+}
+
+/// Where a jump over empty cells took the walk.
+enum Jump {
+    /// Into the cell now in the walk's indices, at this ray parameter.
+    Landed(f32),
+    /// Out of the level, or past the ray's end.
+    Out,
+    /// Nowhere: step as usual.
+    Stay,
+}
+
+/// Moves the walk from cell `i` to the cell where the ray leaves the cube of cells within `r`
+/// of `i` (all empty), updating `i` and the boundary parameters `next`. The axis whose face the
+/// ray leaves by moves by `r + 1` exactly; the others take the cell of the exit point, kept within
+/// the cube and never behind `i`, so every index still moves monotonically (the walk's bound on
+/// its steps holds) and a rounded exit point at worst lands a cell early, which the next step
+/// corrects. A cell the ray grazes past lies within the padding of the one it lands in.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn jump(
+    level: &GridLevel,
+    ray: &Ray,
+    inv: Vec3,
+    i: &mut [u32; 3],
+    next: &mut [f32; 3],
+    step: [i8; 3],
+    r: u32,
+    t1: f32,
+) -> Jump {
+    // The far face of the cube along each moving axis, and the parameter where the ray meets it.
+    let mut face = [0u32; 3];
+    let mut t_face = [f32::INFINITY; 3];
+    for a in 0..3 {
+        if step[a] > 0 {
+            face[a] = i[a].saturating_add(r).saturating_add(1).min(level.res[a]);
+        } else if step[a] < 0 {
+            face[a] = i[a].saturating_sub(r);
+        } else {
+            continue;
+        }
+        t_face[a] = (level.boundary(a, face[a]) - ray.origin[a]) * inv[a];
+    }
+    let a = if t_face[0] <= t_face[1] && t_face[0] <= t_face[2] {
+        0
+    } else if t_face[1] <= t_face[2] {
+        1
+    } else {
+        2
+    };
+    let t = t_face[a];
+    if !(t < t1) {
+        return Jump::Out;
+    }
+    let landed = if step[a] > 0 {
+        face[a] < level.res[a]
+    } else {
+        face[a] > 0
+    };
+    if !landed {
+        return Jump::Out;
+    }
+    if !(t > next[0].min(next[1]).min(next[2])) {
+        return Jump::Stay;
+    }
+    for b in 0..3 {
+        if step[b] == 0 {
+            continue;
+        }
+        let to = if b == a {
+            if step[b] > 0 { face[b] } else { face[b] - 1 }
+        } else {
+            let at = level.index(b, ray.origin[b] + ray.dir[b] * t);
+            if step[b] > 0 {
+                at.clamp(i[b], face[b].saturating_sub(1).max(i[b]))
+            } else {
+                at.clamp(face[b].min(i[b]), i[b])
+            }
+        };
+        i[b] = to;
+        next[b] = if step[b] > 0 {
+            (level.boundary(b, to + 1) - ray.origin[b]) * inv[b]
+        } else {
+            (level.boundary(b, to) - ray.origin[b]) * inv[b]
+        };
+    }
+    Jump::Landed(t)
 }
 
 /// The last few triangles a ray was tested against. A triangle listed in several cells is
