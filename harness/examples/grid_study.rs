@@ -1,7 +1,8 @@
 //! Measurements of the Fuji grid, printed as Markdown tables for `docs/performance.md`.
 //!
 //! - `cargo run --release -p fuji-harness --example grid_study -- scaling`: build time and
-//!   traversal throughput from 1 k to 1 M triangles (icospheres and bunny instances).
+//!   traversal throughput from 1 k to 1 M triangles (icospheres and bunny instances), and the
+//!   teapot in a stadium.
 //! - `cargo run --release -p fuji-harness --example grid_study -- params`: the density and
 //!   nesting threshold, swept on the bunny and on a teapot in a stadium.
 //! - `... -- profile`: a steady build-and-walk load on the bunny, for `perf record`.
@@ -114,6 +115,7 @@ fn scaling() {
     for n in [1, 2, 4] {
         scenes.push((format!("bunny x{}", n * n), instances(&bunny, n)));
     }
+    scenes.push(("teapot in a stadium".to_string(), stadium()));
     for (name, tris) in &scenes {
         let m = measure(tris, &GridParams::DEFAULT);
         println!(
