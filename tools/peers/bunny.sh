@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# fuji against Mitsuba 3 end to end on one core each (taskset -c 1): the bunny on a floor under
+# one point light, direct light only, 512 x 512 (tools/peers/mitsuba_bunny.toml):
+#   tools/peers/bunny.sh [SPP]      (default 16)
+# Sets up target/peers-venv (PyPI: mitsuba 3.9.1, numpy, OpenEXR) the first time. Prints fuji's
+# render line (best of three renders, the whole `fuji render` and its render phase), Mitsuba's
+# best of three, and `fuji compare` of the two images (PSNR: the gap is sampling noise).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+venv=target/peers-venv
+if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import mitsuba, OpenEXR" 2>/dev/null; then
+  [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+  "$venv/bin/pip" install -q "mitsuba==3.9.1" "numpy<3" "OpenEXR>=3.3,<4"
+fi
+spp=${1:-16}
+cargo build --release -q -p fuji-harness
+fuji=target/release/fuji
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+pin="taskset -c 1"
+command -v taskset >/dev/null || pin=""
+for k in 1 2 3; do
+  rm -f "$work/fuji.exr"
+  $pin "$fuji" render tools/peers/mitsuba_bunny.toml --spp "$spp" --threads 1 -o "$work/fuji.exr" \
+    | tee -a "$work/fuji.txt" | sed -E 's/^rendered .* in/fuji run '"$k"':/'
+done
+$pin "$venv/bin/python" tools/peers/mitsuba_bunny.py assets/models/stanford-bunny.obj "$spp" "$work/mitsuba.exr"
+"$fuji" compare "$work/fuji.exr" "$work/mitsuba.exr"
