@@ -226,7 +226,7 @@ proptest! {
         failure_persistence: Some(Box::new(
             proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_TARGET_TMPDIR"), "/proptest-regressions/kernel-grid-clearance.txt")),
         )),
-        ..ProptestConfig::with_cases(64)
+        ..ProptestConfig::with_cases(256)
     })]
 
     /// Every empty cell's clearance is the chessboard distance to the nearest non-empty cell of
@@ -262,16 +262,28 @@ proptest! {
     fn jumps_find_what_brute_force_finds(
         tris in sparse(),
         density in prop_oneof![Just(0.5f32), Just(8.0), Just(64.0)],
-        picks in prop::collection::vec((0usize..40, 0u8..4, prop::array::uniform3(-12.0f32..12.0), prop::array::uniform3(0.0f32..1.0)), 1..24),
+        scale in prop_oneof![Just(1.0f32), Just(1e-6), Just(1e6)],
+        picks in prop::collection::vec((0usize..40, 0u8..5, prop::array::uniform3(-12.0f32..12.0), prop::array::uniform3(0.0f32..1.0)), 1..24),
     ) {
+        // Far from the origin and close to it, with the same shapes.
+        let tris: Vec<Triangle> = tris
+            .iter()
+            .map(|t| Triangle { v: t.v.map(|v| v * scale + Vec3::splat(scale)) })
+            .collect();
         let (levels, cells, refs) = filled_at(&tris, None, &GridParams::scaled(density / 0.5));
         let grid = Grid::new(&levels, &cells, &refs);
         let root = levels[0];
         for (k, kind, o, w) in picks {
             let tri = tris[k % tris.len()];
-            let o = Vec3::from(o);
+            let o = Vec3::from(o) * scale + Vec3::splat(scale);
             let ray = match kind {
                 0 => Ray::new(o, tri.v[0] - o),
+                // Nearly along an axis: the other components are tiny or subnormal.
+                4 => {
+                    let mut dir = Vec3::splat(if w[0] < 0.5 { 1e-30 } else { -1e-42 });
+                    dir[k % 3] = if o[k % 3] < tri.v[0][k % 3] { 1.0 } else { -1.0 };
+                    Ray::new(o, dir)
+                }
                 1 => Ray::new(o, (tri.v[1] + tri.v[2]) * 0.5 - o),
                 2 => Ray::new(o, tri.point([w[0], w[1], 1.0 - w[0] - w[1]].map(|b| b.max(0.0))) - o),
                 _ => {

@@ -259,6 +259,9 @@ fn jump(
         2
     };
     let t = t_face[a];
+    if t.is_nan() {
+        return Jump::Stay;
+    }
     if !(t < t1) {
         return Jump::Out;
     }
