@@ -88,7 +88,7 @@ impl Default for GridParams {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Cell {
     /// First reference of the run, the index of the nested level, or for an empty cell its
-    /// [clearance](clearance).
+    /// [clearance].
     pub first: u32,
     /// Number of references, or [`Cell::NESTED`].
     pub count: u32,
