@@ -7,18 +7,11 @@
 # best of three, and `fuji compare` of the two images (PSNR: the gap is sampling noise).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-venv=target/peers-venv
-if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import mitsuba, OpenEXR" 2>/dev/null; then
-  [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
-  "$venv/bin/pip" install -q "mitsuba==3.9.1" "numpy<3" "OpenEXR>=3.3,<4"
-fi
+. tools/peers/setup.sh
+peers_setup mitsuba,OpenEXR "mitsuba==3.9.1" "numpy<3" "OpenEXR>=3.3,<4"
 spp=${1:-16}
-cargo build --release -q -p fuji-harness
-fuji=target/release/fuji
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-pin="taskset -c 1"
-command -v taskset >/dev/null || pin=""
 for k in 1 2 3; do
   rm -f "$work/fuji.exr"
   $pin "$fuji" render tools/peers/mitsuba_bunny.toml --spp "$spp" --threads 1 -o "$work/fuji.exr" \

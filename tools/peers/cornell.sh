@@ -9,20 +9,13 @@
 # table, then Mitsuba's: time, RMSE and PSNR for each sample count.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-venv=target/peers-venv
-if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import mitsuba, OpenEXR" 2>/dev/null; then
-  [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
-  "$venv/bin/pip" install -q "mitsuba==3.9.1" "numpy<3" "OpenEXR>=3.3,<4"
-fi
+. tools/peers/setup.sh
+peers_setup mitsuba,OpenEXR "mitsuba==3.9.1" "numpy<3" "OpenEXR>=3.3,<4"
 reference_spp=${1:-8192}
 shift || true
 mitsuba_spp=("$@")
 [ ${#mitsuba_spp[@]} -gt 0 ] || mitsuba_spp=(16 64 256 1024)
-cargo build --release -q -p fuji-harness
-fuji=target/release/fuji
 out=target/peers/cornell
-pin="taskset -c 1"
-command -v taskset >/dev/null || pin=""
 study=(study golden/cornell.toml --reference "spp=$reference_spp" -o "$out" --runs 1)
 # The reference alone, on every core: a study of one cheap setting of the same knobs caches it.
 "$fuji" "${study[@]}" --vary final_gather=off --vary gather_rays=8 --vary spp=1 > /dev/null

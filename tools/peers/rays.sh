@@ -7,17 +7,10 @@
 # hit the same triangle.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-venv=target/peers-venv
-if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import embreex, numpy" 2>/dev/null; then
-  [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
-  "$venv/bin/pip" install -q "embreex==4.4.0.post1" "numpy<3"
-fi
-cargo build --release -q -p fuji-harness
-fuji=target/release/fuji
+. tools/peers/setup.sh
+peers_setup embreex,numpy "embreex==4.4.0.post1" "numpy<3"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-pin="taskset -c 1"
-command -v taskset >/dev/null || pin=""
 meshes=("$@")
 [ ${#meshes[@]} -gt 0 ] || meshes=(assets/models/*.obj)
 
