@@ -229,29 +229,43 @@ proptest! {
         ..ProptestConfig::with_cases(256)
     })]
 
-    /// Every empty cell's clearance is the chessboard distance to the nearest non-empty cell of
-    /// its level, found by comparing every pair of cells.
+    /// Every empty cell's reach in every octant is the largest box of empty cells that starts at
+    /// it and runs that octant's way, found by testing every box up to the largest a cell
+    /// records; 0 in a level too small to record any.
     #[test]
-    fn clearance_is_the_distance_to_the_nearest_listed_cell(
+    fn reach_is_the_largest_empty_box_ahead(
         tris in prop_oneof![soup(), sparse()],
         density in prop_oneof![Just(0.5f32), Just(8.0)],
     ) {
         let (levels, cells, _) = filled_at(&tris, None, &GridParams::scaled(density / 0.5));
         for level in &levels {
             let own = &cells[level.first_cell as usize..][..level.cell_count() as usize];
-            let occupied: Vec<[i64; 3]> = cells_of(level)
-                .zip(own)
-                .filter(|(_, c)| c.count != 0)
-                .map(|(i, _)| i)
-                .collect();
+            let res = level.res.map(i64::from);
+            let listed = |p: [i64; 3]| {
+                let inside = (0..3).all(|a| p[a] >= 0 && p[a] < res[a]);
+                inside && own[(p[0] + res[0] * (p[1] + res[1] * p[2])) as usize].count != 0
+            };
             for (i, c) in cells_of(level).zip(own) {
-                let Some(clearance) = c.clearance() else { continue };
-                let nearest = occupied
-                    .iter()
-                    .map(|o| (0..3).map(|a| (o[a] - i[a]).unsigned_abs()).max().unwrap_or(0))
-                    .min()
-                    .map_or(clearance::FAR, |d| d as u32);
-                prop_assert_eq!(clearance, nearest, "cell {:?} of a level of {:?}", i, level.res);
+                if c.count != 0 {
+                    continue;
+                }
+                for octant in 0..8 {
+                    let s = [0, 1, 2].map(|a| if octant >> a & 1 == 1 { -1i64 } else { 1 });
+                    let empty_box = |r: i64| {
+                        (0..=r).all(|a| (0..=r).all(|b| (0..=r).all(|d| {
+                            !listed([i[0] + a * s[0], i[1] + b * s[1], i[2] + d * s[2]])
+                        })))
+                    };
+                    let largest = if own.len() < clearance::MIN_CELLS {
+                        0
+                    } else {
+                        (0..=i64::from(clearance::MAX_REACH))
+                            .take_while(|&r| empty_box(r))
+                            .last()
+                            .unwrap_or(0) as u32
+                    };
+                    prop_assert_eq!(c.reach(octant), largest, "cell {:?} octant {} of a level of {:?}", i, octant, level.res);
+                }
             }
         }
     }

@@ -1,106 +1,139 @@
-//! Empty space around a cell: how far a walk may jump without missing a listed triangle.
+//! Empty space ahead of a cell: how far a walk may jump without missing a listed triangle.
 //!
-//! An empty cell's `first` (which no run needs) holds its *clearance*: the distance, in cells and
-//! in the maximum norm, to the nearest non-empty cell of its level (a nested cell counts as
-//! non-empty). Every cell closer than that is empty, so a ray in a cell of clearance `d` may leave
-//! the cube of `2d - 1` cells around it in one step instead of `d - 1` or more: the proximity
-//! clouds of Cohen and Sheffer ("Proximity clouds — an acceleration technique for 3D grid
-//! traversal", The Visual Computer 1994), in the exact form the irregular grids of Pérard-Gayot,
-//! Kalojanov and Slusallek (2017) use for their exit boundaries. Skipping empty cells changes no
-//! hit: no triangle is listed in them.
+//! An empty cell's `first` (which no run needs) holds its *reach* in each of the eight octants of
+//! directions, four bits apiece: for the octant of signs `s`, the largest `r` (at most
+//! [`MAX_REACH`]) such that the box of cells `i + (a, b, c) * s`, `0 <= a, b, c <= r`, holds no
+//! listed triangle (a nested cell counts as listed; cells past the level's faces do not count). A
+//! ray whose direction lies in that octant and which is in the cell may leave that box in one step
+//! instead of crossing up to `3r` cells, and skipping empty cells changes no hit. These are the
+//! exit boundaries extended over empty neighbours of the irregular grids of Pérard-Gayot,
+//! Kalojanov and Slusallek ("GPU ray tracing using irregular grids", Eurographics 2017), per octant
+//! rather than per face, and a directed form of the proximity clouds of Cohen and Sheffer (1994):
+//! a cell beside a surface still lets a ray leaving the surface jump.
 //!
-//! The distances come from the two-pass chessboard distance transform of Rosenfeld and Pfaltz
-//! ("Sequential operations in digital picture processing", JACM 1966) in three dimensions: a
-//! forward raster pass takes each cell's distance from its 13 neighbours already visited, a
-//! backward pass from the other 13. Shortest chessboard paths can always be ordered as forward
-//! steps followed by backward ones, so the two passes give the exact distance (a property test
-//! compares them with a brute-force search). A level without any non-empty cell gets
-//! [`FAR`] everywhere.
+//! The box of reach `r` at `i` is `i` itself together with the boxes of reach `r - 1` at its seven
+//! neighbours `i + d * s` (`d` in `{0, 1}^3`, not zero), so one raster pass per octant, visiting
+//! those neighbours first, gives every reach exactly (a property test compares it with a
+//! brute-force search).
 
 use super::Cell;
 
-/// The clearance of a cell whose level has no non-empty cell.
-pub const FAR: u32 = u32::MAX;
+/// The largest reach a cell records: what four bits hold.
+pub const MAX_REACH: u32 = 15;
 
-/// The 13 neighbour offsets `(dx, dy, dz)` that come before a cell in row-major order.
-const BEFORE: [[i32; 3]; 13] = [
-    [-1, -1, -1],
-    [0, -1, -1],
-    [1, -1, -1],
-    [-1, 0, -1],
-    [0, 0, -1],
-    [1, 0, -1],
-    [-1, 1, -1],
-    [0, 1, -1],
-    [1, 1, -1],
-    [-1, -1, 0],
-    [0, -1, 0],
-    [1, -1, 0],
-    [-1, 0, 0],
-];
+/// Levels of fewer cells record no reach (every reach is 0).
+pub const MIN_CELLS: usize = 64;
 
-/// Writes the clearance of every empty cell of a level of resolution `res` whose cells are
-/// `cells` (row-major). Cells of other lengths are left as they are.
+/// The octant of a direction whose components have the signs of `step` (a zero counts as
+/// positive): bit `a` set when axis `a` runs downwards.
+pub fn octant(step: [i8; 3]) -> usize {
+    usize::from(step[0] < 0) | usize::from(step[1] < 0) << 1 | usize::from(step[2] < 0) << 2
+}
+
+/// The reach of an empty cell in octant `octant` (0 for a cell that lists triangles).
+#[inline]
+pub fn reach(cell: &Cell, octant: usize) -> u32 {
+    if cell.count != 0 {
+        return 0;
+    }
+    (cell.first >> (4 * (octant & 7))) & MAX_REACH
+}
+
+/// Writes the reaches of every empty cell of a level of resolution `res` whose cells are `cells`
+/// (row-major). Cells of another length than `res` says get reach 0 everywhere.
 pub fn mark(cells: &mut [Cell], res: [u32; 3]) {
+    for c in cells.iter_mut().filter(|c| c.count == 0) {
+        c.first = 0;
+    }
     let [rx, ry, rz] = res.map(|r| r as usize);
     if rx.checked_mul(ry).and_then(|n| n.checked_mul(rz)) != Some(cells.len()) {
         return;
     }
-    for c in cells.iter_mut().filter(|c| c.count == 0) {
-        c.first = FAR;
+    // A walk across a level this small saves a step or two by jumping; the passes would cost more.
+    if cells.len() < MIN_CELLS {
+        return;
     }
     let dims = [rx, ry, rz];
-    let linear =
-        BEFORE.map(|o| o[0] as isize + rx as isize * (o[1] as isize + ry as isize * o[2] as isize));
-    let distance = |c: &Cell| if c.count == 0 { c.first } else { 0 };
-    let mut relax = |here: [usize; 3], sign: isize| {
-        let k = here[0] + rx * (here[1] + ry * here[2]);
-        if cells[k].count != 0 {
-            return;
-        }
-        let mut d = cells[k].first;
-        // Away from the faces every neighbour exists.
-        let z_inside = if sign > 0 {
-            here[2] > 0
-        } else {
-            here[2] + 1 < rz
-        };
-        if z_inside && here[0] > 0 && here[0] + 1 < rx && here[1] > 0 && here[1] + 1 < ry {
-            for o in linear {
-                if let Some(n) = k.checked_add_signed(o * sign).and_then(|n| cells.get(n)) {
-                    d = d.min(distance(n).saturating_add(1));
+    for octant in 0..8 {
+        let down = [octant & 1 != 0, octant & 2 != 0, octant & 4 != 0];
+        // Each coordinate runs against its direction, so the neighbours come first.
+        let order = |a: usize, k: usize| if down[a] { k } else { dims[a] - 1 - k };
+        let stride = [1, rx as isize, (rx * ry) as isize];
+        let offsets: [isize; 7] = core::array::from_fn(|d| {
+            (0..3)
+                .filter(|&a| (d + 1) >> a & 1 == 1)
+                .map(|a| if down[a] { -stride[a] } else { stride[a] })
+                .sum()
+        });
+        for kz in 0..rz {
+            let z = order(2, kz);
+            for ky in 0..ry {
+                let y = order(1, ky);
+                for kx in 0..rx {
+                    let x = order(0, kx);
+                    let k = x + rx * (y + ry * z);
+                    if cells[k].count != 0 {
+                        continue;
+                    }
+                    let here = [x, y, z];
+                    let interior = (0..3).all(|a| {
+                        if down[a] {
+                            here[a] > 0
+                        } else {
+                            here[a] + 1 < dims[a]
+                        }
+                    });
+                    if interior {
+                        let mut r = MAX_REACH;
+                        for o in offsets {
+                            let Some(n) = k.checked_add_signed(o).and_then(|n| cells.get(n)) else {
+                                continue;
+                            };
+                            r = if n.count != 0 {
+                                0
+                            } else {
+                                r.min(reach(n, octant) + 1)
+                            };
+                            if r == 0 {
+                                break;
+                            }
+                        }
+                        cells[k].first |= r << (4 * octant);
+                        continue;
+                    }
+                    let mut r = MAX_REACH;
+                    for d in 1..8usize {
+                        let mut at = [x, y, z];
+                        let mut inside = true;
+                        for (a, p) in at.iter_mut().enumerate() {
+                            if d >> a & 1 == 0 {
+                                continue;
+                            }
+                            let moved = if down[a] {
+                                p.checked_sub(1)
+                            } else {
+                                Some(*p + 1)
+                            };
+                            match moved {
+                                Some(n) if n < dims[a] => *p = n,
+                                _ => inside = false,
+                            }
+                        }
+                        if !inside {
+                            continue;
+                        }
+                        let n = &cells[at[0] + rx * (at[1] + ry * at[2])];
+                        r = if n.count != 0 {
+                            0
+                        } else {
+                            r.min(reach(n, octant) + 1)
+                        };
+                        if r == 0 {
+                            break;
+                        }
+                    }
+                    cells[k].first |= r << (4 * octant);
                 }
-            }
-            cells[k].first = d;
-            return;
-        }
-        for o in BEFORE {
-            let mut at = [0usize; 3];
-            let mut inside = true;
-            for a in 0..3 {
-                match here[a].checked_add_signed(o[a] as isize * sign) {
-                    Some(n) if n < dims[a] => at[a] = n,
-                    _ => inside = false,
-                }
-            }
-            if inside {
-                let near = distance(&cells[at[0] + rx * (at[1] + ry * at[2])]);
-                d = d.min(near.saturating_add(1));
-            }
-        }
-        cells[k].first = d;
-    };
-    for z in 0..rz {
-        for y in 0..ry {
-            for x in 0..rx {
-                relax([x, y, z], 1);
-            }
-        }
-    }
-    for z in (0..rz).rev() {
-        for y in (0..ry).rev() {
-            for x in (0..rx).rev() {
-                relax([x, y, z], -1);
             }
         }
     }

@@ -12,7 +12,7 @@
 //!   geometry shared by the build and the walk.
 //! - [`build`]: the counting pass and the fill pass into caller-provided slices.
 //! - [`traverse`]: closest-hit and any-hit by Amanatides–Woo stepping.
-//! - [`clearance`]: how far a walk may jump from an empty cell.
+//! - [`clearance`]: how far a walk may jump from an empty cell, per octant of directions.
 //! - [`slabs`]: one grid per slab of the frame's time, for moving geometry that travels far.
 //!
 //! ## Exactness
@@ -88,7 +88,7 @@ impl Default for GridParams {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Cell {
     /// First reference of the run, the index of the nested level, or for an empty cell its
-    /// [clearance].
+    /// reach in each octant of directions ([`clearance`]).
     pub first: u32,
     /// Number of references, or [`Cell::NESTED`].
     pub count: u32,
@@ -103,10 +103,10 @@ impl Cell {
         (self.count == Self::NESTED).then_some(self.first)
     }
 
-    /// For an empty cell, the distance in cells (maximum norm) to the nearest non-empty cell of
-    /// its level ([`clearance`]).
-    pub fn clearance(&self) -> Option<u32> {
-        (self.count == 0).then_some(self.first)
+    /// How many cells beyond this one, along each axis in the directions of `octant`, the box of
+    /// empty cells starting here extends ([`clearance`]); 0 for a cell that lists triangles.
+    pub fn reach(&self, octant: usize) -> u32 {
+        clearance::reach(self, octant)
     }
 }
 

@@ -9,9 +9,9 @@
 //! corner) the lower axis steps first and the cell in between is visited with zero length, which
 //! costs a little and loses nothing.
 //!
-//! From an empty cell whose [clearance](super::clearance) says the cells around it are empty too,
-//! the walk jumps to where the ray leaves that cube of empty cells, instead of stepping through
-//! them one by one; the cells it lands in and visits after are the ones a step-by-step walk would
+//! From an empty cell whose [reach](super::clearance) in the ray's octant says the cells ahead of
+//! it are empty too, the walk jumps to where the ray leaves that box of empty cells, instead of
+//! stepping through them one by one; the cells it lands in and visits after are the ones a step-by-step walk would
 //! reach, so the hits are the same.
 //!
 //! The closest-hit walk tests every reference of each leaf cell against the full ray interval,
@@ -142,6 +142,7 @@ impl Grid<'_> {
                 next[a] = (level.boundary(a, i[a]) - ray.origin[a]) * inv[a];
             }
         }
+        let octant = super::clearance::octant(step);
         // Every step moves one index monotonically, so the walk ends within this many cells.
         let limit = level.res[0]
             .saturating_add(level.res[1])
@@ -169,8 +170,9 @@ impl Grid<'_> {
             if !(t_exit < t1) {
                 break;
             }
-            if let Some(d) = cell.clearance().filter(|&d| d >= 2) {
-                match jump(level, ray, inv, &mut i, &mut next, step, d - 1, t1) {
+            let r = cell.reach(octant);
+            if r > 0 {
+                match jump(level, ray, inv, &mut i, &mut next, step, r, t1) {
                     Jump::Landed(t) => {
                         // The stop rule at the end of the empty cells jumped over.
                         if visit(self, &Cell::default(), t) == Flow::Stop {
@@ -220,10 +222,11 @@ enum Jump {
     Stay,
 }
 
-/// Moves the walk from cell `i` to the cell where the ray leaves the cube of cells within `r`
-/// of `i` (all empty), updating `i` and the boundary parameters `next`. The axis whose face the
+/// Moves the walk from cell `i` to the cell where the ray leaves the box of cells from `i` to `r`
+/// cells beyond it along each axis in the ray's directions (all empty), updating `i` and the
+/// boundary parameters `next`. The axis whose face the
 /// ray leaves by moves by `r + 1` exactly; the others take the cell of the exit point, kept within
-/// the cube and never behind `i`, so every index still moves monotonically (the walk's bound on
+/// the box and never behind `i`, so every index still moves monotonically (the walk's bound on
 /// its steps holds) and a rounded exit point at worst lands a cell early, which the next step
 /// corrects. A cell the ray grazes past lies within the padding of the one it lands in.
 #[allow(clippy::too_many_arguments)]
@@ -238,7 +241,7 @@ fn jump(
     r: u32,
     t1: f32,
 ) -> Jump {
-    // The far face of the cube along each moving axis, and the parameter where the ray meets it.
+    // The far face of the box along each moving axis, and the parameter where the ray meets it.
     let mut face = [0u32; 3];
     let mut t_face = [f32::INFINITY; 3];
     for a in 0..3 {
