@@ -83,54 +83,32 @@ pub fn mark(cells: &mut [Cell], res: [u32; 3]) {
                             here[a] + 1 < dims[a]
                         }
                     });
-                    if interior {
-                        let mut r = MAX_REACH;
-                        for o in offsets {
-                            let Some(n) = k.checked_add_signed(o).and_then(|n| cells.get(n)) else {
-                                continue;
-                            };
-                            r = if n.count != 0 {
-                                0
-                            } else {
-                                r.min(reach(n, octant) + 1)
-                            };
-                            if r == 0 {
-                                break;
+                    // Neighbour `d` (its bits say which axes move), if inside the level.
+                    let neighbour = |d: usize| -> Option<usize> {
+                        if interior {
+                            return k.checked_add_signed(offsets[d - 1]);
+                        }
+                        let mut at = here;
+                        for (a, p) in at.iter_mut().enumerate() {
+                            if d >> a & 1 == 1 {
+                                *p = if down[a] { p.checked_sub(1)? } else { *p + 1 };
+                                if *p >= dims[a] {
+                                    return None;
+                                }
                             }
                         }
-                        cells[k].first |= r << (4 * octant);
-                        continue;
-                    }
+                        Some(at[0] + rx * (at[1] + ry * at[2]))
+                    };
                     let mut r = MAX_REACH;
                     for d in 1..8usize {
-                        let mut at = [x, y, z];
-                        let mut inside = true;
-                        for (a, p) in at.iter_mut().enumerate() {
-                            if d >> a & 1 == 0 {
-                                continue;
-                            }
-                            let moved = if down[a] {
-                                p.checked_sub(1)
-                            } else {
-                                Some(*p + 1)
-                            };
-                            match moved {
-                                Some(n) if n < dims[a] => *p = n,
-                                _ => inside = false,
-                            }
-                        }
-                        if !inside {
+                        let Some(n) = neighbour(d).and_then(|n| cells.get(n)) else {
                             continue;
-                        }
-                        let n = &cells[at[0] + rx * (at[1] + ry * at[2])];
-                        r = if n.count != 0 {
-                            0
-                        } else {
-                            r.min(reach(n, octant) + 1)
                         };
-                        if r == 0 {
+                        if n.count != 0 {
+                            r = 0;
                             break;
                         }
+                        r = r.min(reach(n, octant) + 1);
                     }
                     cells[k].first |= r << (4 * octant);
                 }
