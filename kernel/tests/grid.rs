@@ -4,7 +4,7 @@
 use fuji_kernel::aabb::Aabb;
 use fuji_kernel::brute;
 use fuji_kernel::grid::build::build_into;
-use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan, clearance};
+use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan, reach};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
 use fuji_kernel::shapes::{cube, icosphere_triangle};
@@ -224,7 +224,7 @@ fn cells_of(level: &GridLevel) -> impl Iterator<Item = [i64; 3]> + '_ {
 proptest! {
     #![proptest_config(ProptestConfig {
         failure_persistence: Some(Box::new(
-            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_TARGET_TMPDIR"), "/proptest-regressions/kernel-grid-clearance.txt")),
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_TARGET_TMPDIR"), "/proptest-regressions/kernel-grid-reach.txt")),
         )),
         ..ProptestConfig::with_cases(256)
     })]
@@ -256,10 +256,10 @@ proptest! {
                             !listed([i[0] + a * s[0], i[1] + b * s[1], i[2] + d * s[2]])
                         })))
                     };
-                    let largest = if own.len() < clearance::MIN_CELLS {
+                    let largest = if own.len() < reach::MIN_CELLS {
                         0
                     } else {
-                        (0..=i64::from(clearance::MAX_REACH))
+                        (0..=i64::from(reach::MAX_REACH))
                             .take_while(|&r| empty_box(r))
                             .last()
                             .unwrap_or(0) as u32

@@ -423,7 +423,7 @@ impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
                 });
             }
         }
-        super::clearance::mark(&mut self.cells[region.clone()], level.res);
+        super::reach::mark(&mut self.cells[region.clone()], level.res);
         if depth >= self.plan.params.max_depth {
             return Ok(());
         }

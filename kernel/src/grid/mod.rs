@@ -12,7 +12,7 @@
 //!   geometry shared by the build and the walk.
 //! - [`build`]: the counting pass and the fill pass into caller-provided slices.
 //! - [`traverse`]: closest-hit and any-hit by Amanatides–Woo stepping.
-//! - [`clearance`]: how far a walk may jump from an empty cell, per octant of directions.
+//! - [`reach`]: how far a walk may jump from an empty cell, per octant of directions.
 //! - [`slabs`]: one grid per slab of the frame's time, for moving geometry that travels far.
 //!
 //! ## Exactness
@@ -30,8 +30,8 @@
 //! in index order, cells in row-major order, nested grids depth first.
 
 pub mod build;
-pub mod clearance;
 pub mod level;
+pub mod reach;
 pub mod slabs;
 pub mod traverse;
 
@@ -88,7 +88,7 @@ impl Default for GridParams {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Cell {
     /// First reference of the run, the index of the nested level, or for an empty cell its
-    /// reach in each octant of directions ([`clearance`]).
+    /// reach in each octant of directions ([`reach`]).
     pub first: u32,
     /// Number of references, or [`Cell::NESTED`].
     pub count: u32,
@@ -104,9 +104,9 @@ impl Cell {
     }
 
     /// How many cells beyond this one, along each axis in the directions of `octant`, the box of
-    /// empty cells starting here extends ([`clearance`]); 0 for a cell that lists triangles.
+    /// empty cells starting here extends ([`mod@reach`]); 0 for a cell that lists triangles.
     pub fn reach(&self, octant: usize) -> u32 {
-        clearance::reach(self, octant)
+        reach::reach(self, octant)
     }
 }
 

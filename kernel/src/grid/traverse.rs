@@ -9,7 +9,7 @@
 //! corner) the lower axis steps first and the cell in between is visited with zero length, which
 //! costs a little and loses nothing.
 //!
-//! From an empty cell whose [reach](super::clearance) in the ray's octant says the cells ahead of
+//! From an empty cell whose [reach](super::reach) in the ray's octant says the cells ahead of
 //! it are empty too, the walk jumps to where the ray leaves that box of empty cells, instead of
 //! stepping through them one by one; the cells it lands in and visits after are the ones a step-by-step walk would
 //! reach, so the hits are the same.
@@ -142,7 +142,7 @@ impl Grid<'_> {
                 next[a] = (level.boundary(a, i[a]) - ray.origin[a]) * inv[a];
             }
         }
-        let octant = super::clearance::octant(step);
+        let octant = super::reach::octant(step);
         // Every step moves one index monotonically, so the walk ends within this many cells.
         let limit = level.res[0]
             .saturating_add(level.res[1])
