@@ -11,8 +11,8 @@
 //!
 //! From an empty cell whose [reach](super::reach) in the ray's octant says the cells ahead of
 //! it are empty too, the walk jumps to where the ray leaves that box of empty cells, instead of
-//! stepping through them one by one; the cells it lands in and visits after are the ones a step-by-step walk would
-//! reach, so the hits are the same.
+//! stepping through them one by one; no triangle is listed in the cells it skips, so the hits
+//! are the same.
 //!
 //! The closest-hit walk tests every reference of each leaf cell against the full ray interval,
 //! keeps the best hit under [`Hit::is_closer_than`], and stops once that hit lies strictly before
@@ -136,11 +136,12 @@ impl Grid<'_> {
             let d = ray.dir[a];
             if d > 0.0 {
                 step[a] = 1;
-                next[a] = (level.boundary(a, i[a] + 1) - ray.origin[a]) * inv[a];
             } else if d < 0.0 {
                 step[a] = -1;
-                next[a] = (level.boundary(a, i[a]) - ray.origin[a]) * inv[a];
+            } else {
+                continue;
             }
+            next[a] = exit_of(level, ray, inv, a, i[a], step[a]);
         }
         let octant = super::reach::octant(step);
         // Every step moves one index monotonically, so the walk ends within this many cells.
@@ -197,16 +198,15 @@ impl Grid<'_> {
                 if i[a] >= level.res[a] {
                     break;
                 }
-                next[a] = (level.boundary(a, i[a] + 1) - ray.origin[a]) * inv[a];
             } else if step[a] < 0 {
                 if i[a] == 0 {
                     break;
                 }
                 i[a] -= 1;
-                next[a] = (level.boundary(a, i[a]) - ray.origin[a]) * inv[a];
             } else {
                 break;
             }
+            next[a] = exit_of(level, ray, inv, a, i[a], step[a]);
         }
         Flow::Continue
     }
@@ -224,11 +224,11 @@ enum Jump {
 
 /// Moves the walk from cell `i` to the cell where the ray leaves the box of cells from `i` to `r`
 /// cells beyond it along each axis in the ray's directions (all empty), updating `i` and the
-/// boundary parameters `next`. The axis whose face the
-/// ray leaves by moves by `r + 1` exactly; the others take the cell of the exit point, kept within
-/// the box and never behind `i`, so every index still moves monotonically (the walk's bound on
-/// its steps holds) and a rounded exit point at worst lands a cell early, which the next step
-/// corrects. A cell the ray grazes past lies within the padding of the one it lands in.
+/// boundary parameters `next`. The axis whose face the ray leaves by moves by `r + 1` exactly;
+/// the others take the cell of the exit point, kept within the box and never behind `i`, so every
+/// index still moves monotonically (the walk's bound on its steps holds) and a rounded exit point
+/// at worst lands a cell early, which the next step corrects. A cell the ray grazes past lies
+/// within the padding of the one it lands in.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn jump(
@@ -294,13 +294,17 @@ fn jump(
             }
         };
         i[b] = to;
-        next[b] = if step[b] > 0 {
-            (level.boundary(b, to + 1) - ray.origin[b]) * inv[b]
-        } else {
-            (level.boundary(b, to) - ray.origin[b]) * inv[b]
-        };
+        next[b] = exit_of(level, ray, inv, b, to, step[b]);
     }
     Jump::Landed(t)
+}
+
+/// The ray parameter at which a ray stepping `step` along `axis` leaves cell index `i` of that
+/// axis: its upper boundary going up, its lower one going down.
+#[inline(always)]
+fn exit_of(level: &GridLevel, ray: &Ray, inv: Vec3, axis: usize, i: u32, step: i8) -> f32 {
+    let boundary = if step > 0 { i + 1 } else { i };
+    (level.boundary(axis, boundary) - ray.origin[axis]) * inv[axis]
 }
 
 /// The last few triangles a ray was tested against. A triangle listed in several cells is
