@@ -5,7 +5,8 @@
 
 use crate::brute;
 use crate::grid::{Grid, TimeSlabs};
-use crate::primitives::Intersector;
+use crate::motion::Frames;
+use crate::primitives::{Intersector, Triangles};
 use crate::ray::Ray;
 use crate::triangle::{Hit, Triangle};
 
@@ -21,12 +22,37 @@ pub enum Accel<'a> {
     /// Walk the grid of the ray's slab of time, each built over the same moving triangles seen
     /// through its slab.
     Slabs(TimeSlabs<'a>),
+    /// Walk the rest-pose grid of each moving object that has one ([`Frames`]), then the
+    /// grids of the other moving triangles.
+    Framed(Framed<'a>),
+}
+
+/// Moving objects walked in their rest poses, and the world-space grids of the other moving
+/// triangles (built over all of them, the framed ones listed nowhere).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Framed<'a> {
+    /// The objects with a rest pose.
+    pub frames: Frames<'a>,
+    /// The other moving triangles.
+    pub rest: Rest<'a>,
+}
+
+/// What serves the moving triangles that have no rest pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rest<'a> {
+    /// There are none.
+    Nothing,
+    /// One grid.
+    Grid(Grid<'a>),
+    /// One grid per slab of time.
+    Slabs(TimeSlabs<'a>),
 }
 
 /// What one ray walks: a grid, or every primitive.
 enum Walk<'a> {
     Brute,
     Grid(Grid<'a>),
+    Nothing,
 }
 
 impl<'a> Accel<'a> {
@@ -38,23 +64,31 @@ impl<'a> Accel<'a> {
             Accel::Brute => Walk::Brute,
             Accel::Grid(grid) => Walk::Grid(*grid),
             Accel::Slabs(slabs) => slabs.at(time).map_or(Walk::Brute, Walk::Grid),
+            Accel::Framed(framed) => match framed.rest {
+                Rest::Nothing => Walk::Nothing,
+                Rest::Grid(grid) => Walk::Grid(grid),
+                Rest::Slabs(slabs) => slabs.at(time).map_or(Walk::Brute, Walk::Grid),
+            },
+        }
+    }
+
+    /// The frames walked before the rest, if any.
+    #[inline]
+    fn frames(&self) -> Option<&Frames<'a>> {
+        match self {
+            Accel::Framed(framed) => Some(&framed.frames),
+            _ => None,
         }
     }
 
     /// The closest hit of `ray` among `triangles`.
     pub fn closest_hit(&self, triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
-        match self.walk_at(ray.time) {
-            Walk::Brute => brute::closest_hit(triangles, ray),
-            Walk::Grid(grid) => grid.closest_hit(triangles, ray),
-        }
+        self.closest_with(&mut Triangles(triangles), ray, None)
     }
 
     /// Whether `ray` hits anything among `triangles`.
     pub fn any_hit(&self, triangles: &[Triangle], ray: &Ray) -> bool {
-        match self.walk_at(ray.time) {
-            Walk::Brute => brute::any_hit(triangles, ray),
-            Walk::Grid(grid) => grid.any_hit(triangles, ray),
-        }
+        self.any_with(&mut Triangles(triangles), ray)
     }
 
     /// The closest hit of `ray` among the primitives behind `prims` (those the accelerator was
@@ -65,17 +99,29 @@ impl<'a> Accel<'a> {
         ray: &Ray,
         best: Option<Hit>,
     ) -> Option<Hit> {
+        let best = match self.frames() {
+            Some(frames) => frames.closest_with(prims, ray, best),
+            None => best,
+        };
         match self.walk_at(ray.time) {
             Walk::Brute => brute::closest_with(prims, ray, best),
             Walk::Grid(grid) => grid.closest_with(prims, ray, best),
+            Walk::Nothing => best,
         }
     }
 
     /// Whether `ray` hits any of the primitives behind `prims`.
     pub fn any_with<I: Intersector>(&self, prims: &mut I, ray: &Ray) -> bool {
+        if self
+            .frames()
+            .is_some_and(|frames| frames.any_with(prims, ray))
+        {
+            return true;
+        }
         match self.walk_at(ray.time) {
             Walk::Brute => brute::any_with(prims, ray),
             Walk::Grid(grid) => grid.any_with(prims, ray),
+            Walk::Nothing => false,
         }
     }
 }

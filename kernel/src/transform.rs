@@ -75,6 +75,15 @@ impl Transform {
         (self.rotation * (n / self.scale)).normalize_or_zero()
     }
 
+    /// The same map in `f64`, `p -> (R * diag(S)) p + t` with this transform's own `f32` factors
+    /// (what [`Transform::point`] rounds).
+    pub fn affine(&self) -> crate::motion::AffineKey {
+        crate::motion::AffineKey {
+            linear: self.rotation.as_dmat3() * glam::DMat3::from_diagonal(self.scale.as_dvec3()),
+            shift: self.translation.as_dvec3(),
+        }
+    }
+
     /// Whether the transform mirrors space (an odd number of negative scales), which turns
     /// counter-clockwise triangles clockwise.
     pub fn flips_winding(&self) -> bool {

@@ -7,7 +7,6 @@ use fuji_kernel::grid::{
 use fuji_kernel::motion::bound::SphereRay;
 use fuji_kernel::motion::{
     Motion, MotionStats, MotionTriangle, Segment, Span, Stages, Window, bound_motion, slabs_for,
-    spans_for,
 };
 use fuji_kernel::overlap::triangle_box;
 use fuji_kernel::primitives::Listing;
@@ -19,60 +18,8 @@ use fuji_kernel::triangle::{ShearedRay, Triangle};
 use glam::{Mat3, Vec3};
 use proptest::prelude::*;
 
-/// Owned storage for a [`Motion`].
-#[derive(Debug, Default)]
-struct Store {
-    triangles: Vec<MotionTriangle>,
-    keys: Vec<Triangle>,
-    segments: Vec<Segment>,
-    spans: Vec<Span>,
-}
-
-impl Store {
-    fn of(key_lists: &[Vec<Triangle>]) -> Self {
-        let mut s = Store::default();
-        for keys in key_lists {
-            let first_key = s.keys.len() as u32;
-            let first_segment = s.segments.len() as u32;
-            let first_span = s.spans.len() as u32;
-            let per = spans_for(keys);
-            s.keys.extend_from_slice(keys);
-            s.segments
-                .resize(s.segments.len() + keys.len() - 1, Segment::ZERO);
-            s.spans
-                .resize(s.spans.len() + (keys.len() - 1) * per as usize, Span::ZERO);
-            let bound = bound_motion(
-                &s.keys[first_key as usize..],
-                per,
-                &mut s.segments[first_segment as usize..],
-                &mut s.spans[first_span as usize..],
-            )
-            .expect("finite keys");
-            s.triangles.push(MotionTriangle {
-                first_key,
-                keys: keys.len() as u32,
-                first_segment,
-                first_span,
-                spans: per,
-                bound,
-                material: 0,
-                smooth: false,
-            });
-        }
-        s
-    }
-
-    fn motion(&self) -> Motion<'_> {
-        Motion::new(
-            &self.triangles,
-            &self.keys,
-            &[],
-            &self.segments,
-            &self.spans,
-        )
-        .expect("valid")
-    }
-}
+mod moving;
+use moving::Store;
 
 fn v3(r: f32) -> impl Strategy<Value = Vec3> {
     (-r..r, -r..r, -r..r).prop_map(|(x, y, z)| Vec3::new(x, y, z))

@@ -14,6 +14,7 @@
 //! - [`traverse`]: closest-hit and any-hit by Amanatides–Woo stepping.
 //! - [`reach`]: how far a walk may jump from an empty cell, per octant of directions.
 //! - [`slabs`]: one grid per slab of the frame's time, for moving geometry that travels far.
+//! - [`parts`]: several grids laid out one after another in one set of storage.
 //!
 //! ## Exactness
 //! Cells are filled by the exact triangle–box test ([`overlap`](crate::overlap)) against cells
@@ -31,12 +32,14 @@
 
 pub mod build;
 pub mod level;
+pub mod parts;
 pub mod reach;
 pub mod slabs;
 pub mod traverse;
 
 pub use build::{GridError, GridPlan, GridSizes, GridStorage};
 pub use level::GridLevel;
+pub use parts::GridParts;
 pub use slabs::{MAX_SLABS, TimeSlabs};
 
 /// How finely to divide space.

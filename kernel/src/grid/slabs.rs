@@ -9,11 +9,11 @@
 //! exactly the hit of one grid over the whole frame (and of brute force), bit for bit. Embree's
 //! multi-segment motion blur BVH splits time the same way.
 //!
-//! The grids lie one after another in three caller-owned slices, each grid's indices relative to
-//! its own part; `ends` says where each part ends.
+//! The grids lie one after another in three caller-owned slices ([`GridParts`]).
 
 use super::build::GridSizes;
 use super::level::GridLevel;
+use super::parts::GridParts;
 use super::{Cell, Grid};
 
 /// The most slabs a frame is cut into.
@@ -24,10 +24,7 @@ pub const MAX_SLABS: u32 = 64;
 pub struct TimeSlabs<'a> {
     from: f32,
     to: f32,
-    levels: &'a [GridLevel],
-    cells: &'a [Cell],
-    refs: &'a [u32],
-    ends: &'a [GridSizes],
+    parts: GridParts<'a>,
 }
 
 impl<'a> TimeSlabs<'a> {
@@ -45,21 +42,18 @@ impl<'a> TimeSlabs<'a> {
         Self {
             from,
             to,
-            levels,
-            cells,
-            refs,
-            ends,
+            parts: GridParts::new(levels, cells, refs, ends),
         }
     }
 
     /// The number of slabs.
     pub fn len(&self) -> usize {
-        self.ends.len()
+        self.parts.len()
     }
 
     /// Whether there are none (every ray is then left to brute force).
     pub fn is_empty(&self) -> bool {
-        self.ends.is_empty()
+        self.parts.is_empty()
     }
 
     /// The frame times of slab `j` of `n` equal slabs of `[from, to]`.
@@ -75,7 +69,7 @@ impl<'a> TimeSlabs<'a> {
         if !(time >= self.from && time <= self.to) {
             return None;
         }
-        let n = self.ends.len();
+        let n = self.parts.len();
         let d = self.to - self.from;
         let x = if d > 0.0 {
             (time - self.from) / d * n as f32
@@ -88,18 +82,7 @@ impl<'a> TimeSlabs<'a> {
 
     /// The grid of slab `j`.
     pub fn grid(&self, j: usize) -> Grid<'a> {
-        let start = match j.checked_sub(1) {
-            Some(i) => self.ends.get(i).copied(),
-            None => Some(GridSizes::default()),
-        };
-        let part = start.zip(self.ends.get(j).copied()).and_then(|(a, b)| {
-            Some(Grid::new(
-                self.levels.get(a.levels..b.levels)?,
-                self.cells.get(a.cells..b.cells)?,
-                self.refs.get(a.refs..b.refs)?,
-            ))
-        });
-        part.unwrap_or(Grid::new(&[], &[], &[]))
+        self.parts.grid(j)
     }
 
     /// The grid that serves rays of frame time `time`, or `None` for a time outside the slabs
@@ -111,8 +94,6 @@ impl<'a> TimeSlabs<'a> {
 
     /// Bytes of storage the grids use.
     pub fn bytes(&self) -> usize {
-        core::mem::size_of_val(self.levels)
-            + core::mem::size_of_val(self.cells)
-            + core::mem::size_of_val(self.refs)
+        self.parts.bytes()
     }
 }

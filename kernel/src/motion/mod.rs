@@ -34,11 +34,13 @@
 //! ```
 
 pub mod bound;
+pub mod frame;
 pub mod spline;
 pub mod sweep;
 pub mod window;
 
 pub use bound::{MAX_SPANS, Segment, Span, Sphere, bound_motion, spans_for};
+pub use frame::{AffineKey, Frame, Frames};
 pub use window::{SIZES_PER_SLAB, Window, slabs_for};
 
 use crate::aabb::Aabb;

@@ -1,0 +1,483 @@
+//! Moving objects that are one rest pose under an affine map of time: a grid that moves with them.
+//!
+//! An object keyed by whole transforms (`motion.transforms`) has every vertex key `P_k = A_k v +
+//! b_k` for its rest-pose vertex `v`. The spline through the keys is linear in them, so in real
+//! arithmetic every vertex follows `A(t) v + b(t)`, where `(A(t), b(t))` is the same spline
+//! through the affine keys at the same parameter. Seen from the object, nothing moves: one grid
+//! over the rest pose serves every time, however far the object travels or turns, with the
+//! references and the build of a static object. A ray of time `t` is carried into the rest pose
+//! by `(A(t), b(t))^-1` (in `f64`) and walks that grid; every triangle it finds is still tested
+//! where it is, by the moving triangle's own test at the ray's time, so each hit is the hit of
+//! the grid over the whole motion and of brute force, bit for bit.
+//!
+//! What makes the walk find every hit is a pad: the rest-pose grid lists each triangle in every
+//! cell within [`Frame::pad`] of it, and a ray is carried into the rest pose only when everything
+//! that separates its hits from the rest-pose triangles stays inside that pad:
+//!
+//! - how far the moving triangle, as the kernel interpolates it in `f32`, can be from the affine
+//!   path ([`Frame::error`]: the keys' own rounding, measured in `f64` against the affine keys,
+//!   doubled for the spline's weights, plus the interpolation's rounding);
+//! - how far a reported hit can lie from that triangle (the watertight test's rounding, relative
+//!   to the coordinates seen from the ray's origin);
+//! - both carried through `A(t)^-1` (its infinity norm), plus the rounding of the carried ray
+//!   and of its walk in the rest pose.
+//!
+//! Each is bounded with a margin (16 units in the last place where a handful suffice). A
+//! ray for which the bound does not hold (a nearly singular `A(t)`, an origin very far away) is
+//! tested against the object's triangles one by one, which is never wrong. An object whose
+//! affine keys turn out not to describe its triangles, or whose map is badly conditioned
+//! somewhere in the frame, gets no frame at all ([`Frame::measure`]) and stays in the world-space
+//! grids.
+
+use super::{Motion, spline};
+use crate::aabb::Aabb;
+use crate::primitives::{Intersector, Listing};
+use crate::ray::Ray;
+use crate::triangle::{Hit, ShearedRay, Triangle};
+use glam::{DMat3, DVec3, Vec3};
+
+/// The unit roundoff of `f32`.
+const EPS: f64 = f32::EPSILON as f64 / 2.0;
+
+/// The margin, in units of [`EPS`], on every rounding the pad must absorb.
+const ROUNDINGS: f64 = 16.0;
+
+/// The pad of a rest-pose grid, as a fraction of the rest pose's largest coordinate.
+const PAD: f64 = 1.0 / 512.0;
+
+/// The largest condition number of `A(t)` a ray is carried through.
+const MAX_CONDITION: f64 = 1e6;
+
+/// Times of the frame at which [`Frame::measure`] checks the map's conditioning.
+const CHECKS: u32 = 256;
+
+/// One key of an object's motion: the affine map `v -> linear * v + shift` from its rest pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AffineKey {
+    /// The linear part.
+    pub linear: DMat3,
+    /// The translation.
+    pub shift: DVec3,
+}
+
+impl AffineKey {
+    /// The image of `p`.
+    pub fn apply(&self, p: DVec3) -> DVec3 {
+        self.linear * p + self.shift
+    }
+
+    fn to_array(self) -> [f64; 12] {
+        let m = self.linear.to_cols_array();
+        let s = self.shift.to_array();
+        core::array::from_fn(|i| if i < 9 { m[i] } else { s[i - 9] })
+    }
+
+    fn from_array(a: [f64; 12]) -> Self {
+        let mut m = [0.0; 9];
+        m.copy_from_slice(&a[..9]);
+        Self {
+            linear: DMat3::from_cols_array(&m),
+            shift: DVec3::new(a[9], a[10], a[11]),
+        }
+    }
+}
+
+/// The affine map at frame time `time` of the spline through `keys` (at least two): the
+/// real-number value of the very spline the kernel evaluates for vertices ([`spline`]), at the
+/// same `f32` parameter, with the same coefficients (the `f32` third included).
+pub fn affine_at(keys: &[AffineKey], time: f32) -> Option<AffineKey> {
+    let n = keys.len();
+    if n < 2 {
+        return None;
+    }
+    let (s, w) = spline::segment_at(time, u32::try_from(n).ok()?);
+    let (s, w) = (s as usize, f64::from(w));
+    let key = |k: usize| keys.get(k).map(|k| k.to_array());
+    let lerp = |a: [f64; 12], b: [f64; 12], w: f64| -> [f64; 12] {
+        core::array::from_fn(|i| a[i] + (b[i] - a[i]) * w)
+    };
+    let (p0, p1) = (key(s)?, key(s + 1)?);
+    if n == 2 {
+        return Some(AffineKey::from_array(lerp(p0, p1, w)));
+    }
+    let last = n - 1;
+    let tangent = |k: usize| -> Option<[f64; 12]> {
+        let (a, b, half) = if k == 0 {
+            (key(1)?, key(0)?, 1.0)
+        } else if k == last {
+            (key(last)?, key(last - 1)?, 1.0)
+        } else {
+            (key(k + 1)?, key(k - 1)?, 0.5)
+        };
+        Some(core::array::from_fn(|i| (a[i] - b[i]) * half))
+    };
+    let third = f64::from(1.0f32 / 3.0);
+    let (m0, m1) = (tangent(s)?, tangent(s + 1)?);
+    let c1: [f64; 12] = core::array::from_fn(|i| p0[i] + m0[i] * third);
+    let c2: [f64; 12] = core::array::from_fn(|i| p1[i] - m1[i] * third);
+    let (a, b, d) = (lerp(p0, c1, w), lerp(c1, c2, w), lerp(c2, p1, w));
+    let (e, f) = (lerp(a, b, w), lerp(b, d, w));
+    Some(AffineKey::from_array(lerp(e, f, w)))
+}
+
+/// The infinity norm (largest row sum of magnitudes) of `m`.
+fn norm(m: &DMat3) -> f64 {
+    let t = m.transpose();
+    [t.x_axis, t.y_axis, t.z_axis]
+        .iter()
+        .map(|r| r.abs().element_sum())
+        .fold(0.0, f64::max)
+}
+
+/// The largest coordinate magnitude of `v`.
+fn largest(v: DVec3) -> f64 {
+    v.abs().max_element()
+}
+
+/// Rounds `x` up to an `f32` at least as large (`INFINITY` for NaN).
+fn up(x: f64) -> f32 {
+    let y = x as f32;
+    if f64::from(y) >= x {
+        y
+    } else {
+        libm::nextafterf(y, f32::INFINITY)
+    }
+}
+
+/// One moving object seen from its rest pose: MB triangles `first..first + count` (in that order
+/// the triangles of its rest pose) under the affine keys `first_key..first_key + keys`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// Its first MB triangle.
+    pub first: u32,
+    /// Its number of MB triangles.
+    pub count: u32,
+    /// Its first affine key.
+    pub first_key: u32,
+    /// Its number of keys (those of its MB triangles).
+    pub keys: u32,
+    /// The box that holds it at every time, grown by a margin for the clip's rounding.
+    pub bounds: Aabb,
+    /// The largest coordinate magnitude of its keys and control points.
+    pub world: f32,
+    /// How far its interpolated vertices can be from the affine path.
+    pub error: f32,
+    /// The largest coordinate magnitude of its rest pose.
+    pub extent: f32,
+    /// How far from each triangle its rest-pose grid lists it.
+    pub pad: f32,
+}
+
+impl Frame {
+    /// The frame of MB triangles `first..first + rest.len()` of `motion`, whose rest pose is
+    /// `rest` under the affine `keys`, or `None` if they do not describe those triangles (a
+    /// different vertex order or key count, keys further from `A_k v + b_k` than the pad allows),
+    /// or if the map is too badly conditioned at some time of the frame for rays to be carried
+    /// through it. `first_key` is where `keys` will lie in the keys' slice.
+    pub fn measure(
+        motion: &Motion,
+        first: u32,
+        rest: &[Triangle],
+        keys: &[AffineKey],
+        first_key: u32,
+    ) -> Option<Frame> {
+        let count = u32::try_from(rest.len()).ok()?;
+        let n = keys.len();
+        if count == 0 || n < 2 {
+            return None;
+        }
+        let extent = rest
+            .iter()
+            .flat_map(|t| t.v)
+            .map(|v| f64::from(v.abs().max_element()))
+            .fold(0.0, f64::max);
+        if !(extent > 0.0 && extent.is_finite()) {
+            return None;
+        }
+        let pad = extent * PAD;
+        let (mut key_error, mut world) = (0.0f64, 0.0f64);
+        let mut bounds = Aabb::EMPTY;
+        for (j, local) in rest.iter().enumerate() {
+            let i = first.checked_add(j as u32)?;
+            let p = motion.parts(i)?;
+            if p.keys.len() != n {
+                return None;
+            }
+            for (key, affine) in p.keys.iter().zip(keys) {
+                for (v, l) in key.v.iter().zip(&local.v) {
+                    let v = v.as_dvec3();
+                    key_error = key_error.max(largest(v - affine.apply(l.as_dvec3())));
+                    world = world.max(largest(v));
+                }
+            }
+            for c in p.segments.iter().flat_map(|s| s.inner.iter().flatten()) {
+                world = world.max(f64::from(c.abs().max_element()));
+            }
+            bounds = bounds.union(motion.bounds(i)?);
+        }
+        let error = 2.0 * key_error + ROUNDINGS * EPS * world;
+        // The origin term of a ray that starts inside the object's reach.
+        let near = ROUNDINGS * EPS * 2.0 * world;
+        for q in 0..=CHECKS {
+            let a = affine_at(keys, q as f32 / CHECKS as f32)?;
+            let inv = a.linear.inverse();
+            let conditioned = norm(&a.linear) * norm(&inv) <= MAX_CONDITION;
+            if !(conditioned && norm(&inv) * (error + near) <= pad / 2.0) {
+                return None;
+            }
+        }
+        let margin = Vec3::splat(up((world + 1.0) * ROUNDINGS * EPS));
+        Some(Frame {
+            first,
+            count,
+            first_key,
+            keys: n as u32,
+            bounds: Aabb::new(bounds.min - margin, bounds.max + margin),
+            world: up(world),
+            error: up(error),
+            extent: up(extent),
+            pad: pad as f32,
+        })
+    }
+
+    /// `ray` carried into the rest pose at its time through `keys` (this frame's), with the
+    /// same interval, time and culling, if every hit it can have on this object lies within the
+    /// pad of the rest-pose triangle (see the module's account); `None` otherwise.
+    pub fn carry(&self, keys: &[AffineKey], ray: &Ray) -> Option<Ray> {
+        self.carry_bounded(keys, ray)
+            .and_then(|(local, bound)| (bound <= f64::from(self.pad)).then_some(local))
+    }
+
+    /// `ray` carried into the rest pose at its time through `keys`, and a bound on how far,
+    /// at the parameter of any hit the ray has on this object, the carried ray's point lies
+    /// from the hit triangle's rest pose; `None` for a map that cannot be inverted safely.
+    pub fn carry_bounded(&self, keys: &[AffineKey], ray: &Ray) -> Option<(Ray, f64)> {
+        let a = affine_at(keys, ray.time)?;
+        let inv = a.linear.inverse();
+        let (n, n_inv) = (norm(&a.linear), norm(&inv));
+        if !(n * n_inv <= MAX_CONDITION) {
+            return None;
+        }
+        let o = ray.origin.as_dvec3();
+        let origin = inv * (o - a.shift);
+        let dir = inv * ray.dir.as_dvec3();
+        let local = Ray {
+            origin: origin.as_vec3(),
+            dir: dir.as_vec3(),
+            ..*ray
+        };
+        if !(local.origin.is_finite() && local.dir.is_finite()) || local.dir == Vec3::ZERO {
+            return None;
+        }
+        let world_error =
+            f64::from(self.error) + ROUNDINGS * EPS * (largest(o) + f64::from(self.world));
+        let reach = largest(origin) + f64::from(self.extent) + f64::from(self.pad);
+        let local_error = n_inv * world_error + ROUNDINGS * EPS * reach + n * n_inv * 1e-12 * reach;
+        Some((local, local_error))
+    }
+}
+
+/// The rest poses of moving objects, each with its grid, over caller-owned storage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frames<'a> {
+    frames: &'a [Frame],
+    keys: &'a [AffineKey],
+    grids: crate::grid::GridParts<'a>,
+}
+
+impl<'a> Frames<'a> {
+    /// No frames.
+    pub const EMPTY: Frames<'static> = Frames {
+        frames: &[],
+        keys: &[],
+        grids: crate::grid::GridParts::EMPTY,
+    };
+
+    /// Frame `j` of `frames` with its keys in `keys` and its rest-pose grid `grids.grid(j)`.
+    pub fn new(
+        frames: &'a [Frame],
+        keys: &'a [AffineKey],
+        grids: crate::grid::GridParts<'a>,
+    ) -> Self {
+        Self {
+            frames,
+            keys,
+            grids,
+        }
+    }
+
+    /// The frames.
+    pub fn frames(&self) -> &'a [Frame] {
+        self.frames
+    }
+
+    /// The number of frames.
+    pub fn len(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.frames.is_empty()
+    }
+
+    /// Bytes of storage: frames, keys and grids.
+    pub fn bytes(&self) -> usize {
+        core::mem::size_of_val(self.frames) + core::mem::size_of_val(self.keys) + self.grids.bytes()
+    }
+
+    /// The closest hit of `ray` among the framed MB triangles behind `prims` if it beats `best`;
+    /// otherwise `best`.
+    pub fn closest_with<I: Intersector>(
+        &self,
+        prims: &mut I,
+        ray: &Ray,
+        mut best: Option<Hit>,
+    ) -> Option<Hit> {
+        for (j, frame) in self.frames.iter().enumerate() {
+            let Some(keys) = self.meets(frame, ray) else {
+                continue;
+            };
+            let mut mapped = Mapped::new(prims, frame, ray);
+            best = match frame.carry(keys, ray) {
+                Some(local) => self.grids.grid(j).closest_with(&mut mapped, &local, best),
+                None => crate::brute::closest_with(&mut mapped, ray, best),
+            };
+        }
+        best
+    }
+
+    /// Whether `ray` hits any of the framed MB triangles behind `prims`.
+    pub fn any_with<I: Intersector>(&self, prims: &mut I, ray: &Ray) -> bool {
+        self.frames.iter().enumerate().any(|(j, frame)| {
+            let Some(keys) = self.meets(frame, ray) else {
+                return false;
+            };
+            let mut mapped = Mapped::new(prims, frame, ray);
+            match frame.carry(keys, ray) {
+                Some(local) => self.grids.grid(j).any_with(&mut mapped, &local),
+                None => crate::brute::any_with(&mut mapped, ray),
+            }
+        })
+    }
+
+    /// The keys of `frame` if `ray` meets its box.
+    #[inline]
+    fn meets(&self, frame: &Frame, ray: &Ray) -> Option<&'a [AffineKey]> {
+        frame.bounds.clip(ray)?;
+        let k = frame.first_key as usize;
+        self.keys.get(k..k.checked_add(frame.keys as usize)?)
+    }
+}
+
+/// A frame's triangles as an [`Intersector`] for its rest-pose walk: rest-pose triangle `r` is
+/// MB triangle `first + r`, tested by the world ray at the walk's interval.
+struct Mapped<'p, I: Intersector> {
+    prims: &'p mut I,
+    world: ShearedRay,
+    first: u32,
+    count: u32,
+}
+
+impl<'p, I: Intersector> Mapped<'p, I> {
+    fn new(prims: &'p mut I, frame: &Frame, ray: &Ray) -> Self {
+        Self {
+            prims,
+            world: ShearedRay::new(ray),
+            first: frame.first,
+            count: frame.count,
+        }
+    }
+}
+
+impl<I: Intersector> Intersector for Mapped<'_, I> {
+    #[inline]
+    fn intersect(&mut self, ray: &ShearedRay, r: u32) -> Option<Hit> {
+        if r >= self.count {
+            return None;
+        }
+        let world = self.world.with_tmax(ray.tmax());
+        self.prims.intersect(&world, self.first.wrapping_add(r))
+    }
+
+    fn count(&self) -> usize {
+        self.count as usize
+    }
+}
+
+/// Rest-pose triangles listed in every cell within `pad` of them (in each coordinate).
+#[derive(Clone, Copy, Debug)]
+pub struct Padded<'a> {
+    /// The rest pose.
+    pub triangles: &'a [Triangle],
+    /// How far from each triangle it is listed.
+    pub pad: f32,
+}
+
+impl Listing for Padded<'_> {
+    type Shape = Triangle;
+
+    fn count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    fn bounds(&self, i: u32) -> Option<Aabb> {
+        let b = self.triangles.bounds(i)?;
+        let pad = Vec3::splat(self.pad);
+        Some(Aabb::new(b.min - pad, b.max + pad))
+    }
+
+    fn shape(&self, i: u32) -> Option<(Aabb, Triangle)> {
+        Some((self.bounds(i)?, *self.triangles.get(i as usize)?))
+    }
+
+    fn overlaps(&self, tri: &Triangle, centre: Vec3, half: Vec3) -> bool {
+        // A point within `pad` of the box `centre ± half` lies in the box grown by `pad`.
+        crate::overlap::triangle_box(&tri.v, centre, half + Vec3::splat(self.pad))
+    }
+}
+
+/// Primitives of `inner` outside the frames `hidden` (sorted by first triangle): what the
+/// world-space grids list once the framed objects have grids of their own.
+#[derive(Clone, Copy, Debug)]
+pub struct Unframed<'a, L: ?Sized> {
+    /// All the primitives.
+    pub inner: &'a L,
+    /// The frames whose triangles are left out.
+    pub hidden: &'a [Frame],
+}
+
+impl<L: Listing + ?Sized> Unframed<'_, L> {
+    fn framed(&self, i: u32) -> bool {
+        let k = self.hidden.partition_point(|f| f.first <= i);
+        k.checked_sub(1)
+            .and_then(|k| self.hidden.get(k))
+            .is_some_and(|f| i - f.first < f.count)
+    }
+}
+
+impl<L: Listing + ?Sized> Listing for Unframed<'_, L> {
+    type Shape = L::Shape;
+
+    fn count(&self) -> usize {
+        self.inner.count()
+    }
+
+    fn bounds(&self, i: u32) -> Option<Aabb> {
+        if self.framed(i) {
+            return None;
+        }
+        self.inner.bounds(i)
+    }
+
+    fn shape(&self, i: u32) -> Option<(Aabb, L::Shape)> {
+        if self.framed(i) {
+            return None;
+        }
+        self.inner.shape(i)
+    }
+
+    fn overlaps(&self, shape: &L::Shape, centre: Vec3, half: Vec3) -> bool {
+        self.inner.overlaps(shape, centre, half)
+    }
+}
