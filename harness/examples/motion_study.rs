@@ -1,7 +1,8 @@
 //! What motion blur costs: the Stanford bunny moving over a floor, rendered with its motion and
 //! frozen at mid-frame (the same scene, static), for small and large motion, rigid and deforming:
-//! with one moving grid over the whole frame and with the time slabs the motion asks for (the
-//! default), and with the slabs the whole-motion sphere alone and neither sphere (the ablation).
+//! with one moving grid over the whole frame, with the time slabs the motion asks for, and with
+//! the default (objects keyed by whole transforms walked in their rest pose, the rest in slabs),
+//! and with the default the whole-motion sphere alone and neither sphere (the ablation).
 //! Prints a Markdown table of median render times (each variant timed in turn, round after round,
 //! so that the machine's drift hits all alike), the grid build times (one build each), the MB
 //! test counters and the memory of geometry and grids against the static scene's.
@@ -111,17 +112,19 @@ fn build_grids(built: &Built) -> (Accels, f64) {
 /// Bytes the scene's geometry and grids hold.
 fn bytes(built: &Built, accels: &Accels) -> usize {
     let m = fuji_harness::stats::Memory::of(built, accels);
-    m.triangles + m.shading + m.motion + m.grid + m.motion_grid
+    m.triangles + m.shading + m.motion + m.grid + m.motion_grid + m.rest_pose_grids
 }
 
 /// Build time against the triangle count for a fixed motion: an icosphere of radius 1 moving by
 /// half its radius over the frame, subdivided 4 to 7 times (5,120 to 327,680 triangles), with one
-/// moving grid and with time slabs.
+/// moving grid, with time slabs, and walked in its rest pose (the default).
 fn scaling() {
     println!(
-        "| triangles | static build (ms) | one grid: build (ms) | ns per triangle | refs per MB triangle | time slabs | build (ms) | ns per triangle | refs per MB triangle |"
+        "| triangles | static build (ms) | one grid: build (ms) | ns per triangle | refs per MB triangle | time slabs | build (ms) | ns per triangle | refs per MB triangle | rest pose: build (ms) | ns per triangle | refs per MB triangle |"
     );
-    println!("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!(
+        "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+    );
     for subdivisions in 4..=7 {
         let text = |object: &str| {
             format!(
@@ -135,18 +138,21 @@ fn scaling() {
         ));
         let n = moving.motion.triangles.len();
         let (_, frozen_build) = build_grids(&frozen);
+        let (posed_grids, posed_build) = build_grids(&moving);
+        moving.rest_poses = false;
         let (slab_grids, slab_build) = build_grids(&moving);
         moving.time_slabs = Some(1);
         let (one_grids, one_build) = build_grids(&moving);
         let refs = |a: &Accels| {
-            a.motion_grid
-                .as_ref()
-                .map_or(0.0, |g| g.stats(n).refs_per_triangle)
+            let count = |g: &Option<fuji_harness::accel::BuiltGrid>| {
+                g.as_ref().map_or(0, |g| g.stats(n).refs)
+            };
+            (count(&a.motion_grid) + count(&a.rest_pose_grids)) as f64 / n as f64
         };
         let slabs = slab_grids.motion_grid.as_ref().map_or(1, |g| g.slabs());
         let per = |s: f64| s * 1e9 / n as f64;
         println!(
-            "| {n} | {:.1} | {:.0} | {:.0} | {:.1} | {slabs} | {:.0} | {:.0} | {:.1} |",
+            "| {n} | {:.1} | {:.0} | {:.0} | {:.1} | {slabs} | {:.0} | {:.0} | {:.1} | {:.1} | {:.0} | {:.1} |",
             frozen_build * 1e3,
             one_build * 1e3,
             per(one_build),
@@ -154,6 +160,9 @@ fn scaling() {
             slab_build * 1e3,
             per(slab_build),
             refs(&slab_grids),
+            posed_build * 1e3,
+            per(posed_build),
+            refs(&posed_grids),
         );
     }
 }
@@ -181,68 +190,74 @@ fn main() {
         ("twist 200 deg/unit (large)", twist(200.0)),
     ];
     println!(
-        "| motion | static render (s) | one grid: render | build static / moving (s) | refs per MB triangle | MB tests per camera ray | time slabs | render | build (s) | refs per MB triangle | MB tests per camera ray | memory (x static) | whole sphere only / no sphere |"
+        "| motion | static render (s) / build (s) | one grid: render / build (s) | refs per MB triangle | time slabs | render / build (s) | refs per MB triangle | rest poses | render / build (s) (x static build) | refs per MB triangle | MB tests per camera ray | memory (x static) | whole sphere only / no sphere |"
     );
     println!(
         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
     );
     for (name, motion) in cases.into_iter().filter(|(n, _)| n.contains(&only)) {
-        let mut moving = load(scene(&motion));
-        let frozen = moving.posed(0.5).expect("posed");
+        let posed = load(scene(&motion));
+        let frozen = posed.posed(0.5).expect("posed");
         let (frozen_grids, frozen_build) = build_grids(&frozen);
-        let (slab_grids, slab_build) = build_grids(&moving);
+        let (posed_grids, posed_build) = build_grids(&posed);
+        let mut slabbed = posed.clone();
+        slabbed.rest_poses = false;
+        let (slab_grids, slab_build) = build_grids(&slabbed);
         let slabs = slab_grids.motion_grid.as_ref().map_or(1, |g| g.slabs());
-        let mut one = moving.clone();
+        let mut one = slabbed.clone();
         one.time_slabs = Some(1);
         let (one_grids, one_build) = build_grids(&one);
-        moving.time_slabs = None;
+        let n = posed.motion.triangles.len();
         let refs = |a: &Accels| {
-            a.motion_grid.as_ref().map_or(0.0, |g| {
-                g.stats(moving.motion.triangles.len()).refs_per_triangle
-            })
+            let count = |g: &Option<fuji_harness::accel::BuiltGrid>| {
+                g.as_ref().map_or(0, |g| g.stats(n).refs)
+            };
+            (count(&a.motion_grid) + count(&a.rest_pose_grids)) as f64 / n as f64
         };
         let frozen_scene = frozen_grids.scene(&frozen).expect("scene");
         let one_scene = one_grids.scene(&one).expect("scene");
-        let slab_scene = slab_grids.scene(&moving).expect("scene");
-        let variants: [(&Scene, Stages); 5] = [
+        let slab_scene = slab_grids.scene(&slabbed).expect("scene");
+        let posed_scene = posed_grids.scene(&posed).expect("scene");
+        let variants: [(&Scene, Stages); 6] = [
             (&frozen_scene, Stages::ALL),
             (&one_scene, Stages::ALL),
             (&slab_scene, Stages::ALL),
-            (&slab_scene, whole_only),
-            (&slab_scene, Stages::NONE),
+            (&posed_scene, Stages::ALL),
+            (&posed_scene, whole_only),
+            (&posed_scene, Stages::NONE),
         ];
         let mut times = vec![Vec::new(); variants.len()];
-        let mut stats = [MotionStats::default(); 2];
+        let mut stats = MotionStats::default();
         for _ in 0..rounds {
             for (i, (scene, st)) in variants.iter().enumerate() {
                 let (t, s) = time(scene, *st);
                 times[i].push(t);
-                if i == 1 || i == 2 {
-                    stats[i - 1] = s;
+                if i == 3 {
+                    stats = s;
                 }
             }
         }
         let t: Vec<f64> = times.into_iter().map(median).collect();
-        let camera =
-            f64::from(moving.settings.width * moving.settings.height * moving.settings.spp);
+        let camera = f64::from(posed.settings.width * posed.settings.height * posed.settings.spp);
         println!(
-            "| {name} | {:.3} | {:.3} ({:.2}x) | {:.3} / {:.3} | {:.1} | {:.1} | {slabs} | {:.3} ({:.2}x) | {:.3} ({:.1}x) | {:.1} | {:.1} | {:.2} | {:.2}x / {:.2}x |",
+            "| {name} | {:.3} / {:.3} | {:.2}x / {:.2} | {:.1} | {slabs} | {:.2}x / {:.2} | {:.1} | {} | **{:.2}x** / {:.2} ({:.1}x) | {:.1} | {:.1} | {:.2} | {:.2}x / {:.2}x |",
             t[0],
-            t[1],
-            t[1] / t[0],
             frozen_build,
+            t[1] / t[0],
             one_build,
             refs(&one_grids),
-            stats[0].tests as f64 / camera,
-            t[2],
             t[2] / t[0],
             slab_build,
-            slab_build / frozen_build,
             refs(&slab_grids),
-            stats[1].tests as f64 / camera,
-            bytes(&moving, &slab_grids) as f64 / bytes(&frozen, &frozen_grids) as f64,
+            posed_grids.frames.len(),
             t[3] / t[0],
+            posed_build,
+            posed_build / frozen_build,
+            refs(&posed_grids),
+            stats.tests as f64 / camera,
+            bytes(&posed, &posed_grids) as f64 / bytes(&frozen, &frozen_grids) as f64,
             t[4] / t[0],
+            t[5] / t[0],
         );
     }
 }

@@ -6,10 +6,13 @@ use crate::busy;
 use crate::error::{Error, Result};
 use crate::memory::{self, Budget};
 use crate::photons::BuiltPhotons;
-use fuji_kernel::accel::Accel;
+use fuji_kernel::accel::{Accel, Framed, Rest};
 use fuji_kernel::grid::MAX_SLABS;
-use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan, GridSizes, TimeSlabs};
-use fuji_kernel::motion::{Motion, Window, slabs_for};
+use fuji_kernel::grid::{
+    Cell, Grid, GridLevel, GridParams, GridParts, GridPlan, GridSizes, TimeSlabs,
+};
+use fuji_kernel::motion::frame::{Padded, Unframed};
+use fuji_kernel::motion::{Frame, Frames, Motion, Window, slabs_for_where};
 use fuji_kernel::primitives::Listing;
 use fuji_kernel::scene::Scene;
 use fuji_kernel::triangle::Triangle;
@@ -95,10 +98,28 @@ impl BuiltGrid {
         name: &str,
         budget: Budget,
     ) -> Result<Self> {
+        Self::build_unframed(motion, &[], shutter, slabs, params, name, budget)
+    }
+
+    /// [`build_slabs_within`](Self::build_slabs_within) over the MB triangles outside the
+    /// frames `hidden` (which have grids of their own).
+    pub fn build_unframed(
+        motion: &Motion,
+        hidden: &[Frame],
+        shutter: [f32; 2],
+        slabs: u32,
+        params: &GridParams,
+        name: &str,
+        budget: Budget,
+    ) -> Result<Self> {
         // One slab of the whole frame is the grid of the whole frame; a shorter shutter (an
         // instant, say) gets its one slab.
         if slabs <= 1 && shutter[0] <= 0.0 && shutter[1] >= 1.0 {
-            return Self::build_within(motion, params, name, budget);
+            let unframed = Unframed {
+                inner: motion,
+                hidden,
+            };
+            return Self::build_within(&unframed, params, name, budget);
         }
         let slabs = slabs.max(1);
         let windows: Vec<Window> = (0..slabs)
@@ -107,8 +128,35 @@ impl BuiltGrid {
                 Window::new(motion, from, to)
             })
             .collect();
-        let parts: Vec<&Window> = windows.iter().collect();
+        let unframed: Vec<Unframed<Window>> = windows
+            .iter()
+            .map(|inner| Unframed { inner, hidden })
+            .collect();
+        let parts: Vec<&Unframed<Window>> = unframed.iter().collect();
         Self::build_parts(&parts, shutter, params, name, budget)
+    }
+
+    /// One grid per frame over its rest triangles, each listed within the frame's pad, laid out
+    /// one after another: counted and filled on all threads, within `budget`.
+    pub fn build_rest_poses(
+        frames: &[(Frame, &[Triangle])],
+        params: &GridParams,
+        budget: Budget,
+    ) -> Result<Self> {
+        let padded: Vec<Padded> = frames
+            .iter()
+            .map(|(f, rest)| Padded {
+                triangles: rest,
+                pad: f.pad,
+            })
+            .collect();
+        let parts: Vec<&Padded> = padded.iter().collect();
+        Self::build_parts(&parts, [0.0, 1.0], params, "the rest poses' grids", budget)
+    }
+
+    /// The grids of the rest poses, for traversal.
+    pub fn parts(&self) -> GridParts<'_> {
+        GridParts::new(&self.levels, &self.cells, &self.refs, &self.ends)
     }
 
     /// A grid over each of `parts`, laid out one after another: counted on all threads (each
@@ -308,8 +356,12 @@ fn storage_bytes(levels: usize, cells: usize, refs: usize) -> u64 {
 pub struct Accels {
     /// The grid over the static triangles.
     pub static_grid: Option<BuiltGrid>,
-    /// The grid over the MB triangles.
+    /// The grid over the MB triangles (those outside the frames, when there are frames).
     pub motion_grid: Option<BuiltGrid>,
+    /// The moving objects walked in their rest pose.
+    pub frames: Vec<Frame>,
+    /// Their rest poses' grids, one per frame.
+    pub rest_pose_grids: Option<BuiltGrid>,
     /// The photon maps (empty when the scene asks for none).
     pub photons: BuiltPhotons,
 }
@@ -335,24 +387,49 @@ impl Accels {
             let budget = budget.with(static_grid.bytes_held());
             accels.static_grid = Some(static_grid);
             if !motion.is_empty() {
-                let what = format!(
-                    "building the grid over {} moving triangles",
-                    built.motion.triangles.len()
-                );
-                let shutter = built.camera.shutter();
-                let slabs = built
-                    .time_slabs
-                    .unwrap_or_else(|| slabs_for(&motion, shutter, MAX_SLABS));
-                accels.motion_grid = Some(busy::step(show, &what, || {
-                    BuiltGrid::build_slabs_within(
-                        &motion,
-                        shutter,
-                        slabs,
-                        &built.grid,
-                        "the moving grid",
-                        budget,
-                    )
-                })?);
+                let start = Instant::now();
+                let frames = if built.rest_poses {
+                    built.motion.frames(&motion)
+                } else {
+                    Vec::new()
+                };
+                let measure_ms = start.elapsed().as_secs_f64() * 1e3;
+                let mut budget = budget;
+                if !frames.is_empty() {
+                    let what = format!("building the grids of {} rest poses", frames.len());
+                    let mut grids = busy::step(show, &what, || {
+                        BuiltGrid::build_rest_poses(&frames, &built.grid, budget)
+                    })?;
+                    grids.count_ms += measure_ms;
+                    budget = budget.with(grids.bytes_held());
+                    accels.rest_pose_grids = Some(grids);
+                    accels.frames = frames.iter().map(|(f, _)| *f).collect();
+                }
+                let hidden = accels.frames.as_slice();
+                let framed: u64 = hidden.iter().map(|f| u64::from(f.count)).sum();
+                let others = built.motion.triangles.len() as u64 - framed.min(motion.len() as u64);
+                if others > 0 {
+                    let what = format!("building the grid over {others} moving triangles");
+                    let shutter = built.camera.shutter();
+                    let listed = Unframed {
+                        inner: &motion,
+                        hidden,
+                    };
+                    let slabs = built.time_slabs.unwrap_or_else(|| {
+                        slabs_for_where(&motion, shutter, MAX_SLABS, |i| !listed.framed(i))
+                    });
+                    accels.motion_grid = Some(busy::step(show, &what, || {
+                        BuiltGrid::build_unframed(
+                            &motion,
+                            hidden,
+                            shutter,
+                            slabs,
+                            &built.grid,
+                            "the moving grid",
+                            budget,
+                        )
+                    })?);
+                }
             }
         }
         if built.photons.count > 0 {
@@ -371,16 +448,31 @@ impl Accels {
     /// photons).
     pub fn build_ms(&self) -> (f64, Option<f64>, f64) {
         let grid_ms = |g: &BuiltGrid| g.count_ms + g.fill_ms;
+        let moving = match (&self.motion_grid, &self.rest_pose_grids) {
+            (None, None) => None,
+            (a, b) => Some(a.as_ref().map_or(0.0, grid_ms) + b.as_ref().map_or(0.0, grid_ms)),
+        };
         (
             self.static_grid.as_ref().map_or(0.0, grid_ms),
-            self.motion_grid.as_ref().map(grid_ms),
+            moving,
             self.photons.trace_ms + self.photons.build_ms + self.photons.irradiance_ms,
         )
     }
 
     fn traced<'a>(&'a self, built: &'a Built) -> Result<Scene<'a>> {
         let of = |g: &'a Option<BuiltGrid>| g.as_ref().map_or(Accel::Brute, BuiltGrid::accel);
-        built.scene_with(of(&self.static_grid), of(&self.motion_grid))
+        let moving = match &self.rest_pose_grids {
+            Some(grids) => Accel::Framed(Framed {
+                frames: Frames::new(&self.frames, &built.motion.affine, grids.parts()),
+                rest: match of(&self.motion_grid) {
+                    Accel::Grid(grid) => Rest::Grid(grid),
+                    Accel::Slabs(slabs) => Rest::Slabs(slabs),
+                    _ => Rest::Nothing,
+                },
+            }),
+            None => of(&self.motion_grid),
+        };
+        built.scene_with(of(&self.static_grid), moving)
     }
 
     /// The kernel's scene of `built` traced with these accelerators and lit also by the photon

@@ -99,6 +99,8 @@ pub struct GridDef {
     pub density: Positive,
     /// Slabs of the shutter the moving triangles get a grid each for.
     pub time_slabs: TimeSlabsDef,
+    /// Whether objects keyed by whole transforms get a grid of their rest pose.
+    pub rest_poses: bool,
 }
 
 impl Default for GridDef {
@@ -106,6 +108,7 @@ impl Default for GridDef {
         Self {
             density: Positive(1.0),
             time_slabs: TimeSlabsDef::Auto,
+            rest_poses: true,
         }
     }
 }

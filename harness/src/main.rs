@@ -561,11 +561,7 @@ fn run_render(args: &RenderArgs) -> Result<()> {
                 .static_grid
                 .as_ref()
                 .map(|g| g.stats(built.triangles.len())),
-            motion: MotionReport::new(
-                scene.motion(),
-                accels.motion_grid.as_ref(),
-                ray_stats.motion,
-            ),
+            motion: MotionReport::new(scene.motion(), &accels, ray_stats.motion),
             photons: PhotonReport::new(&accels.photons),
             memory: Memory::of(&built, &accels),
             rays,

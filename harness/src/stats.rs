@@ -1,6 +1,6 @@
 //! The `--stats` report: what a render did and how long each phase took, as JSON.
 
-use crate::accel::{BuiltGrid, GridStats};
+use crate::accel::{Accels, BuiltGrid, GridStats};
 use fuji_kernel::motion::{Motion, MotionStats};
 use fuji_kernel::photon_tracing::PhotonStats;
 use fuji_kernel::stats::RayStats;
@@ -194,8 +194,12 @@ pub struct MotionReport {
     pub triangles: usize,
     /// Bytes of their keys, key normals, segment bounds and spheres.
     pub bytes: usize,
-    /// The grid over them, when one was built.
+    /// The grid over them (those not walked in a rest pose), when one was built.
     pub grid: Option<GridStats>,
+    /// Moving objects walked in their rest pose.
+    pub rest_poses: usize,
+    /// Their grids (one after another), when there are any.
+    pub rest_pose_grids: Option<GridStats>,
     /// Ray–MB-triangle tests.
     pub tests: u64,
     /// Tests rejected by the whole-motion sphere.
@@ -210,11 +214,17 @@ pub struct MotionReport {
 
 impl MotionReport {
     /// The report of `motion`, or `None` when nothing moves.
-    pub fn new(motion: &Motion, grid: Option<&BuiltGrid>, stats: MotionStats) -> Option<Self> {
+    pub fn new(motion: &Motion, accels: &Accels, stats: MotionStats) -> Option<Self> {
+        let framed: usize = accels.frames.iter().map(|f| f.count as usize).sum();
         (!motion.is_empty()).then(|| Self {
             triangles: motion.len(),
             bytes: motion.bytes(),
-            grid: grid.map(|g| g.stats(motion.len())),
+            grid: accels
+                .motion_grid
+                .as_ref()
+                .map(|g| g.stats(motion.len() - framed.min(motion.len()))),
+            rest_poses: accels.frames.len(),
+            rest_pose_grids: accels.rest_pose_grids.as_ref().map(|g| g.stats(framed)),
             tests: stats.tests,
             rejected_by_whole_sphere: stats.rejected_whole,
             rejected_by_sphere_at_time: stats.rejected_at_time,
@@ -239,6 +249,8 @@ pub struct Memory {
     pub grid: usize,
     /// The grid over the MB triangles (0 without motion).
     pub motion_grid: usize,
+    /// The grids of moving objects' rest poses and what carries rays into them (0 without).
+    pub rest_pose_grids: usize,
     /// Both photon maps (0 without photons).
     pub photons: usize,
     /// The linear RGB frame.
@@ -262,6 +274,10 @@ impl Memory {
                 + std::mem::size_of_val(m.spans.as_slice()),
             grid: grid(&accels.static_grid),
             motion_grid: grid(&accels.motion_grid),
+            rest_pose_grids: grid(&accels.rest_pose_grids)
+                + std::mem::size_of_val(accels.frames.as_slice())
+                + std::mem::size_of_val(m.affine.as_slice())
+                + std::mem::size_of_val(m.rest.as_slice()),
             photons: accels.photons.bytes(),
             frame: built.settings.width as usize * built.settings.height as usize * 12,
         }

@@ -168,7 +168,10 @@ fn motion_renders_do_not_depend_on_threads() {
 fn time_slabs_change_no_bit() {
     let src = golden("motion_translate");
     let with_slabs = |slabs: &str| {
-        let text = format!("[grid]\ntime_slabs = {slabs}\n\n{}", src.text);
+        let text = format!(
+            "[grid]\ntime_slabs = {slabs}\nrest_poses = false\n\n{}",
+            src.text
+        );
         build(&with_text(&src, text)).unwrap()
     };
     let auto = with_slabs("\"auto\"");
@@ -197,6 +200,55 @@ fn time_slabs_change_no_bit() {
     assert!(storage(1) == storage(3));
 }
 
+/// `[grid] rest_poses` changes no bit on any moving golden: objects keyed by whole transforms
+/// are walked in their rest pose (the translated ball, the spinning propeller, the ball on its
+/// arc), the twisting mesh is not; and the rest poses' grids are the same bytes whatever the
+/// thread count that builds them.
+#[test]
+fn rest_poses_change_no_bit() {
+    for (name, framed) in [
+        ("motion_translate", true),
+        ("motion_spin", true),
+        ("motion_mixed", true),
+        ("motion_deform", false),
+    ] {
+        let src = golden(name);
+        let with = |on: bool| {
+            let text = format!("[grid]\nrest_poses = {on}\n\n{}", src.text);
+            build(&with_text(&src, text)).unwrap()
+        };
+        let (on, off) = (with(true), with(false));
+        assert_eq!(
+            !Accels::build(&on, true).unwrap().frames.is_empty(),
+            framed,
+            "{name}"
+        );
+        assert!(
+            bits(&render_built(&on, Some(2))) == bits(&render_built(&off, Some(2))),
+            "{name}"
+        );
+    }
+    let built = build(&golden("motion_mixed")).unwrap();
+    let storage = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let accels = Accels::build(&built, true).unwrap();
+            let (l, c, r, e) = accels.rest_pose_grids.as_ref().unwrap().storage();
+            (
+                l.to_vec(),
+                c.to_vec(),
+                r.to_vec(),
+                e.to_vec(),
+                accels.frames,
+            )
+        })
+    };
+    assert!(storage(1) == storage(3));
+}
+
 #[test]
 fn static_scenes_pay_nothing_for_motion() {
     let built = build(&golden("shadows")).unwrap();
@@ -213,17 +265,25 @@ fn static_scenes_pay_nothing_for_motion() {
     let accels_g = Accels::build(&glass, true).unwrap();
     let (_, g) = render::render(&accels_g.scene(&glass).unwrap(), &Options::default()).unwrap();
     assert!(g.refraction > 0 && g.motion == Default::default());
-    // A moving scene counts its tests.
-    let built = build(&golden("motion_translate")).unwrap();
-    let accels = Accels::build(&built, true).unwrap();
-    let (_, stats) = render::render(&accels.scene(&built).unwrap(), &Options::default()).unwrap();
-    let m = stats.motion;
-    assert!(m.tests > 0 && m.rejected_whole > 0 && m.rejected_at_time > 0 && m.missed > 0);
-    assert!(m.hits() > 0);
-    assert_eq!(
-        m.rejected_whole + m.rejected_at_time + m.missed + m.hits(),
-        m.tests
-    );
+    // A moving scene counts its tests. In the world-space grid every stage rejects some; walked
+    // in its rest pose, the ball is only tested where rays pass near it at their time, which the
+    // whole-motion sphere cannot refuse.
+    let src = golden("motion_translate");
+    for rest_poses in [false, true] {
+        let text = format!("[grid]\nrest_poses = {rest_poses}\n\n{}", src.text);
+        let built = build(&with_text(&src, text)).unwrap();
+        let accels = Accels::build(&built, true).unwrap();
+        assert_eq!(accels.frames.len(), usize::from(rest_poses));
+        let scene = accels.scene(&built).unwrap();
+        let (_, stats) = render::render(&scene, &Options::default()).unwrap();
+        let m = stats.motion;
+        assert!(m.tests > 0 && m.rejected_at_time > 0 && m.missed > 0 && m.hits() > 0);
+        assert_eq!(m.rejected_whole > 0, !rest_poses, "{m:?}");
+        assert_eq!(
+            m.rejected_whole + m.rejected_at_time + m.missed + m.hits(),
+            m.tests
+        );
+    }
 }
 
 fn scratch_dir(name: &str) -> PathBuf {

@@ -34,6 +34,9 @@ pub struct Built {
     /// Slabs of the shutter the moving triangles get a grid each for; `None`: from the motion's
     /// size.
     pub time_slabs: Option<u32>,
+    /// Whether moving objects keyed by whole transforms are walked in their rest pose
+    /// ([`fuji_kernel::motion::frame`]); the image is the same either way.
+    pub rest_poses: bool,
     /// Photon maps to build.
     pub photons: PhotonSettings,
     /// Moving triangles; scene triangle `triangles.len() + i` is MB triangle `i`.

@@ -8,7 +8,7 @@ use crate::format::{self, ObjectDef, Shape, TransformDef};
 use crate::memory::{self, Budget};
 use crate::mesh::{self, Mesh};
 use fuji_kernel::Vec3;
-use fuji_kernel::motion::{MAX_KEYS, spans_for};
+use fuji_kernel::motion::{AffineKey, MAX_KEYS, spans_for};
 use fuji_kernel::normals::vertex_normals;
 use fuji_kernel::scene::Shading;
 use fuji_kernel::shapes;
@@ -56,6 +56,21 @@ pub(super) fn bytes_held(
     memory::bytes_of::<Triangle>(triangles.capacity())
         .saturating_add(memory::bytes_of::<Shading>(shading.capacity()))
         .saturating_add(motion.bytes_held())
+}
+
+/// The affine maps of transform keys and whether they all mirror space (their triangles are then
+/// wound the other way round), or `None` if only some do.
+fn posed_keys(keys: &[TransformDef]) -> Option<(Vec<AffineKey>, bool)> {
+    let transforms: Vec<Transform> = keys
+        .iter()
+        .map(|tf| Transform::from_srt(vec3(tf.scale.0), vec3(tf.rotate.0), vec3(tf.translate.0)))
+        .collect::<std::result::Result<_, _>>()
+        .ok()?;
+    let flips = transforms.first()?.flips_winding();
+    transforms
+        .iter()
+        .all(|t| t.flips_winding() == flips)
+        .then(|| (transforms.iter().map(Transform::affine).collect(), flips))
 }
 
 static IDENTITY: TransformDef = TransformDef {
@@ -285,7 +300,33 @@ impl Geometry {
             return Ok(());
         }
         self.count(first.triangles.len() * keys.len(), src, list_span.clone())?;
-        self.add_moving(&keys, held, src, list_span)
+        // Keys that are whole transforms of one pose: that pose, for a grid that moves with it.
+        let rest = match &m.transforms {
+            Some(ts) => {
+                let mut g = Geometry::within(held.limit.saturating_sub(held.used));
+                let pose = Pose {
+                    transform: &IDENTITY,
+                    mesh: object.path.as_ref(),
+                    twist: None,
+                };
+                g.add_pose(object, &pose, material, src)?;
+                held = held.with(g.bytes_held());
+                posed_keys(ts.get_ref()).map(|(affine, flips)| {
+                    let mut rest = g.triangles;
+                    if flips {
+                        rest.iter_mut().for_each(|t| t.v.swap(1, 2));
+                    }
+                    (affine, rest)
+                })
+            }
+            None => None,
+        };
+        let first_moving = self.motion.triangles.len();
+        self.add_moving(&keys, held, src, list_span)?;
+        if let Some((affine, rest)) = rest {
+            self.motion.push_posed(first_moving, &affine, &rest)?;
+        }
+        Ok(())
     }
 
     /// Appends one MB triangle per triangle of `keys` (the object's geometry at each key), within

@@ -17,7 +17,7 @@ mod overrides;
 mod source;
 
 pub use built::Built;
-pub use motion::MotionParts;
+pub use motion::{MotionParts, PosedObject};
 pub use overrides::Overrides;
 pub use source::Source;
 
@@ -262,6 +262,7 @@ pub fn build_within(
             crate::format::TimeSlabsDef::Auto => None,
             crate::format::TimeSlabsDef::Count(n) => Some(n),
         },
+        rest_poses: file.grid.rest_poses,
         motion: geometry.motion,
         photons: PhotonSettings {
             count: file.photons.count.0,

@@ -3,7 +3,9 @@
 use crate::error::{Error, Result};
 use crate::memory;
 use fuji_kernel::Vec3;
-use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, Sphere, bound_motion};
+use fuji_kernel::motion::{
+    AffineKey, Frame, Motion, MotionTriangle, Segment, Span, Sphere, bound_motion,
+};
 use fuji_kernel::triangle::Triangle;
 
 /// The moving triangles of a scene, in the slices the kernel's [`Motion`] borrows.
@@ -19,6 +21,28 @@ pub struct MotionParts {
     pub segments: Vec<Segment>,
     /// Span bounds, each MB triangle's consecutive.
     pub spans: Vec<Span>,
+    /// The moving objects keyed by whole transforms, which may be walked in their rest pose.
+    pub posed: Vec<PosedObject>,
+    /// Their affine keys, each object's consecutive.
+    pub affine: Vec<AffineKey>,
+    /// Their rest poses, each object's triangles consecutive, in the order of its MB triangles.
+    pub rest: Vec<Triangle>,
+}
+
+/// A moving object keyed by whole transforms: its MB triangles `first..first + count` are its
+/// rest triangles `first_rest..` under its affine keys `first_key..first_key + keys`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PosedObject {
+    /// Its first MB triangle.
+    pub first: u32,
+    /// Its MB triangles.
+    pub count: u32,
+    /// Its first affine key.
+    pub first_key: u32,
+    /// Its keys.
+    pub keys: u32,
+    /// Its first rest triangle.
+    pub first_rest: u32,
 }
 
 impl MotionParts {
@@ -41,6 +65,53 @@ impl MotionParts {
             .saturating_add(memory::bytes_of::<[Vec3; 3]>(self.normals.capacity()))
             .saturating_add(memory::bytes_of::<Segment>(self.segments.capacity()))
             .saturating_add(memory::bytes_of::<Span>(self.spans.capacity()))
+            .saturating_add(memory::bytes_of::<PosedObject>(self.posed.capacity()))
+            .saturating_add(memory::bytes_of::<AffineKey>(self.affine.capacity()))
+            .saturating_add(memory::bytes_of::<Triangle>(self.rest.capacity()))
+    }
+
+    /// Records that the MB triangles from `first` on are `rest` under `keys`.
+    pub fn push_posed(
+        &mut self,
+        first: usize,
+        keys: &[AffineKey],
+        rest: &[Triangle],
+    ) -> Result<()> {
+        let too_many = |_| Error::Render("too many moving triangles".to_string());
+        let object = PosedObject {
+            first: u32::try_from(first).map_err(too_many)?,
+            count: u32::try_from(rest.len()).map_err(too_many)?,
+            first_key: u32::try_from(self.affine.len()).map_err(too_many)?,
+            keys: u32::try_from(keys.len()).map_err(too_many)?,
+            first_rest: u32::try_from(self.rest.len()).map_err(too_many)?,
+        };
+        let short = |_| Error::Render("cannot allocate the moving triangles".to_string());
+        self.rest.try_reserve_exact(rest.len()).map_err(short)?;
+        self.affine.try_reserve_exact(keys.len()).map_err(short)?;
+        self.posed.try_reserve(1).map_err(short)?;
+        self.rest.extend_from_slice(rest);
+        self.affine.extend_from_slice(keys);
+        self.posed.push(object);
+        Ok(())
+    }
+
+    /// The frames of the posed objects that can be walked in their rest pose
+    /// ([`Frame::measure`]), each with its rest triangles.
+    pub fn frames(&self, motion: &Motion) -> Vec<(Frame, &[Triangle])> {
+        self.posed
+            .iter()
+            .filter_map(|o| {
+                let rest = self
+                    .rest
+                    .get(o.first_rest as usize..)?
+                    .get(..o.count as usize)?;
+                let keys = self
+                    .affine
+                    .get(o.first_key as usize..)?
+                    .get(..o.keys as usize)?;
+                Frame::measure(motion, o.first, rest, keys, o.first_key).map(|f| (f, rest))
+            })
+            .collect()
     }
 
     /// Makes room for `count` more MB triangles of `keys` keys and `spans` spans in all, or says

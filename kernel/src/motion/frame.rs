@@ -448,7 +448,8 @@ pub struct Unframed<'a, L: ?Sized> {
 }
 
 impl<L: Listing + ?Sized> Unframed<'_, L> {
-    fn framed(&self, i: u32) -> bool {
+    /// Whether primitive `i` belongs to one of the hidden frames.
+    pub fn framed(&self, i: u32) -> bool {
         let k = self.hidden.partition_point(|f| f.first <= i);
         k.checked_sub(1)
             .and_then(|k| self.hidden.get(k))

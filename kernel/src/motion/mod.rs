@@ -41,7 +41,7 @@ pub mod window;
 
 pub use bound::{MAX_SPANS, Segment, Span, Sphere, bound_motion, spans_for};
 pub use frame::{AffineKey, Frame, Frames};
-pub use window::{SIZES_PER_SLAB, Window, slabs_for};
+pub use window::{SIZES_PER_SLAB, Window, slabs_for, slabs_for_where};
 
 use crate::aabb::Aabb;
 use crate::ray::Ray;

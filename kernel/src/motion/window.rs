@@ -254,13 +254,26 @@ pub const SIZES_PER_SLAB: f64 = 2.0;
 /// which its MB triangles travel, on average, at most [`SIZES_PER_SLAB`] of their own size
 /// (their longest edge) during one, up to `max`; 1 (one grid over the whole frame) for motion
 /// that small, an empty or instantaneous interval, and no moving geometry.
-pub fn slabs_for(motion: &Motion, [from, to]: [f32; 2], max: u32) -> u32 {
+pub fn slabs_for(motion: &Motion, shutter: [f32; 2], max: u32) -> u32 {
+    slabs_for_where(motion, shutter, max, |_| true)
+}
+
+/// [`slabs_for`] counting only the MB triangles `i` for which `keep(i)` holds (1 for none).
+pub fn slabs_for_where(
+    motion: &Motion,
+    [from, to]: [f32; 2],
+    max: u32,
+    keep: impl Fn(u32) -> bool,
+) -> u32 {
     if !(to > from) || motion.is_empty() {
         return 1;
     }
     let window = Window::new(motion, from, to);
     let (mut sum, mut count) = (0.0f64, 0u32);
     for i in 0..u32::try_from(motion.len()).unwrap_or(u32::MAX) {
+        if !keep(i) {
+            continue;
+        }
         let Some(p) = motion.parts(i) else {
             continue;
         };
