@@ -343,6 +343,29 @@ impl BuiltGrid {
     }
 }
 
+/// Twice the largest coordinate any ray of `built` can start from: its triangles at every key
+/// (and the control points that hold their paths), the camera's lens and the lights.
+fn reach(built: &Built) -> f32 {
+    let m = &built.motion;
+    let points = built
+        .triangles
+        .iter()
+        .chain(&m.keys)
+        .flat_map(|t| t.v)
+        .chain(
+            m.segments
+                .iter()
+                .flat_map(|s| s.inner.into_iter().flatten()),
+        )
+        .map(|v| v.abs().max_element());
+    let camera = built.camera.position().abs().max_element() + built.camera.lens_radius();
+    let lights = built
+        .lights
+        .iter()
+        .map(|l| l.position.abs().max_element() + l.radius);
+    2.0 * points.chain(lights).fold(camera, f32::max)
+}
+
 /// The bytes of a grid's storage of `levels` levels, `cells` cells and `refs` references.
 fn storage_bytes(levels: usize, cells: usize, refs: usize) -> u64 {
     memory::bytes_of::<GridLevel>(levels)
@@ -389,7 +412,7 @@ impl Accels {
             if !motion.is_empty() {
                 let start = Instant::now();
                 let frames = if built.rest_poses {
-                    built.motion.frames(&motion)
+                    built.motion.frames(&motion, reach(built))
                 } else {
                     Vec::new()
                 };
@@ -463,7 +486,12 @@ impl Accels {
         let of = |g: &'a Option<BuiltGrid>| g.as_ref().map_or(Accel::Brute, BuiltGrid::accel);
         let moving = match &self.rest_pose_grids {
             Some(grids) => Accel::Framed(Framed {
-                frames: Frames::new(&self.frames, &built.motion.affine, grids.parts()),
+                frames: Frames::new(
+                    &self.frames,
+                    &built.motion.affine,
+                    &built.motion.rest,
+                    grids.parts(),
+                ),
                 rest: match of(&self.motion_grid) {
                     Accel::Grid(grid) => Rest::Grid(grid),
                     Accel::Slabs(slabs) => Rest::Slabs(slabs),

@@ -172,6 +172,15 @@ impl Camera {
         self.position
     }
 
+    /// The lens radius (0 for a pinhole).
+    pub fn lens_radius(&self) -> f32 {
+        if self.has_lens() {
+            self.lens_radius
+        } else {
+            0.0
+        }
+    }
+
     /// The shutter interval `[open, close]`.
     pub fn shutter(&self) -> [f32; 2] {
         self.shutter

@@ -246,6 +246,42 @@ impl ShearedRay {
         })
     }
 
+    /// Whether the ray's line may pass within `margin` (in every coordinate) of `tri`: `false`
+    /// only when no point of the line is that close. The shear maps the line to its axis and a
+    /// cube of half-width `margin` around a point of the triangle into a square of half-width
+    /// `2 margin` around its image (the shear factors are at most 1), so each edge function of
+    /// the projected triangle may fall short of its sign by `2 margin` times the edge's extent;
+    /// `f32` rounding of the coordinates and products is allowed for on top.
+    #[inline]
+    pub fn passes_near(&self, tri: &Triangle, margin: f32) -> bool {
+        let a = self.axes.permute(tri.v[0] - self.origin);
+        let b = self.axes.permute(tri.v[1] - self.origin);
+        let c = self.axes.permute(tri.v[2] - self.origin);
+        let (ax, ay) = (a.x - self.sx * a.z, a.y - self.sy * a.z);
+        let (bx, by) = (b.x - self.sx * b.z, b.y - self.sy * b.z);
+        let (cx, cy) = (c.x - self.sx * c.z, c.y - self.sy * c.z);
+        let u = cx * by - cy * bx;
+        let v = ax * cy - ay * cx;
+        let w = bx * ay - by * ax;
+        // Coordinates, with the rounding of the differences and the shear (a few units in the
+        // last place of each).
+        let size = a.abs().max(b.abs()).max(c.abs()).element_sum();
+        let reach = 2.0 * margin + 8.0 * f32::EPSILON * size;
+        let slack = 16.0 * f32::EPSILON * size * size;
+        let edge = |px: f32, py: f32, qx: f32, qy: f32| {
+            1.5 * reach * ((px - qx).abs() + (py - qy).abs()) + slack
+        };
+        let (mu, mv, mw) = (
+            edge(bx, by, cx, cy),
+            edge(cx, cy, ax, ay),
+            edge(ax, ay, bx, by),
+        );
+        // Written so that NaN passes.
+        let below = u < -mu || v < -mv || w < -mw;
+        let above = u > mu || v > mv || w > mw;
+        !(below && above)
+    }
+
     /// The ray's interval end, for shrinking by a closer hit.
     pub fn tmax(&self) -> f32 {
         self.tmax

@@ -10,7 +10,7 @@ use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
 use fuji_kernel::shapes::{icosphere_len, icosphere_triangle};
 use fuji_kernel::transform::Transform;
-use fuji_kernel::triangle::Triangle;
+use fuji_kernel::triangle::{ShearedRay, Triangle};
 use glam::{DVec3, Vec3};
 use proptest::prelude::*;
 
@@ -127,6 +127,7 @@ struct World {
     frames: Vec<Frame>,
     keys: Vec<AffineKey>,
     rests: Vec<Vec<Triangle>>,
+    all_rest: Vec<Triangle>,
     size: f32,
 }
 
@@ -159,25 +160,30 @@ impl World {
         }
         let store = Store::of(&lists);
         let motion = store.motion();
-        let (mut frames, mut keys, mut rests) = (vec![], vec![], vec![]);
-        for (o, &first) in objects.iter().zip(&firsts) {
-            let affine = o.affine();
-            if let Some(f) = Frame::measure(&motion, first, &o.rest, &affine, keys.len() as u32) {
-                frames.push(f);
-                keys.extend(affine);
-                rests.push(o.rest.clone());
-            }
-        }
         let (lo, hi) = store.keys.iter().flat_map(|t| t.v).fold(
             (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
             |(lo, hi), v| (lo.min(v), hi.max(v)),
         );
         let size = (hi - lo).max_element();
+        let (mut frames, mut keys, mut rests) = (vec![], vec![], vec![]);
+        let mut all_rest = Vec::new();
+        for (o, &first) in objects.iter().zip(&firsts) {
+            let affine = o.affine();
+            let reach = 3.0 * size;
+            let (k, r) = (keys.len() as u32, all_rest.len() as u32);
+            if let Some(f) = Frame::measure(&motion, first, &o.rest, &affine, k, r, reach) {
+                frames.push(f);
+                keys.extend(affine);
+                rests.push(o.rest.clone());
+                all_rest.extend_from_slice(&o.rest);
+            }
+        }
         Self {
             store,
             frames,
             keys,
             rests,
+            all_rest,
             size,
         }
     }
@@ -282,6 +288,7 @@ fn frames_equal_the_oracle() {
             let frames = Frames::new(
                 &world.frames,
                 &world.keys,
+                &world.all_rest,
                 GridParts::new(&levels, &cells, &refs, &ends),
             );
             let unframed = Unframed {
@@ -362,8 +369,10 @@ fn the_affine_path_is_the_vertices_path() {
         .unwrap();
 }
 
-/// Keys that are not the rest pose's images get no frame; nor does a map that collapses space
-/// during the frame (half a turn between two keys passes through a flat matrix).
+/// A rest pose a little off its keys' images gets a pad wide enough to hold the difference;
+/// one further off than a pad can usefully hold gets no frame, nor does one listed in another
+/// vertex order, nor a map that collapses space during the frame (half a turn between two keys
+/// passes through a flat matrix). The pad grows with the reach of the rays it serves.
 #[test]
 fn frames_are_refused_when_they_would_be_wrong() {
     let rest: Vec<Triangle> = (0..icosphere_len(1).unwrap())
@@ -378,22 +387,96 @@ fn frames_are_refused_when_they_would_be_wrong() {
     assert_eq!(world.frames.len(), 1);
     let motion = world.store.motion();
     let affine = object.affine();
-    let moved: Vec<Triangle> = rest
-        .iter()
-        .map(|t| Triangle {
-            v: t.v.map(|v| v + Vec3::splat(1e-3)),
-        })
-        .collect();
-    assert_eq!(Frame::measure(&motion, 0, &moved, &affine, 0), None);
+    let moved = |d: f32| -> Vec<Triangle> {
+        rest.iter()
+            .map(|t| Triangle {
+                v: t.v.map(|v| v + Vec3::splat(d)),
+            })
+            .collect()
+    };
+    let exact = Frame::measure(&motion, 0, &rest, &affine, 0, 0, 10.0).unwrap();
+    let near = Frame::measure(&motion, 0, &moved(1e-3), &affine, 0, 0, 10.0).unwrap();
+    assert!(
+        exact.pad < 1e-3 && near.pad >= 4e-3,
+        "{} {}",
+        exact.pad,
+        near.pad
+    );
+    assert_eq!(
+        Frame::measure(&motion, 0, &moved(0.1), &affine, 0, 0, 10.0),
+        None
+    );
+    let far = Frame::measure(&motion, 0, &rest, &affine, 0, 0, 1e3).unwrap();
+    assert!(far.pad > exact.pad * 50.0, "{} {}", far.pad, exact.pad);
     let shuffled: Vec<Triangle> = rest
         .iter()
         .map(|t| Triangle::new(t.v[1], t.v[2], t.v[0]))
         .collect();
-    assert_eq!(Frame::measure(&motion, 0, &shuffled, &affine, 0), None);
-    assert_eq!(Frame::measure(&motion, 0, &rest, &affine[..1], 0), None);
+    assert_eq!(
+        Frame::measure(&motion, 0, &shuffled, &affine, 0, 0, 10.0),
+        None
+    );
+    assert_eq!(
+        Frame::measure(&motion, 0, &rest, &affine[..1], 0, 0, 10.0),
+        None
+    );
     let flat = Object {
         rest,
         keys: vec![tf(0.0, 0.0).unwrap(), tf(180.0, 0.0).unwrap()],
     };
     assert!(World::new(&[flat], &[]).frames.is_empty());
+}
+
+/// The prefilter never refuses a line that passes within the margin of the triangle: lines
+/// through points of the triangle (vertices and edges too) moved by up to the margin in each
+/// coordinate, or not at all, at scales 1, 1e-4 and 1e4; and it does refuse lines that pass
+/// far from it.
+#[test]
+fn passes_near_never_refuses_a_close_line() {
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
+        failure_persistence: None,
+        ..ProptestConfig::with_cases(256)
+    });
+    let refused = std::cell::Cell::new(0u32);
+    runner
+        .run(
+            &(
+                (v3(1.0), v3(1.0), v3(1.0)),
+                prop_oneof![
+                    (0.0f32..1.0, 0.0f32..1.0),
+                    (0.0f32..1.0).prop_map(|t| (0.0, t)),
+                    (0.0f32..1.0).prop_map(|s| (s, 1.0 - s)),
+                    Just((0.0, 0.0)),
+                    Just((1.0, 0.0)),
+                ],
+                v3(1.0),
+                v3(3.0),
+                prop_oneof![Just(1.0f32), Just(1e-4), Just(1e4)],
+                prop_oneof![Just(0.0f32), Just(1e-6), Just(1e-3), Just(0.1)],
+            ),
+            |((a, b, c), (s, t), offset, from, scale, margin)| {
+                let tri = Triangle::new(a * scale, b * scale, c * scale);
+                let (s, t) = if s + t > 1.0 {
+                    (1.0 - s, 1.0 - t)
+                } else {
+                    (s, t)
+                };
+                let q = tri.v[0] + (tri.v[1] - tri.v[0]) * s + (tri.v[2] - tri.v[0]) * t;
+                let m = margin * scale;
+                let target = q + offset * m;
+                let origin = target + from * scale;
+                let near = ShearedRay::new(&Ray::new(origin, target - origin));
+                prop_assert!(near.passes_near(&tri, m), "{tri:?} {origin} {target} {m}");
+                let away = target + (from.cross(offset) + Vec3::splat(0.5)) * scale * 4.0;
+                let far = ShearedRay::new(&Ray::new(away + from * scale, -from * scale));
+                refused.set(refused.get() + u32::from(!far.passes_near(&tri, m)));
+                Ok(())
+            },
+        )
+        .unwrap();
+    assert!(
+        refused.get() > 64,
+        "only {} far lines refused",
+        refused.get()
+    );
 }

@@ -96,8 +96,9 @@ impl MotionParts {
     }
 
     /// The frames of the posed objects that can be walked in their rest pose
-    /// ([`Frame::measure`]), each with its rest triangles.
-    pub fn frames(&self, motion: &Motion) -> Vec<(Frame, &[Triangle])> {
+    /// ([`Frame::measure`], for rays from within `reach` in every coordinate), each with its
+    /// rest triangles.
+    pub fn frames(&self, motion: &Motion, reach: f32) -> Vec<(Frame, &[Triangle])> {
         self.posed
             .iter()
             .filter_map(|o| {
@@ -109,7 +110,16 @@ impl MotionParts {
                     .affine
                     .get(o.first_key as usize..)?
                     .get(..o.keys as usize)?;
-                Frame::measure(motion, o.first, rest, keys, o.first_key).map(|f| (f, rest))
+                Frame::measure(
+                    motion,
+                    o.first,
+                    rest,
+                    keys,
+                    o.first_key,
+                    o.first_rest,
+                    reach,
+                )
+                .map(|f| (f, rest))
             })
             .collect()
     }

@@ -22,9 +22,10 @@
 //! - both carried through `A(t)^-1` (its infinity norm), plus the rounding of the carried ray
 //!   and of its walk in the rest pose.
 //!
-//! Each is bounded with a margin (16 units in the last place where a handful suffice). A
-//! ray for which the bound does not hold (a nearly singular `A(t)`, an origin very far away) is
-//! tested against the object's triangles one by one, which is never wrong. An object whose
+//! Each is bounded with a margin (16 units in the last place where a handful suffice), and the
+//! pad is a few times the bound for rays from anywhere within the scene's reach. A ray for which
+//! the bound does not hold (an origin much further away, a nearly singular `A(t)`) is tested
+//! against the object's triangles one by one, which is never wrong. An object whose
 //! affine keys turn out not to describe its triangles, or whose map is badly conditioned
 //! somewhere in the frame, gets no frame at all ([`Frame::measure`]) and stays in the world-space
 //! grids.
@@ -42,8 +43,11 @@ const EPS: f64 = f32::EPSILON as f64 / 2.0;
 /// The margin, in units of [`EPS`], on every rounding the pad must absorb.
 const ROUNDINGS: f64 = 16.0;
 
-/// The pad of a rest-pose grid, as a fraction of the rest pose's largest coordinate.
-const PAD: f64 = 1.0 / 512.0;
+/// The least pad of a rest-pose grid, as a fraction of the rest pose's largest coordinate.
+const MIN_PAD: f64 = 1.0 / 65536.0;
+
+/// How many times the largest error of a ray from within the scene's reach the pad holds.
+const PAD_MARGIN: f64 = 4.0;
 
 /// The largest condition number of `A(t)` a ray is carried through.
 const MAX_CONDITION: f64 = 1e6;
@@ -120,6 +124,38 @@ pub fn affine_at(keys: &[AffineKey], time: f32) -> Option<AffineKey> {
     Some(AffineKey::from_array(lerp(e, f, w)))
 }
 
+/// What bounds how far, in the rest pose, the carried ray's point at the parameter of a hit can
+/// be from the hit triangle.
+struct Bound {
+    /// The norm of `A(t)`.
+    n: f64,
+    /// The norm of `A(t)^-1`.
+    n_inv: f64,
+    /// How far the interpolated vertices can be from the affine path.
+    error: f64,
+    /// The largest coordinate of the object over the frame.
+    world: f64,
+    /// The largest coordinate of the ray's origin.
+    origin: f64,
+    /// The largest coordinate of the carried ray's origin.
+    local: f64,
+    /// The largest coordinate of the rest pose.
+    extent: f64,
+    /// The rest pose's pad.
+    pad: f64,
+}
+
+impl Bound {
+    /// The world error (the vertices' against the affine path, and the hit's rounding at
+    /// coordinates up to `origin + world` from the ray's origin) through `A(t)^-1`, plus the
+    /// rounding of the carried ray at points up to `extent + pad` and of the inverse itself.
+    fn value(&self) -> f64 {
+        let world_error = self.error + ROUNDINGS * EPS * (self.origin + self.world);
+        let reach = self.local + self.extent + self.pad;
+        self.n_inv * world_error + ROUNDINGS * EPS * reach + self.n * self.n_inv * 1e-12 * reach
+    }
+}
+
 /// The infinity norm (largest row sum of magnitudes) of `m`.
 fn norm(m: &DMat3) -> f64 {
     let t = m.transpose();
@@ -156,6 +192,8 @@ pub struct Frame {
     pub first_key: u32,
     /// Its number of keys (those of its MB triangles).
     pub keys: u32,
+    /// Its first rest triangle.
+    pub first_rest: u32,
     /// The box that holds it at every time, grown by a margin for the clip's rounding.
     pub bounds: Aabb,
     /// The largest coordinate magnitude of its keys and control points.
@@ -173,13 +211,21 @@ impl Frame {
     /// `rest` under the affine `keys`, or `None` if they do not describe those triangles (a
     /// different vertex order or key count, keys further from `A_k v + b_k` than the pad allows),
     /// or if the map is too badly conditioned at some time of the frame for rays to be carried
-    /// through it. `first_key` is where `keys` will lie in the keys' slice.
+    /// through it. `first_key` and `first_rest` are where `keys` and `rest` will lie in the
+    /// slices of keys and rest triangles.
+    ///
+    /// The pad is sized for rays whose origins lie within `reach` in every coordinate (the
+    /// scene's extent and the camera's): [`PAD_MARGIN`] times their largest error at any of
+    /// [`CHECKS`] times of the frame, and at least [`MIN_PAD`] of the rest pose's extent. Rays
+    /// from further away may be tested one triangle after another.
     pub fn measure(
         motion: &Motion,
         first: u32,
         rest: &[Triangle],
         keys: &[AffineKey],
         first_key: u32,
+        first_rest: u32,
+        reach: f32,
     ) -> Option<Frame> {
         let count = u32::try_from(rest.len()).ok()?;
         let n = keys.len();
@@ -194,7 +240,6 @@ impl Frame {
         if !(extent > 0.0 && extent.is_finite()) {
             return None;
         }
-        let pad = extent * PAD;
         let (mut key_error, mut world) = (0.0f64, 0.0f64);
         let mut bounds = Aabb::EMPTY;
         for (j, local) in rest.iter().enumerate() {
@@ -216,15 +261,34 @@ impl Frame {
             bounds = bounds.union(motion.bounds(i)?);
         }
         let error = 2.0 * key_error + ROUNDINGS * EPS * world;
-        // The origin term of a ray that starts inside the object's reach.
-        let near = ROUNDINGS * EPS * 2.0 * world;
+        let reach = f64::from(reach).max(world);
+        if !reach.is_finite() {
+            return None;
+        }
+        let mut worst = 0.0f64;
         for q in 0..=CHECKS {
             let a = affine_at(keys, q as f32 / CHECKS as f32)?;
             let inv = a.linear.inverse();
-            let conditioned = norm(&a.linear) * norm(&inv) <= MAX_CONDITION;
-            if !(conditioned && norm(&inv) * (error + near) <= pad / 2.0) {
+            let (n, n_inv) = (norm(&a.linear), norm(&inv));
+            if !(n * n_inv <= MAX_CONDITION) {
                 return None;
             }
+            let at = Bound {
+                n,
+                n_inv,
+                error,
+                world,
+                origin: reach,
+                local: n_inv * (reach + largest(a.shift)),
+                extent,
+                pad: 0.0,
+            };
+            worst = worst.max(at.value());
+        }
+        let pad = (worst * PAD_MARGIN).max(extent * MIN_PAD);
+        // A pad beyond a tenth of the rest pose lists every triangle nearly everywhere.
+        if !(pad <= extent / 10.0) {
+            return None;
         }
         let margin = Vec3::splat(up((world + 1.0) * ROUNDINGS * EPS));
         Some(Frame {
@@ -232,6 +296,7 @@ impl Frame {
             count,
             first_key,
             keys: n as u32,
+            first_rest,
             bounds: Aabb::new(bounds.min - margin, bounds.max + margin),
             world: up(world),
             error: up(error),
@@ -269,11 +334,17 @@ impl Frame {
         if !(local.origin.is_finite() && local.dir.is_finite()) || local.dir == Vec3::ZERO {
             return None;
         }
-        let world_error =
-            f64::from(self.error) + ROUNDINGS * EPS * (largest(o) + f64::from(self.world));
-        let reach = largest(origin) + f64::from(self.extent) + f64::from(self.pad);
-        let local_error = n_inv * world_error + ROUNDINGS * EPS * reach + n * n_inv * 1e-12 * reach;
-        Some((local, local_error))
+        let bound = Bound {
+            n,
+            n_inv,
+            error: f64::from(self.error),
+            world: f64::from(self.world),
+            origin: largest(o),
+            local: largest(origin),
+            extent: f64::from(self.extent),
+            pad: f64::from(self.pad),
+        };
+        Some((local, bound.value()))
     }
 }
 
@@ -282,6 +353,7 @@ impl Frame {
 pub struct Frames<'a> {
     frames: &'a [Frame],
     keys: &'a [AffineKey],
+    rest: &'a [Triangle],
     grids: crate::grid::GridParts<'a>,
 }
 
@@ -290,18 +362,22 @@ impl<'a> Frames<'a> {
     pub const EMPTY: Frames<'static> = Frames {
         frames: &[],
         keys: &[],
+        rest: &[],
         grids: crate::grid::GridParts::EMPTY,
     };
 
-    /// Frame `j` of `frames` with its keys in `keys` and its rest-pose grid `grids.grid(j)`.
+    /// Frame `j` of `frames` with its keys in `keys`, its rest triangles in `rest` and its
+    /// rest-pose grid `grids.grid(j)`.
     pub fn new(
         frames: &'a [Frame],
         keys: &'a [AffineKey],
+        rest: &'a [Triangle],
         grids: crate::grid::GridParts<'a>,
     ) -> Self {
         Self {
             frames,
             keys,
+            rest,
             grids,
         }
     }
@@ -335,13 +411,17 @@ impl<'a> Frames<'a> {
         mut best: Option<Hit>,
     ) -> Option<Hit> {
         for (j, frame) in self.frames.iter().enumerate() {
-            let Some(keys) = self.meets(frame, ray) else {
+            let Some((keys, rest)) = self.meets(frame, ray) else {
                 continue;
             };
-            let mut mapped = Mapped::new(prims, frame, ray);
             best = match frame.carry(keys, ray) {
-                Some(local) => self.grids.grid(j).closest_with(&mut mapped, &local, best),
-                None => crate::brute::closest_with(&mut mapped, ray, best),
+                Some(local) => {
+                    let mut mapped = Mapped::new(prims, frame, ray, Some((rest, frame.pad)));
+                    self.grids.grid(j).closest_with(&mut mapped, &local, best)
+                }
+                None => {
+                    crate::brute::closest_with(&mut Mapped::new(prims, frame, ray, None), ray, best)
+                }
             };
         }
         best
@@ -350,51 +430,75 @@ impl<'a> Frames<'a> {
     /// Whether `ray` hits any of the framed MB triangles behind `prims`.
     pub fn any_with<I: Intersector>(&self, prims: &mut I, ray: &Ray) -> bool {
         self.frames.iter().enumerate().any(|(j, frame)| {
-            let Some(keys) = self.meets(frame, ray) else {
+            let Some((keys, rest)) = self.meets(frame, ray) else {
                 return false;
             };
-            let mut mapped = Mapped::new(prims, frame, ray);
             match frame.carry(keys, ray) {
-                Some(local) => self.grids.grid(j).any_with(&mut mapped, &local),
-                None => crate::brute::any_with(&mut mapped, ray),
+                Some(local) => {
+                    let mut mapped = Mapped::new(prims, frame, ray, Some((rest, frame.pad)));
+                    self.grids.grid(j).any_with(&mut mapped, &local)
+                }
+                None => crate::brute::any_with(&mut Mapped::new(prims, frame, ray, None), ray),
             }
         })
     }
 
-    /// The keys of `frame` if `ray` meets its box.
+    /// The keys and rest triangles of `frame` if `ray` meets its box.
     #[inline]
-    fn meets(&self, frame: &Frame, ray: &Ray) -> Option<&'a [AffineKey]> {
+    fn meets(&self, frame: &Frame, ray: &Ray) -> Option<(&'a [AffineKey], &'a [Triangle])> {
         frame.bounds.clip(ray)?;
         let k = frame.first_key as usize;
-        self.keys.get(k..k.checked_add(frame.keys as usize)?)
+        let r = frame.first_rest as usize;
+        Some((
+            self.keys.get(k..k.checked_add(frame.keys as usize)?)?,
+            self.rest.get(r..r.checked_add(frame.count as usize)?)?,
+        ))
     }
 }
 
-/// A frame's triangles as an [`Intersector`] for its rest-pose walk: rest-pose triangle `r` is
-/// MB triangle `first + r`, tested by the world ray at the walk's interval.
-struct Mapped<'p, I: Intersector> {
+/// A frame's triangles as an [`Intersector`]: rest-pose triangle `r` is MB triangle `first +
+/// r`, tested by the world ray at the interval of the ray it is given. In a rest-pose walk
+/// (`near`: the rest triangles and the pad) the ray it is given is the carried one, and a
+/// triangle whose rest pose the carried line passes further than the pad from cannot be hit
+/// (see the module's account): it is refused before the world test.
+struct Mapped<'p, 'r, I: Intersector> {
     prims: &'p mut I,
     world: ShearedRay,
     first: u32,
     count: u32,
+    near: Option<(&'r [Triangle], f32)>,
 }
 
-impl<'p, I: Intersector> Mapped<'p, I> {
-    fn new(prims: &'p mut I, frame: &Frame, ray: &Ray) -> Self {
+impl<'p, 'r, I: Intersector> Mapped<'p, 'r, I> {
+    fn new(
+        prims: &'p mut I,
+        frame: &Frame,
+        ray: &Ray,
+        near: Option<(&'r [Triangle], f32)>,
+    ) -> Self {
         Self {
             prims,
             world: ShearedRay::new(ray),
             first: frame.first,
             count: frame.count,
+            near,
         }
     }
 }
 
-impl<I: Intersector> Intersector for Mapped<'_, I> {
+impl<I: Intersector> Intersector for Mapped<'_, '_, I> {
     #[inline]
     fn intersect(&mut self, ray: &ShearedRay, r: u32) -> Option<Hit> {
         if r >= self.count {
             return None;
+        }
+        if let Some((rest, pad)) = self.near {
+            if !rest
+                .get(r as usize)
+                .is_some_and(|t| ray.passes_near(t, pad))
+            {
+                return None;
+            }
         }
         let world = self.world.with_tmax(ray.tmax());
         self.prims.intersect(&world, self.first.wrapping_add(r))
