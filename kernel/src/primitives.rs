@@ -32,6 +32,13 @@ pub trait Listing {
 pub trait Intersector {
     /// The hit of the prepared ray with primitive `i`.
     fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit>;
+    /// [`Intersector::intersect`] of a primitive already known to pass near the ray at its
+    /// time (a rest pose's prefilter let it through), so that pre-tests which only bound where
+    /// it may be are not worth their cost: the same hit.
+    #[inline]
+    fn intersect_near(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit> {
+        self.intersect(ray, i)
+    }
     /// How many there are (for a brute-force loop).
     fn count(&self) -> usize;
 }
@@ -156,6 +163,16 @@ impl Intersector for MotionQuery<'_, '_> {
         let tag = self.base.wrapping_add(i);
         self.motion
             .intersect(ray, &sphere, i, tag, self.stages, self.stats)
+    }
+
+    /// Without the sphere stages: a primitive near the ray at its time is inside both spheres
+    /// nearly always.
+    #[inline]
+    fn intersect_near(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit> {
+        let sphere = self.sphere_ray(ray);
+        let tag = self.base.wrapping_add(i);
+        self.motion
+            .intersect(ray, &sphere, i, tag, Stages::NONE, self.stats)
     }
 
     fn count(&self) -> usize {

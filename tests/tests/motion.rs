@@ -266,8 +266,8 @@ fn static_scenes_pay_nothing_for_motion() {
     let (_, g) = render::render(&accels_g.scene(&glass).unwrap(), &Options::default()).unwrap();
     assert!(g.refraction > 0 && g.motion == Default::default());
     // A moving scene counts its tests. In the world-space grid every stage rejects some; walked
-    // in its rest pose, the ball is only tested where rays pass near it at their time, which the
-    // whole-motion sphere cannot refuse.
+    // in its rest pose, the ball is only tested where rays pass near it at their time, and
+    // without spheres.
     let src = golden("motion_translate");
     for rest_poses in [false, true] {
         let text = format!("[grid]\nrest_poses = {rest_poses}\n\n{}", src.text);
@@ -277,8 +277,9 @@ fn static_scenes_pay_nothing_for_motion() {
         let scene = accels.scene(&built).unwrap();
         let (_, stats) = render::render(&scene, &Options::default()).unwrap();
         let m = stats.motion;
-        assert!(m.tests > 0 && m.rejected_at_time > 0 && m.missed > 0 && m.hits() > 0);
+        assert!(m.tests > 0 && m.missed > 0 && m.hits() > 0);
         assert_eq!(m.rejected_whole > 0, !rest_poses, "{m:?}");
+        assert_eq!(m.rejected_at_time > 0, !rest_poses, "{m:?}");
         assert_eq!(
             m.rejected_whole + m.rejected_at_time + m.missed + m.hits(),
             m.tests

@@ -492,16 +492,20 @@ impl<I: Intersector> Intersector for Mapped<'_, '_, I> {
         if r >= self.count {
             return None;
         }
-        if let Some((rest, pad)) = self.near {
-            if !rest
-                .get(r as usize)
-                .is_some_and(|t| ray.passes_near(t, pad))
-            {
-                return None;
-            }
-        }
         let world = self.world.with_tmax(ray.tmax());
-        self.prims.intersect(&world, self.first.wrapping_add(r))
+        let i = self.first.wrapping_add(r);
+        match self.near {
+            Some((rest, pad)) => {
+                if !rest
+                    .get(r as usize)
+                    .is_some_and(|t| ray.passes_near(t, pad))
+                {
+                    return None;
+                }
+                self.prims.intersect_near(&world, i)
+            }
+            None => self.prims.intersect(&world, i),
+        }
     }
 
     fn count(&self) -> usize {
