@@ -404,15 +404,20 @@ impl Accels {
             let motion = built.motion.motion()?;
             let what = format!("building the grid over {} triangles", built.triangles.len());
             let budget = Budget::new(built.max_build_bytes).with(built.bytes_held());
+            let reach = reach(built);
+            let params = GridParams {
+                reach,
+                ..built.grid
+            };
             let static_grid = busy::step(show, &what, || {
-                BuiltGrid::build_within(built.triangles.as_slice(), &built.grid, "the grid", budget)
+                BuiltGrid::build_within(built.triangles.as_slice(), &params, "the grid", budget)
             })?;
             let budget = budget.with(static_grid.bytes_held());
             accels.static_grid = Some(static_grid);
             if !motion.is_empty() {
                 let start = Instant::now();
                 let frames = if built.rest_poses {
-                    built.motion.frames(&motion, reach(built))
+                    built.motion.frames(&motion, reach)
                 } else {
                     Vec::new()
                 };
@@ -420,8 +425,12 @@ impl Accels {
                 let mut budget = budget;
                 if !frames.is_empty() {
                     let what = format!("building the grids of {} rest poses", frames.len());
+                    let local = GridParams {
+                        reach: frames.iter().map(|(f, _)| f.reach).fold(0.0, f32::max),
+                        ..built.grid
+                    };
                     let mut grids = busy::step(show, &what, || {
-                        BuiltGrid::build_rest_poses(&frames, &built.grid, budget)
+                        BuiltGrid::build_rest_poses(&frames, &local, budget)
                     })?;
                     grids.count_ms += measure_ms;
                     budget = budget.with(grids.bytes_held());
@@ -447,7 +456,7 @@ impl Accels {
                             hidden,
                             shutter,
                             slabs,
-                            &built.grid,
+                            &params,
                             "the moving grid",
                             budget,
                         )

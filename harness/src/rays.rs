@@ -287,7 +287,18 @@ pub fn run(
     let set = read_rays(rays_path)?;
     let triangles = load_geometry(geometry)?;
     let start = Instant::now();
-    let grid = BuiltGrid::build(&triangles, &GridParams::DEFAULT)?;
+    // The grid is padded for the farthest origin the rays start from.
+    let reach = set
+        .rays
+        .iter()
+        .filter(|r| traceable(r))
+        .map(|r| r.origin.abs().max_element())
+        .fold(0.0f32, f32::max);
+    let params = GridParams {
+        reach,
+        ..GridParams::DEFAULT
+    };
+    let grid = BuiltGrid::build(&triangles, &params)?;
     let build_ms = start.elapsed().as_secs_f64() * 1e3;
     let start = Instant::now();
     let answers = trace(&grid.grid(), &triangles, &set.rays, any, threads)?;

@@ -537,13 +537,21 @@ fn documented_example_parses() {
     assert!(out.status.success(), "{}", stderr(&out));
 }
 
-/// `--stats` reports moving triangles and what each sphere stage rejected; every
-/// `--motion-stages` gives the same image, and turning a stage off moves its work to the next.
+/// `--stats` reports moving triangles and what each sphere stage rejected in the world-space
+/// grid (`rest_poses = false`); every `--motion-stages` gives the same image, and turning a stage
+/// off moves its work to the next. By default the ball is walked in its rest pose, which the
+/// report says, and the image is the same.
 #[test]
 fn stats_report_motion_stages() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../golden/motion_translate.toml");
-    let scene = scene.to_str().unwrap();
+    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("../golden/motion_translate.toml");
+    let text = std::fs::read_to_string(&golden).unwrap();
+    std::fs::write(
+        dir.path().join("world.toml"),
+        format!("[grid]\nrest_poses = false\n\n{text}"),
+    )
+    .unwrap();
+    let scene = "world.toml";
     let mut images = Vec::new();
     let mut tests = Vec::new();
     for stages in ["all", "whole", "none"] {
@@ -598,6 +606,38 @@ fn stats_report_motion_stages() {
     }
     assert!(images.iter().all(|i| *i == images[0]));
     assert!(tests.iter().all(|t| *t == tests[0]), "{tests:?}");
+    let golden = golden.to_str().unwrap();
+    let args = [
+        "render",
+        golden,
+        "-o",
+        "posed.png",
+        "--width",
+        "24",
+        "--height",
+        "16",
+    ];
+    let out = fuji(
+        dir.path(),
+        &[&args[..], &["--spp", "2", "--stats", "posed.json"]].concat(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("posed.json")).unwrap())
+            .unwrap();
+    let m = &report["motion"];
+    assert_eq!(m["rest_poses"], 1, "{report}");
+    assert!(m["grid"].is_null(), "{report}");
+    assert!(
+        m["rest_pose_grids"]["refs"].as_u64().unwrap() > 0,
+        "{report}"
+    );
+    assert!(
+        report["memory"]["rest_pose_grids"].as_u64().unwrap() > 0,
+        "{report}"
+    );
+    assert_eq!(report["memory"]["motion_grid"], 0, "{report}");
+    assert!(std::fs::read(dir.path().join("posed.png")).unwrap() == images[0]);
     // A static scene has no motion entry.
     let out = fuji(
         dir.path(),

@@ -319,3 +319,60 @@ proptest! {
         }
     }
 }
+
+/// Rays from far away (10 to 10^4 times the size of a small cluster of triangles): the watertight
+/// test rounds at the scale of the origin, far beyond cells sized to the cluster. Walked on a
+/// grid padded for their reach, or tested against every cell of a level whose padding their
+/// rounding exceeds, they find exactly what brute force finds.
+#[test]
+fn far_rays_find_what_brute_force_finds() {
+    for case in 0..24u32 {
+        let s = Stream::new(99, case, 0);
+        let p = |d: u32| Vec3::new(s.uniform(d), s.uniform(d + 1), s.uniform(d + 2)) * 2.0 - 1.0;
+        let centre = p(1) * [0.0f32, 1.0, 100.0][case as usize % 3];
+        let tris: Vec<Triangle> = (0..200)
+            .map(|k| {
+                let a = centre + p(10 + k * 9) * 0.004;
+                Triangle::new(a, a + p(13 + k * 9) * 5e-4, a + p(16 + k * 9) * 5e-4)
+            })
+            .collect();
+        let rays: Vec<Ray> = (0..1000u32)
+            .map(|k| {
+                let r = Stream::new(98, case, k);
+                let q = |d: u32| {
+                    Vec3::new(r.uniform(d), r.uniform(d + 1), r.uniform(d + 2)) * 2.0 - 1.0
+                };
+                let t = &tris[(r.uniform(5) * 200.0) as usize % 200];
+                let target = t.v[(k % 3) as usize];
+                let dist = [10.0f32, 1e2, 1e3, 1e4][(k / 3 % 4) as usize];
+                let origin = target + q(0) * dist;
+                Ray::new(origin, target - origin)
+            })
+            .collect();
+        let far = rays
+            .iter()
+            .map(|r| r.origin.abs().max_element())
+            .fold(0.0, f32::max);
+        for reach in [0.0, far] {
+            let params = GridParams {
+                reach,
+                ..GridParams::DEFAULT
+            };
+            let (levels, cells, refs) = filled_at(&tris, None, &params);
+            let grid = Grid::new(&levels, &cells, &refs);
+            for ray in &rays {
+                let expected = brute::closest_hit(&tris, ray);
+                assert_eq!(
+                    grid.closest_hit(&tris, ray),
+                    expected,
+                    "{ray:?} reach {reach}"
+                );
+                assert_eq!(
+                    grid.any_hit(&tris, ray),
+                    expected.is_some(),
+                    "{ray:?} reach {reach}"
+                );
+            }
+        }
+    }
+}

@@ -49,13 +49,14 @@ fn list<T>(items: &[T], each: impl Fn(&T) -> String) -> String {
 
 fn grid_params(g: &GridParams) -> String {
     format!(
-        "GridParams {{ density: {}, nested_density: {}, max_leaf: {}, max_depth: {}, max_root_resolution: {}, max_nested_resolution: {} }}",
+        "GridParams {{ density: {}, nested_density: {}, max_leaf: {}, max_depth: {}, max_root_resolution: {}, max_nested_resolution: {}, reach: {} }}",
         f(g.density),
         f(g.nested_density),
         g.max_leaf,
         g.max_depth,
         g.max_root_resolution,
-        g.max_nested_resolution
+        g.max_nested_resolution,
+        f(g.reach)
     )
 }
 

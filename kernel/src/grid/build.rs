@@ -91,7 +91,14 @@ impl GridPlan {
         if bounds.is_empty() {
             bounds = Aabb::new(glam::Vec3::ZERO, glam::Vec3::ZERO);
         }
-        let root = GridLevel::new(bounds, live, params.density, params.max_root_resolution, 0);
+        let root = GridLevel::new(
+            bounds,
+            live,
+            params.density,
+            params.max_root_resolution,
+            0,
+            params.reach,
+        );
         Ok(Self {
             root,
             params: GridParams {
@@ -153,6 +160,7 @@ impl GridPlan {
             self.params.nested_density,
             self.params.max_nested_resolution,
             first,
+            self.params.reach,
         )
     }
 

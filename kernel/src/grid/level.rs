@@ -12,10 +12,14 @@
 //!
 //! ## Padding
 //! Cells are filled as if they were larger by [`GridLevel::pad`] on every side: `1e-3` of the
-//! cell's largest side plus `2^-18` of the largest coordinate of the level's box. Both terms are far
-//! above the rounding of a hit point or of a cell boundary (a few units in the last place, about
-//! `2^-22` relative), so a triangle hit anywhere in a cell, as the walk computes cells, is listed
-//! in it.
+//! cell's largest side plus `2^-18` of the largest coordinate of the level's box, plus `2^-20` of
+//! the reach of the rays it serves ([`GridParams::reach`](super::GridParams::reach)), at most a
+//! quarter of a cell. The watertight
+//! test and the walk round a ray's points at the scale of its origin and of the coordinates (a
+//! few units in the last place, about `2^-22` relative, of each): the walk trusts its choice of
+//! cells when `16` units in the last place of both, `2^-20` of their sum, fit in the padding, so
+//! that a triangle hit anywhere in a cell, as the walk computes cells, is listed in it, and tests
+//! every cell of the level otherwise.
 
 use crate::aabb::Aabb;
 use crate::triangle::Triangle;
@@ -53,15 +57,26 @@ impl GridLevel {
     };
 
     /// The level over `bounds` for `n` triangles at `density` cells per triangle, at most
-    /// `max_res` cells per axis and [`MAX_LEVEL_CELLS`] in all.
-    pub fn new(bounds: Aabb, n: u32, density: f32, max_res: u32, first_cell: u32) -> Self {
+    /// `max_res` cells per axis and [`MAX_LEVEL_CELLS`] in all, padded for rays from origins
+    /// within `reach` in every coordinate.
+    pub fn new(
+        bounds: Aabb,
+        n: u32,
+        density: f32,
+        max_res: u32,
+        first_cell: u32,
+        reach: f32,
+    ) -> Self {
         let res = resolution(bounds.extent(), n, density, max_res);
         let extent = bounds.extent().max(Vec3::ZERO);
         let r = Vec3::new(res[0] as f32, res[1] as f32, res[2] as f32);
         let cell = extent / r;
         let inv_cell = Vec3::select(cell.cmpgt(Vec3::ZERO), Vec3::ONE / cell, Vec3::ZERO);
         let magnitude = bounds.min.abs().max(bounds.max.abs()).max_element();
-        let pad = cell.max_element() * 1e-3 + magnitude * (1.0 / 262_144.0);
+        // The reach's share stops at a quarter of a cell, where every triangle would be listed
+        // in ever more cells: rays from further away test the whole level instead.
+        let far = (reach.abs() * (1.0 / 1_048_576.0)).min(cell.max_element() * 0.25);
+        let pad = cell.max_element() * 1e-3 + magnitude * (1.0 / 262_144.0) + far;
         Self {
             bounds,
             res,
@@ -261,7 +276,7 @@ mod tests {
 
     #[test]
     fn indices_clamp() {
-        let l = GridLevel::new(Aabb::new(Vec3::ZERO, Vec3::ONE), 1000, 1.0, 256, 0);
+        let l = GridLevel::new(Aabb::new(Vec3::ZERO, Vec3::ONE), 1000, 1.0, 256, 0, 0.0);
         assert_eq!(l.index(0, -5.0), 0);
         assert_eq!(l.index(0, 0.55), 5);
         assert_eq!(l.index(0, 1.0), 9);

@@ -58,6 +58,11 @@ pub struct GridParams {
     pub max_root_resolution: u32,
     /// Largest resolution of a nested grid per axis.
     pub max_nested_resolution: u32,
+    /// The largest coordinate magnitude of the ray origins the walk must serve: every level's
+    /// padding holds the rounding of a ray from that far ([`GridLevel::pad`]). A ray from
+    /// further away than its level's padding allows is tested against every cell of the level it
+    /// may meet. 0: the levels' own coordinates.
+    pub reach: f32,
 }
 
 impl GridParams {
@@ -69,6 +74,7 @@ impl GridParams {
         max_depth: 1,
         max_root_resolution: 256,
         max_nested_resolution: 64,
+        reach: 0.0,
     };
 
     /// The defaults with both densities scaled by `factor`.

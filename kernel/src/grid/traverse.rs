@@ -124,6 +124,10 @@ impl Grid<'_> {
         if level.res.contains(&0) {
             return Flow::Continue;
         }
+        let rounding = rounding_of(level, ray);
+        if !(rounding <= level.pad) {
+            return self.visit_all(index, level, ray, inv, depth, rounding, visit);
+        }
         let Some((t0, t1)) = clip(&level.padded_bounds(), ray, inv) else {
             return Flow::Continue;
         };
@@ -210,6 +214,60 @@ impl Grid<'_> {
         }
         Flow::Continue
     }
+}
+
+impl Grid<'_> {
+    /// Every cell of level `index` (`level`), in storage order, nested levels walked in turn,
+    /// for a ray whose `rounding` exceeds the level's padding: the cells the walk would choose
+    /// along it could then miss a triangle the test hits. Only the level's box grown by the
+    /// rounding rules the level out. No cell carries an exit parameter, so the closest-hit
+    /// search never stops early.
+    #[allow(clippy::too_many_arguments)]
+    #[cold]
+    fn visit_all<F: FnMut(&Self, &Cell, f32) -> Flow>(
+        &self,
+        index: u32,
+        level: &GridLevel,
+        ray: &Ray,
+        inv: Vec3,
+        depth: u32,
+        rounding: f32,
+        visit: &mut F,
+    ) -> Flow {
+        let grow = Vec3::splat(rounding + level.pad);
+        let grown = Aabb::new(level.bounds.min - grow, level.bounds.max + grow);
+        if clip(&grown, ray, inv).is_none() {
+            return Flow::Continue;
+        }
+        let first = level.first_cell as usize;
+        let count = level.cell_count() as usize;
+        let Some(cells) = self.cells.get(first..first.saturating_add(count)) else {
+            return Flow::Continue;
+        };
+        for cell in cells {
+            let flow = match cell.nested() {
+                Some(child) if depth < MAX_WALK_DEPTH && child != index => {
+                    self.walk(child, ray, inv, depth + 1, visit)
+                }
+                Some(_) => Flow::Continue,
+                None => visit(self, cell, f32::NEG_INFINITY),
+            };
+            if flow == Flow::Stop {
+                return Flow::Stop;
+            }
+        }
+        Flow::Continue
+    }
+}
+
+/// How far, in each coordinate, the watertight test and the walk may place a point of `ray`
+/// inside `level`: both round at the scale of the ray's origin and of the level's coordinates,
+/// a few units in the last place each (16 allowed).
+#[inline]
+fn rounding_of(level: &GridLevel, ray: &Ray) -> f32 {
+    let b = &level.bounds;
+    let magnitude = b.min.abs().max(b.max.abs()).max_element();
+    (ray.origin.abs().max_element() + magnitude) * (8.0 * f32::EPSILON)
 }
 
 /// Where a jump over empty cells took the walk.

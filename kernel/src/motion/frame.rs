@@ -204,6 +204,9 @@ pub struct Frame {
     pub extent: f32,
     /// How far from each triangle its rest-pose grid lists it.
     pub pad: f32,
+    /// The largest coordinate of a ray origin from within the reach it was measured for, carried
+    /// into the rest pose at any of the checked times: the reach its grid's walk is padded for.
+    pub reach: f32,
 }
 
 impl Frame {
@@ -265,7 +268,7 @@ impl Frame {
         if !reach.is_finite() {
             return None;
         }
-        let mut worst = 0.0f64;
+        let (mut worst, mut local_reach) = (0.0f64, 0.0f64);
         for q in 0..=CHECKS {
             let a = affine_at(keys, q as f32 / CHECKS as f32)?;
             let inv = a.linear.inverse();
@@ -273,17 +276,19 @@ impl Frame {
             if !(n * n_inv <= MAX_CONDITION) {
                 return None;
             }
+            let local = n_inv * (reach + largest(a.shift));
             let at = Bound {
                 n,
                 n_inv,
                 error,
                 world,
                 origin: reach,
-                local: n_inv * (reach + largest(a.shift)),
+                local,
                 extent,
                 pad: 0.0,
             };
             worst = worst.max(at.value());
+            local_reach = local_reach.max(local);
         }
         let pad = (worst * PAD_MARGIN).max(extent * MIN_PAD);
         // A pad beyond a tenth of the rest pose lists every triangle nearly everywhere.
@@ -302,6 +307,7 @@ impl Frame {
             error: up(error),
             extent: up(extent),
             pad: pad as f32,
+            reach: up(local_reach),
         })
     }
 
