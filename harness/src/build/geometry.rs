@@ -16,6 +16,7 @@ use fuji_kernel::transform::{self as tf, Transform};
 use fuji_kernel::triangle::Triangle;
 use std::ops::Range;
 use std::path::Path;
+use std::rc::Rc;
 
 /// One pose of an object: its transform, mesh file and twist at one key (or for good).
 pub(super) struct Pose<'o> {
@@ -41,6 +42,11 @@ pub(super) struct Geometry {
     pub(super) warnings: Vec<String>,
     /// The most bytes the geometry may hold ([`Budget`]).
     pub(super) max_bytes: u64,
+    /// The mesh file last read and what it held, kept while one object's keys are built (they
+    /// read the same file at every key).
+    mesh_cache: Option<(std::path::PathBuf, Rc<Mesh>)>,
+    /// Whether to keep the mesh file read in `mesh_cache`.
+    keeps_mesh: bool,
 }
 
 /// The bytes one static triangle takes (its triangle and its shading).
@@ -270,12 +276,16 @@ impl Geometry {
         }
         let mut keys = Vec::with_capacity(poses.len());
         let mut held = self.budget();
+        let mut cache = None;
         for pose in &poses {
             let mut g = Geometry {
                 twist: pose.twist,
+                mesh_cache: cache.take(),
+                keeps_mesh: true,
                 ..Geometry::within(held.limit.saturating_sub(held.used))
             };
             g.add_pose(object, pose, material, src)?;
+            cache = g.mesh_cache.take();
             held = held.with(g.bytes_held());
             if keys
                 .first()
@@ -303,7 +313,11 @@ impl Geometry {
         // Keys that are whole transforms of one pose: that pose, for a grid that moves with it.
         let rest = match &m.transforms {
             Some(ts) => {
-                let mut g = Geometry::within(held.limit.saturating_sub(held.used));
+                let mut g = Geometry {
+                    mesh_cache: cache.take(),
+                    keeps_mesh: true,
+                    ..Geometry::within(held.limit.saturating_sub(held.used))
+                };
                 let pose = Pose {
                     transform: &IDENTITY,
                     mesh: object.path.as_ref(),
@@ -438,11 +452,21 @@ impl Geometry {
                     return Err(src.at(shape_span, "a mesh needs `path`, the OBJ file"));
                 };
                 let path = src.dir.join(rel.get_ref());
-                let mesh = mesh::load(&path).map_err(|message| Error::Mesh {
-                    scene: src.path.clone(),
-                    mesh: path.clone(),
-                    message,
-                })?;
+                let mesh = match &self.mesh_cache {
+                    Some((read, mesh)) if *read == path => Rc::clone(mesh),
+                    _ => {
+                        let mesh = mesh::load(&path).map_err(|message| Error::Mesh {
+                            scene: src.path.clone(),
+                            mesh: path.clone(),
+                            message,
+                        })?;
+                        let mesh = Rc::new(mesh);
+                        if self.keeps_mesh {
+                            self.mesh_cache = Some((path.clone(), Rc::clone(&mesh)));
+                        }
+                        mesh
+                    }
+                };
                 self.reserve(mesh.faces.len(), src, rel.span())?;
                 for w in &mesh.warnings {
                     let line = format!("{}: {w}", path.display());
