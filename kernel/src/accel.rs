@@ -56,14 +56,17 @@ enum Walk<'a> {
 }
 
 impl<'a> Accel<'a> {
-    /// The structure that serves a ray of frame time `time`: slabs give the grid of the time's
-    /// slab, or brute force for a time outside them.
+    /// The structure that serves a ray of frame time `time` among primitives `I`: slabs give
+    /// the grid of the time's slab, or brute force for a time outside them. Rest poses serve only
+    /// primitives that say they may be framed ([`Intersector::FRAMED`]), in a kernel with
+    /// motion blur; for others a framed accelerator tests every primitive.
     #[inline]
-    fn walk_at(&self, time: f32) -> Walk<'a> {
+    fn walk_at<I: Intersector>(&self, time: f32) -> Walk<'a> {
         match self {
             Accel::Brute => Walk::Brute,
             Accel::Grid(grid) => Walk::Grid(*grid),
             Accel::Slabs(slabs) => slabs.at(time).map_or(Walk::Brute, Walk::Grid),
+            Accel::Framed(_) if !Self::framed::<I>() => Walk::Brute,
             Accel::Framed(framed) => match framed.rest {
                 Rest::Nothing => Walk::Nothing,
                 Rest::Grid(grid) => Walk::Grid(grid),
@@ -72,11 +75,18 @@ impl<'a> Accel<'a> {
         }
     }
 
+    /// Whether rest poses serve primitives `I` (a constant: the frames' code is left out of
+    /// every other query, and of kernels without motion blur).
+    #[inline]
+    const fn framed<I: Intersector>() -> bool {
+        I::FRAMED && cfg!(feature = "motion")
+    }
+
     /// The frames walked before the rest, if any.
     #[inline]
-    fn frames(&self) -> Option<&Frames<'a>> {
+    fn frames<I: Intersector>(&self) -> Option<&Frames<'a>> {
         match self {
-            Accel::Framed(framed) => Some(&framed.frames),
+            Accel::Framed(framed) if Self::framed::<I>() => Some(&framed.frames),
             _ => None,
         }
     }
@@ -99,11 +109,11 @@ impl<'a> Accel<'a> {
         ray: &Ray,
         best: Option<Hit>,
     ) -> Option<Hit> {
-        let best = match self.frames() {
+        let best = match self.frames::<I>() {
             Some(frames) => frames.closest_with(prims, ray, best),
             None => best,
         };
-        match self.walk_at(ray.time) {
+        match self.walk_at::<I>(ray.time) {
             Walk::Brute => brute::closest_with(prims, ray, best),
             Walk::Grid(grid) => grid.closest_with(prims, ray, best),
             Walk::Nothing => best,
@@ -113,12 +123,12 @@ impl<'a> Accel<'a> {
     /// Whether `ray` hits any of the primitives behind `prims`.
     pub fn any_with<I: Intersector>(&self, prims: &mut I, ray: &Ray) -> bool {
         if self
-            .frames()
+            .frames::<I>()
             .is_some_and(|frames| frames.any_with(prims, ray))
         {
             return true;
         }
-        match self.walk_at(ray.time) {
+        match self.walk_at::<I>(ray.time) {
             Walk::Brute => brute::any_with(prims, ray),
             Walk::Grid(grid) => grid.any_with(prims, ray),
             Walk::Nothing => false,

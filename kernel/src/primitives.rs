@@ -30,6 +30,9 @@ pub trait Listing {
 
 /// The hit test a walk runs on the primitives it finds.
 pub trait Intersector {
+    /// Whether these primitives may be walked in rest poses ([`Frames`](crate::motion::Frames)):
+    /// moving triangles. A framed accelerator tests every primitive of any other kind.
+    const FRAMED: bool = false;
     /// The hit of the prepared ray with primitive `i`.
     fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit>;
     /// [`Intersector::intersect`] of a primitive already known to pass near the ray at its
@@ -157,6 +160,8 @@ impl<'m, 's> MotionQuery<'m, 's> {
 }
 
 impl Intersector for MotionQuery<'_, '_> {
+    const FRAMED: bool = true;
+
     #[inline]
     fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit> {
         let sphere = self.sphere_ray(ray);
