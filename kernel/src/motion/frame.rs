@@ -15,8 +15,8 @@
 //! that separates its hits from the rest-pose triangles stays inside that pad:
 //!
 //! - how far the moving triangle, as the kernel interpolates it in `f32`, can be from the affine
-//!   path ([`Frame::error`]: the keys' own rounding, measured in `f64` against the affine keys,
-//!   doubled for the spline's weights, plus the interpolation's rounding);
+//!   path ([`Frame::error`]: how far its stored keys and inner control points are from the
+//!   affine ones applied to the rest pose, measured in `f64`, plus the interpolation's rounding);
 //! - how far a reported hit can lie from that triangle (the watertight test's rounding, relative
 //!   to the coordinates seen from the ray's origin);
 //! - both carried through `A(t)^-1` (its infinity norm), plus the rounding of the carried ray
@@ -96,15 +96,25 @@ pub fn affine_at(keys: &[AffineKey], time: f32) -> Option<AffineKey> {
     }
     let (s, w) = spline::segment_at(time, u32::try_from(n).ok()?);
     let (s, w) = (s as usize, f64::from(w));
-    let key = |k: usize| keys.get(k).map(|k| k.to_array());
     let lerp = |a: [f64; 12], b: [f64; 12], w: f64| -> [f64; 12] {
         core::array::from_fn(|i| a[i] + (b[i] - a[i]) * w)
     };
-    let (p0, p1) = (key(s)?, key(s + 1)?);
+    let [p0, c1, c2, p1] = controls(keys, s)?;
     if n == 2 {
         return Some(AffineKey::from_array(lerp(p0, p1, w)));
     }
-    let last = n - 1;
+    let (a, b, d) = (lerp(p0, c1, w), lerp(c1, c2, w), lerp(c2, p1, w));
+    let (e, f) = (lerp(a, b, w), lerp(b, d, w));
+    Some(AffineKey::from_array(lerp(e, f, w)))
+}
+
+/// The Bézier control points of segment `s` of the spline through `keys`, as [`spline::controls`]
+/// makes them for vertices (the same coefficients, the `f32` third included), in real numbers.
+fn controls(keys: &[AffineKey], s: usize) -> Option<[[f64; 12]; 4]> {
+    let n = keys.len();
+    let key = |k: usize| keys.get(k).map(|k| k.to_array());
+    let (p0, p1) = (key(s)?, key(s + 1)?);
+    let last = n.checked_sub(1)?;
     let tangent = |k: usize| -> Option<[f64; 12]> {
         let (a, b, half) = if k == 0 {
             (key(1)?, key(0)?, 1.0)
@@ -119,9 +129,7 @@ pub fn affine_at(keys: &[AffineKey], time: f32) -> Option<AffineKey> {
     let (m0, m1) = (tangent(s)?, tangent(s + 1)?);
     let c1: [f64; 12] = core::array::from_fn(|i| p0[i] + m0[i] * third);
     let c2: [f64; 12] = core::array::from_fn(|i| p1[i] - m1[i] * third);
-    let (a, b, d) = (lerp(p0, c1, w), lerp(c1, c2, w), lerp(c2, p1, w));
-    let (e, f) = (lerp(a, b, w), lerp(b, d, w));
-    Some(AffineKey::from_array(lerp(e, f, w)))
+    Some([p0, c1, c2, p1])
 }
 
 /// What bounds how far, in the rest pose, the carried ray's point at the parameter of a hit can
@@ -218,9 +226,9 @@ impl Frame {
     /// slices of keys and rest triangles.
     ///
     /// The pad is sized for rays whose origins lie within `reach` in every coordinate (the
-    /// scene's extent and the camera's): [`PAD_MARGIN`] times their largest error at any of
-    /// [`CHECKS`] times of the frame, and at least [`MIN_PAD`] of the rest pose's extent. Rays
-    /// from further away may be tested one triangle after another.
+    /// scene's extent and the camera's): four times their largest error at any of 257 times of
+    /// the frame, and at least `2^-16` of the rest pose's extent. Rays from further away may be
+    /// tested one triangle after another.
     pub fn measure(
         motion: &Motion,
         first: u32,
@@ -258,12 +266,25 @@ impl Frame {
                     world = world.max(largest(v));
                 }
             }
-            for c in p.segments.iter().flat_map(|s| s.inner.iter().flatten()) {
-                world = world.max(f64::from(c.abs().max_element()));
+            // Three or more keys interpolate through the stored inner control points: measured
+            // against the affine controls too (two keys interpolate the keys alone).
+            if n > 2 {
+                for (s, segment) in p.segments.iter().enumerate() {
+                    let c = controls(keys, s)?;
+                    for (inner, model) in segment.inner.iter().zip([&c[1], &c[2]]) {
+                        let model = AffineKey::from_array(*model);
+                        for (v, l) in inner.iter().zip(&local.v) {
+                            let v = v.as_dvec3();
+                            key_error = key_error.max(largest(v - model.apply(l.as_dvec3())));
+                            world = world.max(largest(v));
+                        }
+                    }
+                }
             }
             bounds = bounds.union(motion.bounds(i)?);
         }
-        let error = 2.0 * key_error + ROUNDINGS * EPS * world;
+        // The curve is a convex combination of its control points: no further than they are.
+        let error = key_error + ROUNDINGS * EPS * world;
         let reach = f64::from(reach).max(world);
         if !reach.is_finite() {
             return None;
