@@ -15,7 +15,7 @@ use glam::{DVec3, Vec3};
 use proptest::prelude::*;
 
 mod moving;
-use moving::Store;
+use moving::{Laid, Store};
 
 /// A grid over `prims` in fresh storage.
 fn grid_of<P: Listing + ?Sized>(prims: &P) -> (Vec<GridLevel>, Vec<Cell>, Vec<u32>) {
@@ -191,22 +191,15 @@ impl World {
 
 /// The rest-pose grids of `world`'s frames, one after another.
 fn frame_grids(world: &World) -> (Vec<GridLevel>, Vec<Cell>, Vec<u32>, Vec<GridSizes>) {
-    let (mut levels, mut cells, mut refs, mut ends) = (vec![], vec![], vec![], vec![]);
+    let mut laid = Laid::default();
     for (f, rest) in world.frames.iter().zip(&world.rests) {
         let (l, c, r) = grid_of(&Padded {
             triangles: rest,
             pad: f.pad,
         });
-        levels.extend(l);
-        cells.extend(c);
-        refs.extend(r);
-        ends.push(GridSizes {
-            levels: levels.len(),
-            cells: cells.len(),
-            refs: refs.len(),
-        });
+        laid.push(l, c, r);
     }
-    (levels, cells, refs, ends)
+    laid.into_parts()
 }
 
 /// A ray of world `size` at frame time drawn from `s`: from anywhere around the scene toward a

@@ -19,7 +19,7 @@ use glam::{Mat3, Vec3};
 use proptest::prelude::*;
 
 mod moving;
-use moving::Store;
+use moving::{Laid, Store};
 
 fn v3(r: f32) -> impl Strategy<Value = Vec3> {
     (-r..r, -r..r, -r..r).prop_map(|(x, y, z)| Vec3::new(x, y, z))
@@ -406,22 +406,15 @@ fn slab_storage(
     shutter: [f32; 2],
     n: u32,
 ) -> (Vec<GridLevel>, Vec<Cell>, Vec<u32>, Vec<GridSizes>) {
-    let (mut levels, mut cells, mut refs, mut ends) = (vec![], vec![], vec![], vec![]);
+    let mut laid = Laid::default();
     for j in 0..n {
         let (from, to) = TimeSlabs::window(shutter, j, n);
         let window = Window::new(motion, from, to);
         let (mut l, mut c, mut r, plan) = grid_storage(&window);
         build_into(&plan, &window, &mut l, &mut c, &mut r).unwrap();
-        levels.extend(l);
-        cells.extend(c);
-        refs.extend(r);
-        ends.push(GridSizes {
-            levels: levels.len(),
-            cells: cells.len(),
-            refs: refs.len(),
-        });
+        laid.push(l, c, r);
     }
-    (levels, cells, refs, ends)
+    laid.into_parts()
 }
 
 /// The slabs' grids against the oracle that builds every triangle: the same hit, bit for bit,

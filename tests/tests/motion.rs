@@ -1,10 +1,12 @@
 //! Motion blur end to end: scene keys, the limit cases that must equal a static render bit for
 //! bit, and the scene errors.
 
-use fuji_harness::accel::Accels;
+use fuji_harness::accel::{Accels, BuiltGrid};
 use fuji_harness::build::{self, Built, MotionParts, Overrides, Source};
 use fuji_harness::render::{self, Frame, Options};
 use fuji_kernel::Vec3;
+use fuji_kernel::grid::{Cell, GridLevel, GridSizes};
+use fuji_kernel::motion::Frame as MotionFrame;
 use fuji_kernel::motion::spans_for;
 use std::path::{Path, PathBuf};
 
@@ -186,18 +188,41 @@ fn time_slabs_change_no_bit() {
             "{n} slabs"
         );
     }
-    let storage = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
-            let accels = Accels::build(&auto, true).unwrap();
-            let (l, c, r, e) = accels.motion_grid.as_ref().unwrap().storage();
-            (l.to_vec(), c.to_vec(), r.to_vec(), e.to_vec())
-        })
-    };
+    let storage = |threads| built_on(threads, &auto, |a| a.motion_grid.as_ref());
     assert!(storage(1) == storage(3));
+}
+
+/// A grid's storage (levels, cells, references, parts' ends) and the frames of the rest poses.
+type Storage = (
+    Vec<GridLevel>,
+    Vec<Cell>,
+    Vec<u32>,
+    Vec<GridSizes>,
+    Vec<MotionFrame>,
+);
+
+/// The storage of the grid `pick` takes from `built`'s accelerators built on `threads` threads,
+/// and the frames of their rest poses.
+fn built_on(
+    threads: usize,
+    built: &Built,
+    pick: impl Fn(&Accels) -> Option<&BuiltGrid> + Send + Sync,
+) -> Storage {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let accels = Accels::build(built, true).unwrap();
+        let (l, c, r, e) = pick(&accels).unwrap().storage();
+        (
+            l.to_vec(),
+            c.to_vec(),
+            r.to_vec(),
+            e.to_vec(),
+            accels.frames.clone(),
+        )
+    })
 }
 
 /// `[grid] rest_poses` changes no bit on any moving golden: objects keyed by whole transforms
@@ -229,23 +254,7 @@ fn rest_poses_change_no_bit() {
         );
     }
     let built = build(&golden("motion_mixed")).unwrap();
-    let storage = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
-            let accels = Accels::build(&built, true).unwrap();
-            let (l, c, r, e) = accels.rest_pose_grids.as_ref().unwrap().storage();
-            (
-                l.to_vec(),
-                c.to_vec(),
-                r.to_vec(),
-                e.to_vec(),
-                accels.frames,
-            )
-        })
-    };
+    let storage = |threads| built_on(threads, &built, |a| a.rest_pose_grids.as_ref());
     assert!(storage(1) == storage(3));
 }
 

@@ -1,7 +1,36 @@
 //! Owned storage for moving triangles, shared by the motion tests.
 
+use fuji_kernel::grid::{Cell, GridLevel, GridSizes};
 use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, bound_motion, spans_for};
 use fuji_kernel::triangle::Triangle;
+
+/// Grids laid out one after another, as `GridParts` and `TimeSlabs` read them.
+#[derive(Debug, Default)]
+pub struct Laid {
+    pub levels: Vec<GridLevel>,
+    pub cells: Vec<Cell>,
+    pub refs: Vec<u32>,
+    pub ends: Vec<GridSizes>,
+}
+
+impl Laid {
+    /// Appends one grid's storage.
+    pub fn push(&mut self, levels: Vec<GridLevel>, cells: Vec<Cell>, refs: Vec<u32>) {
+        self.levels.extend(levels);
+        self.cells.extend(cells);
+        self.refs.extend(refs);
+        self.ends.push(GridSizes {
+            levels: self.levels.len(),
+            cells: self.cells.len(),
+            refs: self.refs.len(),
+        });
+    }
+
+    /// The four slices' owners.
+    pub fn into_parts(self) -> (Vec<GridLevel>, Vec<Cell>, Vec<u32>, Vec<GridSizes>) {
+        (self.levels, self.cells, self.refs, self.ends)
+    }
+}
 
 /// Owned storage for a [`Motion`].
 #[derive(Debug, Default)]
