@@ -588,7 +588,7 @@ impl<L: Listing + ?Sized> Unframed<'_, L> {
         let k = self.hidden.partition_point(|f| f.first <= i);
         k.checked_sub(1)
             .and_then(|k| self.hidden.get(k))
-            .is_some_and(|f| i - f.first < f.count)
+            .is_some_and(|f| i.checked_sub(f.first).is_some_and(|d| d < f.count))
     }
 }
 
