@@ -87,22 +87,10 @@ impl BuiltGrid {
         Self::build_parts(&[triangles], [0.0, 1.0], params, name, budget)
     }
 
-    /// One grid per slab of `slabs` over `motion` seen through the slab's window, counted and
-    /// filled on all threads (each slab's bytes depend on nothing else), within `budget`. One
-    /// slab of a shutter that covers the whole frame is the grid over the whole frame.
-    pub fn build_slabs_within(
-        motion: &Motion,
-        shutter: [f32; 2],
-        slabs: u32,
-        params: &GridParams,
-        name: &str,
-        budget: Budget,
-    ) -> Result<Self> {
-        Self::build_unframed(motion, &[], shutter, slabs, params, name, budget)
-    }
-
-    /// [`build_slabs_within`](Self::build_slabs_within) over the MB triangles outside the
-    /// frames `hidden` (which have grids of their own).
+    /// One grid per slab of `slabs` over the MB triangles of `motion` outside the frames
+    /// `hidden` (which have grids of their own), each seen through the slab's window, counted
+    /// and filled on all threads (each slab's bytes depend on nothing else), within `budget`.
+    /// One slab of a shutter that covers the whole frame is the grid over the whole frame.
     pub fn build_unframed(
         motion: &Motion,
         hidden: &[Frame],

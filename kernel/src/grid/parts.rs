@@ -34,14 +34,6 @@ impl<'a> GridParts<'a> {
         }
     }
 
-    /// No grid at all.
-    pub const EMPTY: GridParts<'static> = GridParts {
-        levels: &[],
-        cells: &[],
-        refs: &[],
-        ends: &[],
-    };
-
     /// The number of grids.
     pub fn len(&self) -> usize {
         self.ends.len()

@@ -385,14 +385,6 @@ pub struct Frames<'a> {
 }
 
 impl<'a> Frames<'a> {
-    /// No frames.
-    pub const EMPTY: Frames<'static> = Frames {
-        frames: &[],
-        keys: &[],
-        rest: &[],
-        grids: crate::grid::GridParts::EMPTY,
-    };
-
     /// Frame `j` of `frames` with its keys in `keys`, its rest triangles in `rest` and its
     /// rest-pose grid `grids.grid(j)`.
     pub fn new(
@@ -407,26 +399,6 @@ impl<'a> Frames<'a> {
             rest,
             grids,
         }
-    }
-
-    /// The frames.
-    pub fn frames(&self) -> &'a [Frame] {
-        self.frames
-    }
-
-    /// The number of frames.
-    pub fn len(&self) -> usize {
-        self.frames.len()
-    }
-
-    /// Whether there are none.
-    pub fn is_empty(&self) -> bool {
-        self.frames.is_empty()
-    }
-
-    /// Bytes of storage: frames, keys and grids.
-    pub fn bytes(&self) -> usize {
-        core::mem::size_of_val(self.frames) + core::mem::size_of_val(self.keys) + self.grids.bytes()
     }
 
     /// The closest hit of `ray` among the framed MB triangles behind `prims` if it beats `best`;
