@@ -12,7 +12,7 @@ use fuji_kernel::grid::{
     Cell, Grid, GridLevel, GridParams, GridParts, GridPlan, GridSizes, TimeSlabs,
 };
 use fuji_kernel::motion::frame::{Padded, Unframed};
-use fuji_kernel::motion::{Frame, Frames, Motion, Window, slabs_for_where};
+use fuji_kernel::motion::{Frame, Frames, Motion, Window, slabs_for_where, spline};
 use fuji_kernel::primitives::Listing;
 use fuji_kernel::scene::Scene;
 use fuji_kernel::triangle::Triangle;
@@ -335,16 +335,21 @@ impl BuiltGrid {
 /// (and the control points that hold their paths), the camera's lens and the lights.
 fn reach(built: &Built) -> f32 {
     let m = &built.motion;
+    let controls = m.triangles.iter().flat_map(|t| {
+        let first = t.first_key as usize;
+        let keys = m.keys.get(first..first + t.keys as usize).unwrap_or(&[]);
+        (0..keys.len().saturating_sub(1)).flat_map(move |s| {
+            (0..3).flat_map(move |i| {
+                spline::controls(keys.len(), s, |k| keys[k].v[i]).unwrap_or_default()
+            })
+        })
+    });
     let points = built
         .triangles
         .iter()
         .chain(&m.keys)
         .flat_map(|t| t.v)
-        .chain(
-            m.segments
-                .iter()
-                .flat_map(|s| s.inner.into_iter().flatten()),
-        )
+        .chain(controls)
         .map(|v| v.abs().max_element());
     let camera = built.camera.position().abs().max_element() + built.camera.lens_radius();
     let lights = built

@@ -243,7 +243,7 @@ pub struct Memory {
     pub shading: usize,
     /// Materials and lights.
     pub materials_and_lights: usize,
-    /// MB triangles, keys, key normals, segments and spans (0 without motion).
+    /// MB triangles, keys, key normals and spans (0 without motion).
     pub motion: usize,
     /// The grid over the static triangles.
     pub grid: usize,
@@ -270,7 +270,6 @@ impl Memory {
             motion: std::mem::size_of_val(m.triangles.as_slice())
                 + std::mem::size_of_val(m.keys.as_slice())
                 + std::mem::size_of_val(m.normals.as_slice())
-                + std::mem::size_of_val(m.segments.as_slice())
                 + std::mem::size_of_val(m.spans.as_slice()),
             grid: grid(&accels.static_grid),
             motion_grid: grid(&accels.motion_grid),

@@ -258,7 +258,7 @@ fn the_scanline_pass_reports_its_own_cause() {
 /// ignores the lens samples, a static scene the time samples.
 #[test]
 fn ignored_subsamples_do_not_count_against_the_limit() {
-    use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, bound_motion, spans_for};
+    use fuji_kernel::motion::{Motion, MotionTriangle, Span, bound_motion, spans_for};
     use fuji_kernel::scene::MAX_SPP;
     let floor = Floor::new();
     let many = Settings {
@@ -281,20 +281,18 @@ fn ignored_subsamples_do_not_count_against_the_limit() {
     };
     let keys = [floor.tris[0], moved];
     let per = spans_for(&keys);
-    let mut segments = [Segment::ZERO; 1];
     let mut spans = vec![Span::ZERO; per as usize];
-    let bound = bound_motion(&keys, per, &mut segments, &mut spans).unwrap();
+    let bound = bound_motion(&keys, per, &mut spans).unwrap();
     let m = [MotionTriangle {
         first_key: 0,
         keys: 2,
-        first_segment: 0,
         first_span: 0,
         spans: per,
         bound,
         material: 0,
         smooth: false,
     }];
-    let motion = Motion::new(&m, &keys, &[], &segments, &spans).unwrap();
+    let motion = Motion::new(&m, &keys, &[], &spans).unwrap();
     let still = floor.scene(camera, many).unwrap();
     assert_eq!(
         still.with_motion(motion, Accel::Brute).err(),

@@ -15,7 +15,7 @@ use fuji_kernel::fresnel;
 use fuji_kernel::grid::{Cell, GridLevel, GridParams, GridPlan, build::build_into};
 use fuji_kernel::light::Light;
 use fuji_kernel::material::Material;
-use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, bound_motion, spans_for};
+use fuji_kernel::motion::{Motion, MotionTriangle, Span, bound_motion, spans_for};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
 use fuji_kernel::sampler::PixelSampler;
@@ -266,13 +266,11 @@ fn zero_motion_is_the_static_triangle() {
     for k in 2..6usize {
         let keys = vec![t; k];
         let per = spans_for(&keys);
-        let mut seg = vec![Segment::ZERO; k - 1];
         let mut spans = vec![Span::ZERO; (k - 1) * per as usize];
-        let bound = bound_motion(&keys, per, &mut seg, &mut spans).unwrap();
+        let bound = bound_motion(&keys, per, &mut spans).unwrap();
         let m = MotionTriangle {
             first_key: 0,
             keys: k as u32,
-            first_segment: 0,
             first_span: 0,
             spans: per,
             bound,
@@ -280,7 +278,7 @@ fn zero_motion_is_the_static_triangle() {
             smooth: false,
         };
         let ms = [m];
-        let motion = Motion::new(&ms, &keys, &[], &seg, &spans).unwrap();
+        let motion = Motion::new(&ms, &keys, &[], &spans).unwrap();
         for time in [0.0, 0.37, 0.5, 1.0, -5.0, 9.0, f32::NAN] {
             assert_eq!(motion.triangle_at(0, time), Some(t), "{k} keys at {time}");
         }

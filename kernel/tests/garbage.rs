@@ -8,7 +8,7 @@ use fuji_kernel::grid::{Cell, GridLevel, GridParams, GridPlan, build::build_into
 use fuji_kernel::integrator::{Integrator, PathSettings};
 use fuji_kernel::light::Light;
 use fuji_kernel::material::Material;
-use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, bound_motion, spans_for};
+use fuji_kernel::motion::{Motion, MotionTriangle, Span, bound_motion, spans_for};
 use fuji_kernel::photon::{Photon, kdtree};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::render::{Tile, render_pixel, render_tile};
@@ -325,23 +325,21 @@ fn motion_bounds() {
                 _ => {}
             }
             let per = spans_for(&keys);
-            let mut seg = vec![Segment::ZERO; keys.len() - 1];
             let mut spans = vec![Span::ZERO; (keys.len() - 1) * per as usize];
-            let Some(bound) = bound_motion(&keys, per, &mut seg, &mut spans) else {
+            let Some(bound) = bound_motion(&keys, per, &mut spans) else {
                 prop_assert!(corrupt != 0, "valid keys were not bounded");
                 return Ok(false);
             };
             let m = [MotionTriangle {
                 first_key: 0,
                 keys: keys.len() as u32,
-                first_segment: 0,
                 first_span: 0,
                 spans: per,
                 bound,
                 material: 0,
                 smooth: false,
             }];
-            let motion = Motion::new(&m, &keys, &[], &seg, &spans);
+            let motion = Motion::new(&m, &keys, &[], &spans);
             let Ok(motion) = motion else {
                 prop_assert!(corrupt != 0, "valid keys were refused");
                 return Ok(false);

@@ -6,7 +6,7 @@ use fuji_kernel::grid::{
 };
 use fuji_kernel::motion::bound::SphereRay;
 use fuji_kernel::motion::{
-    Motion, MotionStats, MotionTriangle, Segment, Span, Stages, Window, bound_motion, slabs_for,
+    Motion, MotionStats, MotionTriangle, Span, Stages, Window, bound_motion, slabs_for,
 };
 use fuji_kernel::overlap::triangle_box;
 use fuji_kernel::primitives::Listing;
@@ -529,7 +529,7 @@ fn bad_motion_is_refused() {
     let t = Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y);
     let store = Store::of(&[vec![t, t]]);
     let new = |m: MotionTriangle, keys: &[Triangle]| {
-        Motion::new(&[m], keys, &[], &store.segments, &store.spans).map(|_| ())
+        Motion::new(&[m], keys, &[], &store.spans).map(|_| ())
     };
     let m = store.triangles[0];
     assert!(new(m, &store.keys).is_ok());
@@ -539,15 +539,6 @@ fn bad_motion_is_refused() {
     assert!(new(MotionTriangle { spans: 2, ..m }, &store.keys).is_err());
     let bad = [Triangle::new(Vec3::NAN, Vec3::X, Vec3::Y), t];
     assert!(new(m, &bad).is_err());
-    assert!(
-        Motion::new(
-            &[m],
-            &store.keys,
-            &[[Vec3::ZERO; 3]],
-            &store.segments,
-            &store.spans
-        )
-        .is_err()
-    );
-    assert!(bound_motion(&bad, 1, &mut [Segment::ZERO], &mut [Span::ZERO]).is_none());
+    assert!(Motion::new(&[m], &store.keys, &[[Vec3::ZERO; 3]], &store.spans).is_err());
+    assert!(bound_motion(&bad, 1, &mut [Span::ZERO]).is_none());
 }

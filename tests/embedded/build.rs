@@ -244,10 +244,9 @@ fn main() {
                 code,
                 "static {upper}_MB: &[MotionTriangle] = {};",
                 list(&mp.triangles, |t| format!(
-                    "MotionTriangle {{ first_key: {}, keys: {}, first_segment: {}, first_span: {}, spans: {}, bound: Sphere {{ centre: {}, radius: {} }}, material: {}, smooth: {} }}",
+                    "MotionTriangle {{ first_key: {}, keys: {}, first_span: {}, spans: {}, bound: Sphere {{ centre: {}, radius: {} }}, material: {}, smooth: {} }}",
                     t.first_key,
                     t.keys,
-                    t.first_segment,
                     t.first_span,
                     t.spans,
                     v3(t.bound.centre),
@@ -273,19 +272,6 @@ fn main() {
             );
             let _ = writeln!(
                 code,
-                "static {upper}_SEGMENTS: &[Segment] = {};",
-                list(&mp.segments, |s| format!(
-                    "Segment {{ inner: [[{}, {}, {}], [{}, {}, {}]] }}",
-                    v3(s.inner[0][0]),
-                    v3(s.inner[0][1]),
-                    v3(s.inner[0][2]),
-                    v3(s.inner[1][0]),
-                    v3(s.inner[1][1]),
-                    v3(s.inner[1][2])
-                ))
-            );
-            let _ = writeln!(
-                code,
                 "static {upper}_SPANS: &[Span] = {};",
                 list(&mp.spans, |s| format!(
                     "Span {{ centre: [{}, {}], radius: [{}, {}], pad: {} }}",
@@ -297,7 +283,7 @@ fn main() {
                 ))
             );
             format!(
-                "motion: MotionData {{ triangles: {upper}_MB, keys: {upper}_KEYS, normals: {upper}_NORMALS, segments: {upper}_SEGMENTS, spans: {upper}_SPANS }},"
+                "motion: MotionData {{ triangles: {upper}_MB, keys: {upper}_KEYS, normals: {upper}_NORMALS, spans: {upper}_SPANS }},"
             )
         } else {
             String::new()

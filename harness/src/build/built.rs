@@ -79,7 +79,7 @@ impl Built {
         )
         .and_then(|s| {
             let m = &self.motion;
-            let motion = Motion::new(&m.triangles, &m.keys, &m.normals, &m.segments, &m.spans)
+            let motion = Motion::new(&m.triangles, &m.keys, &m.normals, &m.spans)
                 .map_err(|_| fuji_kernel::scene::SceneError::TooManyMoving)?;
             s.with_motion(motion, motion_accel)
         })

@@ -3,9 +3,7 @@
 use crate::error::{Error, Result};
 use crate::memory;
 use fuji_kernel::Vec3;
-use fuji_kernel::motion::{
-    AffineKey, Frame, Motion, MotionTriangle, Segment, Span, Sphere, bound_motion,
-};
+use fuji_kernel::motion::{AffineKey, Frame, Motion, MotionTriangle, Span, Sphere, bound_motion};
 use fuji_kernel::triangle::Triangle;
 
 /// The moving triangles of a scene, in the slices the kernel's [`Motion`] borrows.
@@ -17,8 +15,6 @@ pub struct MotionParts {
     pub keys: Vec<Triangle>,
     /// Vertex normals per key (zero for flat triangles).
     pub normals: Vec<[Vec3; 3]>,
-    /// Segments (inner control points), each MB triangle's consecutive.
-    pub segments: Vec<Segment>,
     /// Span bounds, each MB triangle's consecutive.
     pub spans: Vec<Span>,
     /// The moving objects keyed by whole transforms, which may be walked in their rest pose.
@@ -52,7 +48,6 @@ impl MotionParts {
         memory::bytes_of::<MotionTriangle>(1)
             .saturating_add(memory::bytes_of::<Triangle>(keys))
             .saturating_add(memory::bytes_of::<[Vec3; 3]>(keys))
-            .saturating_add(memory::bytes_of::<Segment>(segments))
             .saturating_add(memory::bytes_of::<Span>(
                 segments.saturating_mul(spans as usize),
             ))
@@ -63,7 +58,6 @@ impl MotionParts {
         memory::bytes_of::<MotionTriangle>(self.triangles.capacity())
             .saturating_add(memory::bytes_of::<Triangle>(self.keys.capacity()))
             .saturating_add(memory::bytes_of::<[Vec3; 3]>(self.normals.capacity()))
-            .saturating_add(memory::bytes_of::<Segment>(self.segments.capacity()))
             .saturating_add(memory::bytes_of::<Span>(self.spans.capacity()))
             .saturating_add(memory::bytes_of::<PosedObject>(self.posed.capacity()))
             .saturating_add(memory::bytes_of::<AffineKey>(self.affine.capacity()))
@@ -132,7 +126,6 @@ impl MotionParts {
         keys: usize,
         spans: usize,
     ) -> std::result::Result<(), &'static str> {
-        let segments = count.saturating_mul(keys.saturating_sub(1));
         let short = |_| "cannot allocate the moving triangles";
         self.triangles.try_reserve_exact(count).map_err(short)?;
         self.keys
@@ -141,7 +134,6 @@ impl MotionParts {
         self.normals
             .try_reserve_exact(count.saturating_mul(keys))
             .map_err(short)?;
-        self.segments.try_reserve_exact(segments).map_err(short)?;
         self.spans.try_reserve_exact(spans).map_err(short)
     }
 
@@ -160,7 +152,6 @@ impl MotionParts {
     ) -> Result<()> {
         let too_many = |_| Error::Render("too many moving triangles".to_string());
         let first_key = u32::try_from(self.keys.len()).map_err(too_many)?;
-        let first_segment = u32::try_from(self.segments.len()).map_err(too_many)?;
         let first_span = u32::try_from(self.spans.len()).map_err(too_many)?;
         let n = keys.len();
         if n < 2 || normals.len() != n {
@@ -170,21 +161,13 @@ impl MotionParts {
         }
         self.keys.extend_from_slice(keys);
         self.normals.extend_from_slice(normals);
-        self.segments
-            .resize(self.segments.len() + n - 1, Segment::ZERO);
         self.spans
             .resize(self.spans.len() + (n - 1) * per as usize, Span::ZERO);
-        let bound: Sphere = bound_motion(
-            keys,
-            per,
-            &mut self.segments[first_segment as usize..],
-            &mut self.spans[first_span as usize..],
-        )
-        .ok_or_else(|| Error::Render("cannot bound a moving triangle".to_string()))?;
+        let bound: Sphere = bound_motion(keys, per, &mut self.spans[first_span as usize..])
+            .ok_or_else(|| Error::Render("cannot bound a moving triangle".to_string()))?;
         self.triangles.push(MotionTriangle {
             first_key,
             keys: n as u32,
-            first_segment,
             first_span,
             spans: per,
             bound,
@@ -196,13 +179,7 @@ impl MotionParts {
 
     /// The kernel's view.
     pub fn motion(&self) -> Result<Motion<'_>> {
-        Motion::new(
-            &self.triangles,
-            &self.keys,
-            &self.normals,
-            &self.segments,
-            &self.spans,
-        )
-        .map_err(|e| Error::Render(format!("{e}")))
+        Motion::new(&self.triangles, &self.keys, &self.normals, &self.spans)
+            .map_err(|e| Error::Render(format!("{e}")))
     }
 }

@@ -49,22 +49,6 @@ pub struct Sphere {
     pub radius: f32,
 }
 
-/// One motion segment between two keys: the inner Bézier control points of its vertices' paths
-/// (with the two keys, the segment's cubic), precomputed so that building the triangle at a time
-/// reads two keys and this. Unused by linear (two-key) motion.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Segment {
-    /// The second and third control points of each vertex's path.
-    pub inner: [[Vec3; 3]; 2],
-}
-
-impl Segment {
-    /// A segment at rest at the origin (to fill storage before [`bound_motion`] writes it).
-    pub const ZERO: Self = Self {
-        inner: [[Vec3::ZERO; 3]; 2],
-    };
-}
-
 /// One span of a segment (segments are cut into equal spans, so that a curved path is close to
 /// the chords of its spans): the interpolated sphere given at the span's two ends, and the margin
 /// by which the triangle leaves the straight prism between the span's end triangles.
@@ -248,32 +232,23 @@ pub fn spans_for(keys: &[Triangle]) -> u32 {
 /// The most segments whose curves [`spans_for`] keeps at hand.
 const CACHED_SEGMENTS: usize = 8;
 
-/// Writes the inner control points of every segment of the motion through `keys` (at least two
-/// key triangles, all finite) into `segments` (one per segment), the bound of every span into
-/// `spans` (`spans_per_segment` per segment, segment by segment), and returns the whole-motion
-/// sphere; `None` if the keys are too few or not finite, or a slice has the wrong length.
+/// Writes the bound of every span of the motion through `keys` (at least two key triangles, all
+/// finite) into `spans` (`spans_per_segment` per segment, segment by segment), and returns the
+/// whole-motion sphere; `None` if the keys are too few or not finite, or `spans` has the wrong
+/// length.
 pub fn bound_motion(
     keys: &[Triangle],
     spans_per_segment: u32,
-    segments: &mut [Segment],
     spans: &mut [Span],
 ) -> Option<Sphere> {
     let n = keys.len();
     let per = spans_per_segment as usize;
     if n < 2
         || !(1..=MAX_SPANS).contains(&spans_per_segment)
-        || segments.len() != n - 1
         || spans.len() != (n - 1) * per
         || !keys.iter().all(Triangle::is_finite)
     {
         return None;
-    }
-    for (s, out) in segments.iter_mut().enumerate() {
-        let c = [0, 1, 2].map(|i| vertex_controls(keys, s, i));
-        let [Some(c0), Some(c1), Some(c2)] = c else {
-            return None;
-        };
-        out.inner = [[c0[1], c1[1], c2[1]], [c0[2], c1[2], c2[2]]];
     }
     let mut lo = DVec3::INFINITY;
     let mut hi = DVec3::NEG_INFINITY;
@@ -439,17 +414,16 @@ mod tests {
     #[test]
     fn static_keys_bound_the_triangle_tightly() {
         let t = Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y);
-        let mut seg = [Segment::ZERO];
         let mut span = [Span::ZERO];
-        let whole = bound_motion(&[t, t], 1, &mut seg, &mut span).unwrap();
+        let whole = bound_motion(&[t, t], 1, &mut span).unwrap();
         let c = Vec3::new(1.0 / 3.0, 1.0 / 3.0, 0.0);
         assert!((span[0].centre[0] - c).length() < 1e-6);
         let r = (Vec3::X - c).length();
         assert!(span[0].radius[0] >= r && span[0].radius[0] < r * 1.001);
         assert!(whole.radius >= r && whole.radius < r * 1.001);
-        assert!(bound_motion(&[t], 1, &mut [], &mut []).is_none());
-        assert!(bound_motion(&[t, t], 1, &mut [], &mut span).is_none());
-        assert!(bound_motion(&[t, t], 2, &mut seg, &mut span).is_none());
+        assert!(bound_motion(&[t], 1, &mut []).is_none());
+        assert!(bound_motion(&[t, t], 1, &mut []).is_none());
+        assert!(bound_motion(&[t, t], 2, &mut span).is_none());
         assert_eq!(spans_for(&[t, t, t]), 1);
     }
 
@@ -467,11 +441,10 @@ mod tests {
         ];
         let n = spans_for(&keys);
         assert_eq!(n, MAX_SPANS);
-        let mut seg = [Segment::ZERO; 2];
         let mut spans = [Span::ZERO; 2 * MAX_SPANS as usize];
-        bound_motion(&keys, n, &mut seg, &mut spans).unwrap();
+        bound_motion(&keys, n, &mut spans).unwrap();
         let mut one = [Span::ZERO; 2];
-        bound_motion(&keys, 1, &mut seg, &mut one).unwrap();
+        bound_motion(&keys, 1, &mut one).unwrap();
         // Sixteen spans leave the chords 256 times less.
         assert!(spans.iter().all(|s| s.pad < one[0].pad / 100.0));
     }

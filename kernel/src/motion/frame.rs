@@ -15,7 +15,7 @@
 //! that separates its hits from the rest-pose triangles stays inside that pad:
 //!
 //! - how far the moving triangle, as the kernel interpolates it in `f32`, can be from the affine
-//!   path ([`Frame::error`]: how far its stored keys and inner control points are from the
+//!   path ([`Frame::error`]: how far its keys and their inner control points are from the
 //!   affine ones applied to the rest pose, measured in `f64`, plus the interpolation's rounding);
 //! - how far a reported hit can lie from that triangle (the watertight test's rounding, relative
 //!   to the coordinates seen from the ray's origin);
@@ -266,17 +266,18 @@ impl Frame {
                     world = world.max(largest(v));
                 }
             }
-            // Three or more keys interpolate through the stored inner control points: measured
+            // Three or more keys interpolate through the inner control points: measured
             // against the affine controls too (two keys interpolate the keys alone).
             if n > 2 {
-                for (s, segment) in p.segments.iter().enumerate() {
+                for s in 0..n - 1 {
                     let c = controls(keys, s)?;
-                    for (inner, model) in segment.inner.iter().zip([&c[1], &c[2]]) {
-                        let model = AffineKey::from_array(*model);
-                        for (v, l) in inner.iter().zip(&local.v) {
-                            let v = v.as_dvec3();
-                            key_error = key_error.max(largest(v - model.apply(l.as_dvec3())));
-                            world = world.max(largest(v));
+                    for (v, l) in local.v.iter().enumerate() {
+                        let inner = super::bound::vertex_controls(p.keys, s, v)?;
+                        for (point, model) in inner[1..3].iter().zip([&c[1], &c[2]]) {
+                            let model = AffineKey::from_array(*model);
+                            let point = point.as_dvec3();
+                            key_error = key_error.max(largest(point - model.apply(l.as_dvec3())));
+                            world = world.max(largest(point));
                         }
                     }
                 }

@@ -16,11 +16,12 @@
 //! or without them, every hit is bit-identical). The grid lists an MB triangle in every cell that
 //! the prisms swept by its spans reach ([`sweep`]).
 //!
-//! Storage is the caller's, four slices written once ([`bound_motion`]): the MB triangles; their
-//! keys (`K` consecutive [`Triangle`]s each) with optional key normals beside them; their
-//! segments ([`Segment`], `K - 1` each: the inner Bézier control points, so that the triangle at a
-//! time reads two keys and one segment); and their spans ([`Span`], `S` per segment: the
-//! interpolated spheres and the prisms' pads).
+//! Storage is the caller's, three slices written once ([`bound_motion`]): the MB triangles; their
+//! keys (`K` consecutive [`Triangle`]s each) with optional key normals beside them; and their
+//! spans ([`Span`], `S` per segment of the `K - 1`: the interpolated spheres and the prisms'
+//! pads). A segment's inner Bézier control points are not stored: the triangle at a time
+//! computes them from the keys around its segment ([`spline::controls`]), the same expression
+//! the bounds are measured from.
 //!
 //! Scene fragment (keys over the frame; the camera's `shutter` picks the part an image sees):
 //! ```toml
@@ -39,7 +40,7 @@ pub mod spline;
 pub mod sweep;
 pub mod window;
 
-pub use bound::{MAX_SPANS, Segment, Span, Sphere, bound_motion, spans_for};
+pub use bound::{MAX_SPANS, Span, Sphere, bound_motion, spans_for};
 pub use frame::{AffineKey, Frame, Frames};
 pub use window::{SIZES_PER_SLAB, Window, slabs_for, slabs_for_where};
 
@@ -52,15 +53,13 @@ use glam::Vec3;
 /// The most keys one MB triangle may have.
 pub const MAX_KEYS: u32 = 256;
 
-/// One moving triangle: where its keys, segments and spans are, and its whole-motion sphere.
+/// One moving triangle: where its keys and spans are, and its whole-motion sphere.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotionTriangle {
     /// The index of its first key in [`Motion`]'s key slice.
     pub first_key: u32,
     /// Its number of keys, at least 2.
     pub keys: u32,
-    /// The index of its first segment; it has `keys - 1`.
-    pub first_segment: u32,
     /// The index of its first span; it has `spans` per segment.
     pub first_span: u32,
     /// Spans per segment, 1 to [`MAX_SPANS`] ([`spans_for`]).
@@ -77,7 +76,7 @@ pub struct MotionTriangle {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum MotionError {
-    /// MB triangle `0` has fewer than 2 or more than [`MAX_KEYS`] keys, or keys or segments
+    /// MB triangle `0` has fewer than 2 or more than [`MAX_KEYS`] keys, or keys or spans
     /// outside their slices.
     Range(u32),
     /// MB triangle `0` has a non-finite key, key normal or bound.
@@ -187,7 +186,6 @@ pub struct Motion<'a> {
     triangles: &'a [MotionTriangle],
     keys: &'a [Triangle],
     normals: &'a [[Vec3; 3]],
-    segments: &'a [Segment],
     spans: &'a [Span],
 }
 
@@ -196,7 +194,6 @@ pub struct Motion<'a> {
 struct Parts<'a> {
     m: &'a MotionTriangle,
     keys: &'a [Triangle],
-    segments: &'a [Segment],
     spans: &'a [Span],
 }
 
@@ -216,7 +213,7 @@ impl<'a> Parts<'a> {
     fn span_end(&self, k: usize, end: usize) -> Option<Triangle> {
         let per = self.m.spans as usize;
         let (s, j) = (k / per, k % per + end);
-        at(self.keys, self.segments, s, j as f32 / per as f32)
+        at(self.keys, s, j as f32 / per as f32)
     }
 }
 
@@ -226,7 +223,6 @@ impl<'a> Motion<'a> {
         triangles: &[],
         keys: &[],
         normals: &[],
-        segments: &[],
         spans: &[],
     };
 
@@ -236,7 +232,6 @@ impl<'a> Motion<'a> {
         triangles: &'a [MotionTriangle],
         keys: &'a [Triangle],
         normals: &'a [[Vec3; 3]],
-        segments: &'a [Segment],
         spans: &'a [Span],
     ) -> Result<Self, MotionError> {
         if !cfg!(feature = "motion") && !triangles.is_empty() {
@@ -250,13 +245,11 @@ impl<'a> Motion<'a> {
         }
         for (m, i) in triangles.iter().zip(0u32..) {
             let k = m.first_key as usize;
-            let s = m.first_segment as usize;
             let n = m.keys as usize;
             let p = m.first_span as usize;
             let in_range = (2..=MAX_KEYS).contains(&m.keys)
                 && (1..=MAX_SPANS).contains(&m.spans)
                 && k.checked_add(n).is_some_and(|e| e <= keys.len())
-                && s.checked_add(n - 1).is_some_and(|e| e <= segments.len())
                 && p.checked_add((n - 1) * m.spans as usize)
                     .is_some_and(|e| e <= spans.len());
             if !in_range {
@@ -267,9 +260,6 @@ impl<'a> Motion<'a> {
                 && normals
                     .get(k..k + n)
                     .is_none_or(|ns| ns.iter().flatten().all(|v| v.is_finite()))
-                && segments[s..s + n - 1]
-                    .iter()
-                    .all(|b| b.inner.iter().flatten().all(|c| c.is_finite()))
                 && spans[p..p + (n - 1) * per].iter().all(|b| {
                     b.centre.iter().all(|c| c.is_finite())
                         && b.radius.iter().all(|r| r.is_finite() && *r >= 0.0)
@@ -285,7 +275,6 @@ impl<'a> Motion<'a> {
             triangles,
             keys,
             normals,
-            segments,
             spans,
         })
     }
@@ -306,12 +295,11 @@ impl<'a> Motion<'a> {
         !cfg!(feature = "motion") || self.triangles.is_empty()
     }
 
-    /// Bytes of storage: MB triangles, keys, key normals and segment bounds.
+    /// Bytes of storage: MB triangles, keys, key normals and span bounds.
     pub fn bytes(&self) -> usize {
         core::mem::size_of_val(self.triangles)
             + core::mem::size_of_val(self.keys)
             + core::mem::size_of_val(self.normals)
-            + core::mem::size_of_val(self.segments)
             + core::mem::size_of_val(self.spans)
     }
 
@@ -319,13 +307,11 @@ impl<'a> Motion<'a> {
     fn parts(&self, i: u32) -> Option<Parts<'a>> {
         let m = self.triangles.get(i as usize)?;
         let k = m.first_key as usize;
-        let s = m.first_segment as usize;
         let p = m.first_span as usize;
         let n = (m.keys as usize).checked_sub(1)?;
         Some(Parts {
             m,
             keys: self.keys.get(k..k + n + 1)?,
-            segments: self.segments.get(s..s + n)?,
             spans: self.spans.get(p..p + n * m.spans as usize)?,
         })
     }
@@ -351,7 +337,7 @@ impl<'a> Motion<'a> {
     pub fn triangle_at(&self, i: u32, time: f32) -> Option<Triangle> {
         let p = self.parts(i)?;
         let (s, w) = spline::segment_at(time, p.m.keys);
-        at(p.keys, p.segments, s as usize, w)
+        at(p.keys, s as usize, w)
     }
 
     /// The vertex normals of MB triangle `i` at `time`, interpolated like its vertices (not
@@ -449,7 +435,7 @@ impl<'a> Motion<'a> {
                 return None;
             }
         }
-        let tri = at(p.keys, p.segments, s as usize, w)?;
+        let tri = at(p.keys, s as usize, w)?;
         let hit = ray.intersect(&tri, tag);
         if hit.is_none() {
             stats.missed += 1;
@@ -478,17 +464,21 @@ impl<'a> Motion<'a> {
 }
 
 /// The triangle at parameter `w` of segment `s`: a lerp of the two keys for linear motion, the
-/// segment's cubic Bézier (keys and precomputed inner control points) otherwise.
+/// segment's cubic Bézier ([`spline::controls`] of the keys around it) otherwise.
 #[inline(always)]
-fn at(keys: &[Triangle], segments: &[Segment], s: usize, w: f32) -> Option<Triangle> {
+fn at(keys: &[Triangle], s: usize, w: f32) -> Option<Triangle> {
     let (a, b) = (keys.get(s)?, keys.get(s + 1)?);
     if keys.len() == 2 {
         return Some(Triangle {
             v: [0, 1, 2].map(|i| spline::lerp(a.v[i], b.v[i], w)),
         });
     }
-    let inner = &segments.get(s)?.inner;
+    let [c0, c1, c2] = [0, 1, 2].map(|i| bound::vertex_controls(keys, s, i));
     Some(Triangle {
-        v: [0, 1, 2].map(|i| spline::bezier(&[a.v[i], inner[0][i], inner[1][i], b.v[i]], w)),
+        v: [
+            spline::bezier(&c0?, w),
+            spline::bezier(&c1?, w),
+            spline::bezier(&c2?, w),
+        ],
     })
 }

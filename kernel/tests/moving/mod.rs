@@ -1,7 +1,7 @@
 //! Owned storage for moving triangles, shared by the motion tests.
 
 use fuji_kernel::grid::{Cell, GridLevel, GridSizes};
-use fuji_kernel::motion::{Motion, MotionTriangle, Segment, Span, bound_motion, spans_for};
+use fuji_kernel::motion::{Motion, MotionTriangle, Span, bound_motion, spans_for};
 use fuji_kernel::triangle::Triangle;
 
 /// Grids laid out one after another, as `GridParts` and `TimeSlabs` read them.
@@ -37,7 +37,6 @@ impl Laid {
 pub struct Store {
     pub triangles: Vec<MotionTriangle>,
     pub keys: Vec<Triangle>,
-    pub segments: Vec<Segment>,
     pub spans: Vec<Span>,
 }
 
@@ -47,25 +46,20 @@ impl Store {
         let mut s = Store::default();
         for keys in key_lists {
             let first_key = s.keys.len() as u32;
-            let first_segment = s.segments.len() as u32;
             let first_span = s.spans.len() as u32;
             let per = spans_for(keys);
             s.keys.extend_from_slice(keys);
-            s.segments
-                .resize(s.segments.len() + keys.len() - 1, Segment::ZERO);
             s.spans
                 .resize(s.spans.len() + (keys.len() - 1) * per as usize, Span::ZERO);
             let bound = bound_motion(
                 &s.keys[first_key as usize..],
                 per,
-                &mut s.segments[first_segment as usize..],
                 &mut s.spans[first_span as usize..],
             )
             .expect("finite keys");
             s.triangles.push(MotionTriangle {
                 first_key,
                 keys: keys.len() as u32,
-                first_segment,
                 first_span,
                 spans: per,
                 bound,
@@ -78,13 +72,6 @@ impl Store {
 
     /// The kernel's view.
     pub fn motion(&self) -> Motion<'_> {
-        Motion::new(
-            &self.triangles,
-            &self.keys,
-            &[],
-            &self.segments,
-            &self.spans,
-        )
-        .expect("valid")
+        Motion::new(&self.triangles, &self.keys, &[], &self.spans).expect("valid")
     }
 }

@@ -27,7 +27,7 @@ use fuji_kernel::light::{DiscSampling, Light};
 use fuji_kernel::material::{Caustics, Material};
 use fuji_kernel::motion::Stages;
 #[cfg(feature = "motion")]
-use fuji_kernel::motion::{Motion, MotionError, MotionTriangle, Segment, Span, Sphere};
+use fuji_kernel::motion::{Motion, MotionError, MotionTriangle, Span, Sphere};
 use fuji_kernel::render::{RenderError, Tile, render_tile};
 use fuji_kernel::scene::{Scene, SceneError, Settings, Shading};
 use fuji_kernel::triangle::Triangle;
@@ -51,7 +51,6 @@ pub struct MotionData {
     triangles: &'static [MotionTriangle],
     keys: &'static [Triangle],
     normals: &'static [[Vec3; 3]],
-    segments: &'static [Segment],
     spans: &'static [Span],
 }
 
@@ -172,7 +171,7 @@ fn render(
     #[cfg(feature = "motion")]
     let scene = {
         let m = &data.motion;
-        let motion = Motion::new(m.triangles, m.keys, m.normals, m.segments, m.spans)?;
+        let motion = Motion::new(m.triangles, m.keys, m.normals, m.spans)?;
         if motion.is_empty() {
             scene
         } else {
