@@ -133,13 +133,13 @@ fn scaling() {
             )
         };
         let frozen = load(text(""));
-        let mut moving = load(text(
+        let moving = load(text(
             "motion = { transforms = [ { translate = [-0.25, 0.0, 0.0] }, { translate = [0.25, 0.0, 0.0] } ] }",
         ));
         let n = moving.motion.triangles.len();
         let (_, frozen_build) = build_grids(&frozen);
         let (posed_grids, posed_build) = build_grids(&moving);
-        moving.rest_poses = false;
+        let mut moving = moving.without_rest_poses().expect("slabs");
         let (slab_grids, slab_build) = build_grids(&moving);
         moving.time_slabs = Some(1);
         let (one_grids, one_build) = build_grids(&moving);
@@ -200,8 +200,7 @@ fn main() {
         let frozen = posed.posed(0.5).expect("posed");
         let (frozen_grids, frozen_build) = build_grids(&frozen);
         let (posed_grids, posed_build) = build_grids(&posed);
-        let mut slabbed = posed.clone();
-        slabbed.rest_poses = false;
+        let slabbed = posed.without_rest_poses().expect("slabs");
         let (slab_grids, slab_build) = build_grids(&slabbed);
         let slabs = slab_grids.motion_grid.as_ref().map_or(1, |g| g.slabs());
         let mut one = slabbed.clone();

@@ -12,7 +12,7 @@ use fuji_kernel::grid::{
     Cell, Grid, GridLevel, GridParams, GridParts, GridPlan, GridSizes, TimeSlabs,
 };
 use fuji_kernel::motion::frame::{Padded, Unframed};
-use fuji_kernel::motion::{Frame, Frames, Motion, Window, slabs_for_where, spline};
+use fuji_kernel::motion::{Frame, Frames, Motion, Window, slabs_for_where};
 use fuji_kernel::primitives::Listing;
 use fuji_kernel::scene::Scene;
 use fuji_kernel::triangle::Triangle;
@@ -331,34 +331,6 @@ impl BuiltGrid {
     }
 }
 
-/// Twice the largest coordinate any ray of `built` can start from: its triangles at every key
-/// (and the control points that hold their paths), the camera's lens and the lights.
-fn reach(built: &Built) -> f32 {
-    let m = &built.motion;
-    let controls = m.triangles.iter().flat_map(|t| {
-        let first = t.first_key as usize;
-        let keys = m.keys.get(first..first + t.keys as usize).unwrap_or(&[]);
-        (0..keys.len().saturating_sub(1)).flat_map(move |s| {
-            (0..3).flat_map(move |i| {
-                spline::controls(keys.len(), s, |k| keys[k].v[i]).unwrap_or_default()
-            })
-        })
-    });
-    let points = built
-        .triangles
-        .iter()
-        .chain(&m.keys)
-        .flat_map(|t| t.v)
-        .chain(controls)
-        .map(|v| v.abs().max_element());
-    let camera = built.camera.position().abs().max_element() + built.camera.lens_radius();
-    let lights = built
-        .lights
-        .iter()
-        .map(|l| l.position.abs().max_element() + l.radius);
-    2.0 * points.chain(lights).fold(camera, f32::max)
-}
-
 /// The bytes of a grid's storage of `levels` levels, `cells` cells and `refs` references.
 fn storage_bytes(levels: usize, cells: usize, refs: usize) -> u64 {
     memory::bytes_of::<GridLevel>(levels)
@@ -397,7 +369,7 @@ impl Accels {
             let motion = built.motion.motion()?;
             let what = format!("building the grid over {} triangles", built.triangles.len());
             let budget = Budget::new(built.max_build_bytes).with(built.bytes_held());
-            let reach = reach(built);
+            let reach = built.reach()?;
             let params = GridParams {
                 reach,
                 ..built.grid
@@ -408,13 +380,7 @@ impl Accels {
             let budget = budget.with(static_grid.bytes_held());
             accels.static_grid = Some(static_grid);
             if !motion.is_empty() {
-                let start = Instant::now();
-                let frames = if built.rest_poses {
-                    built.motion.frames(&motion, reach)
-                } else {
-                    Vec::new()
-                };
-                let measure_ms = start.elapsed().as_secs_f64() * 1e3;
+                let frames = built.motion.framed();
                 let mut budget = budget;
                 if !frames.is_empty() {
                     let what = format!("building the grids of {} rest poses", frames.len());
@@ -422,10 +388,9 @@ impl Accels {
                         reach: frames.iter().map(|(f, _)| f.reach).fold(0.0, f32::max),
                         ..built.grid
                     };
-                    let mut grids = busy::step(show, &what, || {
+                    let grids = busy::step(show, &what, || {
                         BuiltGrid::build_rest_poses(&frames, &local, budget)
                     })?;
-                    grids.count_ms += measure_ms;
                     budget = budget.with(grids.bytes_held());
                     accels.rest_pose_grids = Some(grids);
                     accels.frames = frames.iter().map(|(f, _)| *f).collect();

@@ -243,7 +243,8 @@ pub struct Memory {
     pub shading: usize,
     /// Materials and lights.
     pub materials_and_lights: usize,
-    /// MB triangles, keys, key normals and spans (0 without motion).
+    /// MB triangles, keys, key normals, spans, and the poses and rest triangles of posed ones
+    /// (0 without motion).
     pub motion: usize,
     /// The grid over the static triangles.
     pub grid: usize,
@@ -270,13 +271,14 @@ impl Memory {
             motion: std::mem::size_of_val(m.triangles.as_slice())
                 + std::mem::size_of_val(m.keys.as_slice())
                 + std::mem::size_of_val(m.normals.as_slice())
-                + std::mem::size_of_val(m.spans.as_slice()),
+                + std::mem::size_of_val(m.spans.as_slice())
+                + std::mem::size_of_val(m.poses.as_slice())
+                + std::mem::size_of_val(m.rest.as_slice()),
             grid: grid(&accels.static_grid),
             motion_grid: grid(&accels.motion_grid),
             rest_pose_grids: grid(&accels.rest_pose_grids)
                 + std::mem::size_of_val(accels.frames.as_slice())
-                + std::mem::size_of_val(m.affine.as_slice())
-                + std::mem::size_of_val(m.rest.as_slice()),
+                + std::mem::size_of_val(m.affine.as_slice()),
             photons: accels.photons.bytes(),
             frame: built.settings.width as usize * built.settings.height as usize * 12,
         }

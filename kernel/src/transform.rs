@@ -66,6 +66,7 @@ impl Transform {
     }
 
     /// The image of point `p`.
+    #[inline]
     pub fn point(&self, p: Vec3) -> Vec3 {
         self.rotation * (self.scale * p) + self.translation
     }

@@ -98,7 +98,7 @@ fn every_error_prints_one_line_of_words() {
     for e in [
         MotionError::Range(2),
         MotionError::NonFinite(2),
-        MotionError::NormalsLength,
+        MotionError::Normals(2),
         MotionError::TooMany,
         MotionError::Disabled,
     ] {
@@ -258,7 +258,7 @@ fn the_scanline_pass_reports_its_own_cause() {
 /// ignores the lens samples, a static scene the time samples.
 #[test]
 fn ignored_subsamples_do_not_count_against_the_limit() {
-    use fuji_kernel::motion::{Motion, MotionTriangle, Span, bound_motion, spans_for};
+    use fuji_kernel::motion::{Motion, MotionTriangle, STORED, Span, bound_motion, spans_for};
     use fuji_kernel::scene::MAX_SPP;
     let floor = Floor::new();
     let many = Settings {
@@ -286,6 +286,8 @@ fn ignored_subsamples_do_not_count_against_the_limit() {
     let m = [MotionTriangle {
         first_key: 0,
         keys: 2,
+        rest: STORED,
+        first_normal: 0,
         first_span: 0,
         spans: per,
         bound,

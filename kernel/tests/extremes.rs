@@ -15,7 +15,7 @@ use fuji_kernel::fresnel;
 use fuji_kernel::grid::{Cell, GridLevel, GridParams, GridPlan, build::build_into};
 use fuji_kernel::light::Light;
 use fuji_kernel::material::Material;
-use fuji_kernel::motion::{Motion, MotionTriangle, Span, bound_motion, spans_for};
+use fuji_kernel::motion::{Motion, MotionTriangle, STORED, Span, bound_motion, spans_for};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
 use fuji_kernel::sampler::PixelSampler;
@@ -271,6 +271,8 @@ fn zero_motion_is_the_static_triangle() {
         let m = MotionTriangle {
             first_key: 0,
             keys: k as u32,
+            rest: STORED,
+            first_normal: 0,
             first_span: 0,
             spans: per,
             bound,

@@ -121,9 +121,11 @@ fn loose() -> impl Strategy<Value = Vec<Vec<Triangle>>> {
     )
 }
 
-/// Scene storage: the objects' MB triangles, the loose ones between them.
+/// Scene storage: the objects' MB triangles, the loose ones between them; with every key stored
+/// (the oracle's) and with the objects posed (the first without spans).
 struct World {
     store: Store,
+    posed: Store,
     frames: Vec<Frame>,
     keys: Vec<AffineKey>,
     rests: Vec<Vec<Triangle>>,
@@ -135,8 +137,10 @@ impl World {
     fn new(objects: &[Object], loose: &[Vec<Triangle>]) -> Self {
         let mut lists = Vec::new();
         let mut firsts = Vec::new();
+        let mut posed = Store::default();
         for (j, o) in objects.iter().enumerate() {
             firsts.push(lists.len() as u32);
+            posed.push_posed(&o.rest, &o.keys, j > 0);
             let own = o.key_lists();
             if j == 0 {
                 // The loose triangles at the first object's scale, around it.
@@ -147,19 +151,22 @@ impl World {
                     .map(|v| v.abs().max_element())
                     .fold(0.0f32, f32::max);
                 lists.extend(own);
-                lists.extend(loose.iter().map(|keys| {
-                    keys.iter()
+                for keys in loose {
+                    let keys: Vec<Triangle> = keys
+                        .iter()
                         .map(|t| Triangle {
                             v: t.v.map(|v| v * (reach / 3.0)),
                         })
-                        .collect()
-                }));
+                        .collect();
+                    posed.push(&keys);
+                    lists.push(keys);
+                }
             } else {
                 lists.extend(own);
             }
         }
         let store = Store::of(&lists);
-        let motion = store.motion();
+        let motion = posed.motion();
         let (lo, hi) = store.keys.iter().flat_map(|t| t.v).fold(
             (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
             |(lo, hi), v| (lo.min(v), hi.max(v)),
@@ -180,6 +187,7 @@ impl World {
         }
         Self {
             store,
+            posed,
             frames,
             keys,
             rests,
@@ -276,7 +284,8 @@ fn frames_equal_the_oracle() {
     runner
         .run(&(objects(), loose()), |(objects, loose)| {
             let world = World::new(&objects, &loose);
-            let motion = world.store.motion();
+            let oracle = world.store.motion();
+            let motion = world.posed.motion();
             let (levels, cells, refs, ends) = frame_grids(&world);
             let frames = Frames::new(
                 &world.frames,
@@ -296,15 +305,25 @@ fn frames_equal_the_oracle() {
                 Rest::Grid(rest_grid)
             };
             let accel = Accel::Framed(Framed { frames, rest });
+            // Every posed triangle, with spans or without, in one world-space grid.
+            let (wl, wc, wr) = grid_of(&motion);
+            let world_grid = Accel::Grid(fuji_kernel::grid::Grid::new(&wl, &wc, &wr));
             for k in 0..200u32 {
                 let s = Stream::new(11, k, 0);
                 let ray = ray_for(&motion, &s, k, world.size);
+                let bits = |t: Triangle| t.v.map(|v| v.to_array().map(f32::to_bits));
+                for i in 0..motion.len() as u32 {
+                    prop_assert_eq!(
+                        motion.triangle_at(i, ray.time).map(bits),
+                        oracle.triangle_at(i, ray.time).map(bits)
+                    );
+                }
                 for f in &world.frames {
                     let keys = &world.keys[f.first_key as usize..][..f.keys as usize];
                     rays.set(rays.get() + 1);
                     carried.set(carried.get() + u64::from(f.carry(keys, &ray).is_some()));
                 }
-                let expected = motion.brute_closest(&ray, 0);
+                let expected = oracle.brute_closest(&ray, 0);
                 if let Some(hit) = expected {
                     for (f, rest) in world.frames.iter().zip(&world.rests) {
                         let Some(r) = hit.index.checked_sub(f.first).filter(|&r| r < f.count)
@@ -322,6 +341,7 @@ fn frames_equal_the_oracle() {
                 let mut q = MotionQuery::new(&motion, 0, Stages::ALL, &mut stats);
                 prop_assert_eq!(accel.closest_with(&mut q, &ray, None), expected);
                 prop_assert_eq!(accel.any_with(&mut q, &ray), expected.is_some());
+                prop_assert_eq!(world_grid.closest_with(&mut q, &ray, None), expected);
             }
             Ok(())
         })

@@ -8,7 +8,7 @@ use fuji_kernel::grid::{Cell, GridLevel, GridParams, GridPlan, build::build_into
 use fuji_kernel::integrator::{Integrator, PathSettings};
 use fuji_kernel::light::Light;
 use fuji_kernel::material::Material;
-use fuji_kernel::motion::{Motion, MotionTriangle, Span, bound_motion, spans_for};
+use fuji_kernel::motion::{Motion, MotionTriangle, STORED, Span, bound_motion, spans_for};
 use fuji_kernel::photon::{Photon, kdtree};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::render::{Tile, render_pixel, render_tile};
@@ -333,6 +333,8 @@ fn motion_bounds() {
             let m = [MotionTriangle {
                 first_key: 0,
                 keys: keys.len() as u32,
+                rest: STORED,
+                first_normal: 0,
                 first_span: 0,
                 spans: per,
                 bound,

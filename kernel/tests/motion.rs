@@ -6,7 +6,7 @@ use fuji_kernel::grid::{
 };
 use fuji_kernel::motion::bound::SphereRay;
 use fuji_kernel::motion::{
-    Motion, MotionStats, MotionTriangle, Span, Stages, Window, bound_motion, slabs_for,
+    Motion, MotionError, MotionStats, MotionTriangle, Span, Stages, Window, bound_motion, slabs_for,
 };
 use fuji_kernel::overlap::triangle_box;
 use fuji_kernel::primitives::Listing;
@@ -14,6 +14,7 @@ use fuji_kernel::primitives::MotionQuery;
 use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
 use fuji_kernel::shapes::icosphere_triangle;
+use fuji_kernel::transform::Transform;
 use fuji_kernel::triangle::{ShearedRay, Triangle};
 use glam::{Mat3, Vec3};
 use proptest::prelude::*;
@@ -535,10 +536,39 @@ fn bad_motion_is_refused() {
     assert!(new(m, &store.keys).is_ok());
     assert!(new(MotionTriangle { keys: 1, ..m }, &store.keys).is_err());
     assert!(new(MotionTriangle { keys: 3, ..m }, &store.keys).is_err());
-    assert!(new(MotionTriangle { spans: 0, ..m }, &store.keys).is_err());
+    // No spans: the whole sphere stands in for them.
+    assert!(new(MotionTriangle { spans: 0, ..m }, &store.keys).is_ok());
     assert!(new(MotionTriangle { spans: 2, ..m }, &store.keys).is_err());
+    // A rest triangle without poses.
+    assert!(new(MotionTriangle { rest: 0, ..m }, &store.keys).is_err());
     let bad = [Triangle::new(Vec3::NAN, Vec3::X, Vec3::Y), t];
     assert!(new(m, &bad).is_err());
-    assert!(Motion::new(&[m], &store.keys, &[[Vec3::ZERO; 3]], &store.spans).is_err());
+    let smooth = MotionTriangle { smooth: true, ..m };
+    for (normals, ok) in [(0, false), (1, false), (2, true)] {
+        let normals = vec![[Vec3::Z; 3]; normals];
+        let motion = Motion::new(&[smooth], &store.keys, &normals, &store.spans).map(|_| ());
+        assert_eq!(motion.is_ok(), ok, "{} normals", normals.len());
+    }
+    // A flat triangle reads no normals.
+    assert!(Motion::new(&[m], &store.keys, &[[Vec3::ZERO; 3]], &store.spans).is_ok());
     assert!(bound_motion(&bad, 1, &mut [Span::ZERO]).is_none());
+    // A posed triangle's keys are its rest triangle under its poses, which must be there.
+    let shift = |x: f32| Transform::from_srt(Vec3::ONE, Vec3::ZERO, Vec3::X * x).unwrap();
+    let mut posed = Store::default();
+    posed.push_posed(&[t], &[shift(0.0), shift(1.0)], false);
+    let p = posed.triangles[0];
+    let with = |m: MotionTriangle, poses: &[Transform], rest: &[Triangle]| {
+        Motion::with_poses(&[m], &[], &[], &[], poses, rest).map(|_| ())
+    };
+    assert!(with(p, &posed.poses, &posed.rest).is_ok());
+    assert_eq!(posed.motion().key(0, 1).unwrap().v[1], t.v[1] + Vec3::X);
+    assert!(with(p, &posed.poses[..1], &posed.rest).is_err());
+    assert!(with(p, &posed.poses, &[]).is_err());
+    // Keys beyond `f32`: refused like stored ones.
+    let huge = Transform::from_srt(Vec3::splat(1e30), Vec3::ZERO, Vec3::ZERO).unwrap();
+    let far = [Triangle::new(Vec3::splat(1e30), Vec3::X, Vec3::Y)];
+    assert_eq!(
+        Motion::with_poses(&[p], &[], &[], &[], &[huge, huge], &far).err(),
+        Some(MotionError::NonFinite(0))
+    );
 }

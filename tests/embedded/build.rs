@@ -14,6 +14,7 @@ use fuji_kernel::grid::{GridParams, GridPlan};
 use fuji_kernel::integrator::Integrator;
 use fuji_kernel::light::DiscSampling;
 use fuji_kernel::material::Caustics;
+use fuji_kernel::motion::STORED;
 use fuji_kernel::triangle::Triangle;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -163,7 +164,11 @@ fn main() {
         let path = root.join(format!("golden/{name}.toml"));
         println!("cargo:rerun-if-changed={}", path.display());
         let src = Source::read(&path).expect("a golden scene");
-        let built = src.build(&overrides).expect("a golden scene builds");
+        // The device walks its moving triangles in world-space grids, with their keys stored.
+        let built = src
+            .build(&overrides)
+            .and_then(|b| b.without_rest_poses())
+            .expect("a golden scene builds");
         assert!(
             built.photons.count == 0,
             "{name}: the firmware traces no photon maps yet"
@@ -191,7 +196,14 @@ fn main() {
             needs[1][k] = needs[1][k].max(m[k]);
         }
         let upper = name.to_uppercase();
-        let mp = &built.motion;
+        let mut mp = built.motion.clone();
+        mp.keys.clear();
+        for (m, i) in mp.triangles.iter_mut().zip(0u32..) {
+            let first = mp.keys.len() as u32;
+            mp.keys.extend((0..m.keys as usize).filter_map(|k| motion.key(i, k)));
+            m.first_key = first;
+            m.rest = STORED;
+        }
         let caustics = |c: Caustics| match c {
             Caustics::None => "Caustics::None",
             Caustics::Normal => "Caustics::Normal",
@@ -244,9 +256,10 @@ fn main() {
                 code,
                 "static {upper}_MB: &[MotionTriangle] = {};",
                 list(&mp.triangles, |t| format!(
-                    "MotionTriangle {{ first_key: {}, keys: {}, first_span: {}, spans: {}, bound: Sphere {{ centre: {}, radius: {} }}, material: {}, smooth: {} }}",
+                    "MotionTriangle {{ first_key: {}, keys: {}, rest: STORED, first_normal: {}, first_span: {}, spans: {}, bound: Sphere {{ centre: {}, radius: {} }}, material: {}, smooth: {} }}",
                     t.first_key,
                     t.keys,
+                    t.first_normal,
                     t.first_span,
                     t.spans,
                     v3(t.bound.centre),

@@ -258,6 +258,46 @@ fn rest_poses_change_no_bit() {
     assert!(storage(1) == storage(3));
 }
 
+/// An object moved by whole transforms stores no keys: its MB triangles are its rest pose under
+/// the key transforms, whose keys are, bit for bit, the object placed still by each key's
+/// transform; it stores spans only when it is not walked in its rest pose, and key normals
+/// because it is smooth.
+#[test]
+fn posed_objects_store_no_keys() {
+    let keys = [
+        "{ scale = 0.5, rotate = [10.0, 0.0, 0.0], translate = [-0.3, 0.1, 0.0] }",
+        "{ scale = [0.6, 0.5, 0.7], rotate = [0.0, 40.0, -5.0], translate = [0.0, 0.2, 0.1] }",
+        "{ scale = 0.5, rotate = [0.0, 80.0, 0.0], translate = [0.3, 0.1, 0.0] }",
+    ];
+    let scene = |object: &str, rest_poses: bool| {
+        format!(
+            "[grid]\nrest_poses = {rest_poses}\n\n[camera]\nposition = [0.0, 0.5, 4.0]\n\
+             look_at = [0.0, 0.0, 0.0]\n\n[[objects]]\nshape = \"icosphere\"\n\
+             subdivisions = 2\n{object}\n"
+        )
+    };
+    let src = golden("motion_translate");
+    let moving = format!("motion = {{ transforms = [ {} ] }}", keys.join(", "));
+    let bits = |t: fuji_kernel::triangle::Triangle| t.v.map(|v| v.to_array().map(f32::to_bits));
+    for rest_poses in [true, false] {
+        let built = build(&with_text(&src, scene(&moving, rest_poses))).unwrap();
+        let m = &built.motion;
+        assert!(m.keys.is_empty() && m.poses.len() == keys.len());
+        assert_eq!(m.normals.len(), m.triangles.len() * keys.len());
+        assert_eq!(m.frames.len(), usize::from(rest_poses));
+        assert_eq!(m.spans.is_empty(), rest_poses);
+        let motion = m.motion().unwrap();
+        for (k, key) in keys.iter().enumerate() {
+            let text = scene(&format!("transform = {key}"), rest_poses);
+            let placed = build(&with_text(&src, text)).unwrap();
+            assert_eq!(placed.triangles.len(), motion.len());
+            for (i, t) in placed.triangles.iter().enumerate() {
+                assert_eq!(bits(motion.key(i as u32, k).unwrap()), bits(*t), "key {k}");
+            }
+        }
+    }
+}
+
 #[test]
 fn static_scenes_pay_nothing_for_motion() {
     let built = build(&golden("shadows")).unwrap();

@@ -35,7 +35,8 @@ pub struct Built {
     /// size.
     pub time_slabs: Option<u32>,
     /// Whether moving objects keyed by whole transforms are walked in their rest pose
-    /// ([`fuji_kernel::motion::frame`]); the image is the same either way.
+    /// ([`fuji_kernel::motion::frame`]; which are is settled when the scene is built, see
+    /// [`Built::without_rest_poses`]); the image is the same either way.
     pub rest_poses: bool,
     /// Photon maps to build.
     pub photons: PhotonSettings,
@@ -52,6 +53,36 @@ impl Built {
     /// The bytes its triangles, shading and moving triangles hold.
     pub fn bytes_held(&self) -> u64 {
         super::geometry::bytes_held(&self.triangles, &self.shading, &self.motion)
+    }
+
+    /// Twice the largest coordinate any ray of this scene can start from: its triangles at every
+    /// key (and the control points that hold their paths), the camera's lens and the lights.
+    pub fn reach(&self) -> Result<f32> {
+        let motion = self.motion.motion()?;
+        let mut far = self
+            .triangles
+            .iter()
+            .flat_map(|t| t.v)
+            .map(|v| v.abs().max_element())
+            .fold(0.0f32, f32::max);
+        for i in 0..motion.len() as u32 {
+            motion.for_each_control(i, |v| far = far.max(v.abs().max_element()));
+        }
+        let camera = self.camera.position().abs().max_element() + self.camera.lens_radius();
+        let lights = self
+            .lights
+            .iter()
+            .map(|l| l.position.abs().max_element() + l.radius);
+        Ok(2.0 * lights.fold(camera.max(far), f32::max))
+    }
+
+    /// The same scene with every moving object in the world-space grids (none walked in its rest
+    /// pose): the same image.
+    pub fn without_rest_poses(&self) -> Result<Built> {
+        let mut out = self.clone();
+        out.rest_poses = false;
+        out.motion.settle(false, 0.0)?;
+        Ok(out)
     }
 
     /// The kernel's view of this scene, static triangles traced with `accel`, moving ones by
@@ -79,8 +110,15 @@ impl Built {
         )
         .and_then(|s| {
             let m = &self.motion;
-            let motion = Motion::new(&m.triangles, &m.keys, &m.normals, &m.spans)
-                .map_err(|_| fuji_kernel::scene::SceneError::TooManyMoving)?;
+            let motion = Motion::with_poses(
+                &m.triangles,
+                &m.keys,
+                &m.normals,
+                &m.spans,
+                &m.poses,
+                &m.rest,
+            )
+            .map_err(|_| fuji_kernel::scene::SceneError::TooManyMoving)?;
             s.with_motion(motion, motion_accel)
         })
         .map_err(fail)

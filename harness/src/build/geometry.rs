@@ -64,9 +64,9 @@ pub(super) fn bytes_held(
         .saturating_add(motion.bytes_held())
 }
 
-/// The affine maps of transform keys and whether they all mirror space (their triangles are then
-/// wound the other way round), or `None` if only some do.
-fn posed_keys(keys: &[TransformDef]) -> Option<(Vec<AffineKey>, bool)> {
+/// The transforms of transform keys, their affine maps and whether they all mirror space (their
+/// triangles are then wound the other way round), or `None` if only some do.
+fn posed_keys(keys: &[TransformDef]) -> Option<(Vec<Transform>, Vec<AffineKey>, bool)> {
     let transforms: Vec<Transform> = keys
         .iter()
         .map(|tf| Transform::from_srt(vec3(tf.scale.0), vec3(tf.rotate.0), vec3(tf.translate.0)))
@@ -76,7 +76,10 @@ fn posed_keys(keys: &[TransformDef]) -> Option<(Vec<AffineKey>, bool)> {
     transforms
         .iter()
         .all(|t| t.flips_winding() == flips)
-        .then(|| (transforms.iter().map(Transform::affine).collect(), flips))
+        .then(|| {
+            let affine = transforms.iter().map(Transform::affine).collect();
+            (transforms, affine, flips)
+        })
 }
 
 static IDENTITY: TransformDef = TransformDef {
@@ -325,40 +328,35 @@ impl Geometry {
                 };
                 g.add_pose(object, &pose, material, src)?;
                 held = held.with(g.bytes_held());
-                posed_keys(ts.get_ref()).map(|(affine, flips)| {
+                posed_keys(ts.get_ref()).map(|(poses, affine, flips)| {
                     let mut rest = g.triangles;
                     if flips {
                         rest.iter_mut().for_each(|t| t.v.swap(1, 2));
                     }
-                    (affine, rest)
+                    (poses, affine, rest)
                 })
             }
             None => None,
         };
-        let first_moving = self.motion.triangles.len();
-        self.add_moving(&keys, held, src, list_span)?;
-        if let Some((affine, rest)) = rest {
-            self.motion.push_posed(first_moving, &affine, &rest)?;
-        }
-        Ok(())
+        let posed = rest
+            .as_ref()
+            .map(|(poses, affine, rest)| (poses.as_slice(), affine.as_slice(), rest.as_slice()));
+        self.add_moving(&keys, posed, held, src, list_span)
     }
 
-    /// Appends one MB triangle per triangle of `keys` (the object's geometry at each key), within
-    /// `held` (which counts the keys' own geometry), checked before the moving triangles are
-    /// allocated.
+    /// Appends one MB triangle per triangle of `keys` (the object's geometry at each key), posed
+    /// when `posed` gives them, within `held` (which counts the keys' own geometry), checked
+    /// before the moving triangles are allocated.
     fn add_moving(
         &mut self,
         keys: &[Geometry],
+        posed: Option<(&[Transform], &[AffineKey], &[Triangle])>,
         held: Budget,
         src: &Source,
         span: Range<usize>,
     ) -> Result<()> {
         // One buffer for a triangle's keys, refilled for each.
         let mut tri_keys: Vec<Triangle> = Vec::with_capacity(keys.len());
-        let refill = |buf: &mut Vec<Triangle>, j: usize| {
-            buf.clear();
-            buf.extend(keys.iter().map(|k| k.triangles[j]));
-        };
         let count = keys[0].triangles.len();
         let at_least = |bytes: u64| {
             held.check_at_least("the moving triangles", bytes)
@@ -372,25 +370,19 @@ impl Geometry {
             .map_err(|_| src.at(span.clone(), "cannot allocate the moving triangles"))?;
         let mut bytes = 0u64;
         for j in 0..count {
-            refill(&mut tri_keys, j);
+            tri_keys.clear();
+            tri_keys.extend(keys.iter().map(|k| k.triangles[j]));
             let per = spans_for(&tri_keys);
             bytes = bytes.saturating_add(per_triangle(per));
             let rest = ((count - j - 1) as u64).saturating_mul(per_triangle(1));
             at_least(bytes.saturating_add(rest))?;
             spans.push(per);
         }
-        let segments = keys.len() - 1;
-        let span_count = spans.iter().map(|&per| per as usize * segments).sum();
-        self.motion
-            .reserve(count, keys.len(), span_count)
-            .map_err(|m| src.at(span.clone(), m))?;
-        for (j, sh) in keys[0].shading.iter().enumerate() {
-            let normals: Vec<[Vec3; 3]> = keys.iter().map(|k| k.shading[j].normals).collect();
-            refill(&mut tri_keys, j);
-            self.motion
-                .push(&tri_keys, &normals, spans[j], sh.material, sh.smooth)?;
-        }
-        Ok(())
+        let keys: Vec<(&[Triangle], &[Shading])> = keys
+            .iter()
+            .map(|k| (k.triangles.as_slice(), k.shading.as_slice()))
+            .collect();
+        self.motion.push_object(&keys, &spans, posed)
     }
 
     fn add_pose(

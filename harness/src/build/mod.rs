@@ -248,7 +248,7 @@ pub fn build_within(
     }
 
     materials.extend(geometry.mtl_materials);
-    Ok(Built {
+    let mut built = Built {
         warnings: geometry.warnings,
         max_build_bytes: max_bytes,
         triangles: geometry.triangles,
@@ -278,7 +278,10 @@ pub fn build_within(
             gather_rays: file.photons.gather_rays.0,
             irradiance_every: file.photons.irradiance_every.0,
         },
-    })
+    };
+    let reach = built.reach()?;
+    built.motion.settle(built.rest_poses, reach)?;
+    Ok(built)
 }
 
 /// Refuses a scene whose built-in primitives alone (quads, cubes, icospheres, at every motion key)

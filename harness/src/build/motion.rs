@@ -1,9 +1,20 @@
 //! The moving triangles of a scene, owned in the slices the kernel's motion blur borrows.
+//!
+//! An object moved by whole transforms stores no keys: its MB triangles are *posed*, each its
+//! rest triangle under the object's key transforms ([`fuji_kernel::motion::posed_key`]), which
+//! is how its keys were placed in the first place (checked bit for bit before it is stored so).
+//! Its spans wait for [`MotionParts::settle`]: a triangle whose object is walked in its rest
+//! pose needs none, the others get theirs then.
 
 use crate::error::{Error, Result};
 use crate::memory;
 use fuji_kernel::Vec3;
-use fuji_kernel::motion::{AffineKey, Frame, Motion, MotionTriangle, Span, Sphere, bound_motion};
+use fuji_kernel::motion::{
+    AffineKey, Frame, Motion, MotionTriangle, STORED, Span, Sphere, bound_motion, posed_key,
+    spans_for,
+};
+use fuji_kernel::scene::Shading;
+use fuji_kernel::transform::Transform;
 use fuji_kernel::triangle::Triangle;
 
 /// The moving triangles of a scene, in the slices the kernel's [`Motion`] borrows.
@@ -11,18 +22,22 @@ use fuji_kernel::triangle::Triangle;
 pub struct MotionParts {
     /// One per MB triangle.
     pub triangles: Vec<MotionTriangle>,
-    /// The key triangles, each MB triangle's consecutive.
+    /// The stored key triangles, each MB triangle's consecutive.
     pub keys: Vec<Triangle>,
-    /// Vertex normals per key (zero for flat triangles).
+    /// Vertex normals per key of the smooth MB triangles.
     pub normals: Vec<[Vec3; 3]>,
     /// Span bounds, each MB triangle's consecutive.
     pub spans: Vec<Span>,
+    /// The key transforms of the objects moved by whole transforms, each object's consecutive.
+    pub poses: Vec<Transform>,
     /// The moving objects keyed by whole transforms, which may be walked in their rest pose.
     pub posed: Vec<PosedObject>,
     /// Their affine keys, each object's consecutive.
     pub affine: Vec<AffineKey>,
     /// Their rest poses, each object's triangles consecutive, in the order of its MB triangles.
     pub rest: Vec<Triangle>,
+    /// The posed objects walked in their rest pose ([`settle`](Self::settle)).
+    pub frames: Vec<Frame>,
 }
 
 /// A moving object keyed by whole transforms: its MB triangles `first..first + count` are its
@@ -41,8 +56,23 @@ pub struct PosedObject {
     pub first_rest: u32,
 }
 
+fn too_many<E>(_: E) -> Error {
+    Error::Render("too many moving triangles".to_string())
+}
+
+fn short<E>(_: E) -> Error {
+    Error::Render("cannot allocate the moving triangles".to_string())
+}
+
+/// Whether `a` and `b` are the same bits.
+fn same_bits(a: &Triangle, b: &Triangle) -> bool {
+    a.v.iter()
+        .zip(&b.v)
+        .all(|(p, q)| p.to_array().map(f32::to_bits) == q.to_array().map(f32::to_bits))
+}
+
 impl MotionParts {
-    /// The bytes one MB triangle of `keys` keys and `spans` spans per segment takes.
+    /// The most bytes one MB triangle of `keys` keys and `spans` spans per segment takes.
     pub fn bytes_for(keys: usize, spans: u32) -> u64 {
         let segments = keys.saturating_sub(1);
         memory::bytes_of::<MotionTriangle>(1)
@@ -59,19 +89,157 @@ impl MotionParts {
             .saturating_add(memory::bytes_of::<Triangle>(self.keys.capacity()))
             .saturating_add(memory::bytes_of::<[Vec3; 3]>(self.normals.capacity()))
             .saturating_add(memory::bytes_of::<Span>(self.spans.capacity()))
+            .saturating_add(memory::bytes_of::<Transform>(self.poses.capacity()))
             .saturating_add(memory::bytes_of::<PosedObject>(self.posed.capacity()))
             .saturating_add(memory::bytes_of::<AffineKey>(self.affine.capacity()))
             .saturating_add(memory::bytes_of::<Triangle>(self.rest.capacity()))
+            .saturating_add(memory::bytes_of::<Frame>(self.frames.capacity()))
+    }
+
+    /// Appends one MB triangle of `keys` (at least two), with vertex normals per key (kept for a
+    /// smooth one), bounding its motion with `per` spans per segment (from [`spans_for`], which
+    /// the caller asks first to count the bytes).
+    pub fn push(
+        &mut self,
+        keys: &[Triangle],
+        normals: &[[Vec3; 3]],
+        per: u32,
+        material: u32,
+        smooth: bool,
+    ) -> Result<()> {
+        let first_key = u32::try_from(self.keys.len()).map_err(too_many)?;
+        let first_span = u32::try_from(self.spans.len()).map_err(too_many)?;
+        let n = keys.len();
+        if n < 2 || normals.len() != n {
+            return Err(Error::Render(format!(
+                "a moving triangle needs 2 or more keys, has {n}"
+            )));
+        }
+        let first_normal = self.push_normals(normals, smooth)?;
+        self.keys.extend_from_slice(keys);
+        self.spans
+            .resize(self.spans.len() + (n - 1) * per as usize, Span::ZERO);
+        let bound = bound_motion(keys, per, &mut self.spans[first_span as usize..])
+            .ok_or_else(|| Error::Render("cannot bound a moving triangle".to_string()))?;
+        self.triangles.push(MotionTriangle {
+            first_key,
+            keys: n as u32,
+            rest: STORED,
+            first_normal,
+            first_span,
+            spans: per,
+            bound,
+            material,
+            smooth,
+        });
+        Ok(())
+    }
+
+    /// The index of `normals`, appended when `smooth`.
+    fn push_normals(&mut self, normals: &[[Vec3; 3]], smooth: bool) -> Result<u32> {
+        let first = u32::try_from(self.normals.len()).map_err(too_many)?;
+        if smooth {
+            self.normals.extend_from_slice(normals);
+        }
+        Ok(first)
+    }
+
+    /// Appends the MB triangles of one moving object: `keys[k]` holds its triangles and their
+    /// shading at key `k`, `spans[j]` triangle `j`'s spans per segment ([`spans_for`]). An
+    /// object moved by whole transforms also gives its triangles `rest` under the key transforms
+    /// `poses` (with their `affine` maps): if they make its keys bit for bit, its MB triangles
+    /// are posed, else its keys are stored.
+    pub fn push_object(
+        &mut self,
+        keys: &[(&[Triangle], &[Shading])],
+        spans: &[u32],
+        posed: Option<(&[Transform], &[AffineKey], &[Triangle])>,
+    ) -> Result<()> {
+        let Some(&(first_keys, shading)) = keys.first() else {
+            return Ok(());
+        };
+        let count = first_keys.len();
+        let n = keys.len();
+        if n < 2
+            || keys
+                .iter()
+                .any(|(t, s)| t.len() != count || s.len() != count)
+        {
+            return Err(Error::Render(format!(
+                "a moving triangle needs 2 or more keys, has {n}"
+            )));
+        }
+        let exact = posed.is_some_and(|(poses, _, rest)| {
+            rest.len() == count
+                && poses.len() == n
+                && poses.iter().zip(keys).all(|(pose, (key, _))| {
+                    rest.iter()
+                        .zip(*key)
+                        .all(|(r, k)| same_bits(&posed_key(pose, r), k))
+                })
+        });
+        let stored_spans: usize = if exact {
+            0
+        } else {
+            spans.iter().map(|&per| per as usize * (n - 1)).sum()
+        };
+        let smooth = shading.iter().filter(|s| s.smooth).count();
+        self.triangles.try_reserve_exact(count).map_err(short)?;
+        self.keys
+            .try_reserve_exact(if exact { 0 } else { count * n })
+            .map_err(short)?;
+        self.normals.try_reserve_exact(smooth * n).map_err(short)?;
+        self.spans.try_reserve_exact(stored_spans).map_err(short)?;
+        let first = self.triangles.len();
+        let first_pose = u32::try_from(self.poses.len()).map_err(too_many)?;
+        let first_rest = u32::try_from(self.rest.len()).map_err(too_many)?;
+        let mut tri_keys = Vec::with_capacity(n);
+        let mut tri_normals = Vec::with_capacity(n);
+        let mut scratch = Vec::new();
+        for (j, sh) in shading.iter().enumerate() {
+            tri_keys.clear();
+            tri_keys.extend(keys.iter().map(|(t, _)| t[j]));
+            tri_normals.clear();
+            tri_normals.extend(keys.iter().map(|(_, s)| s[j].normals));
+            let per = spans.get(j).copied().unwrap_or(1);
+            if !exact {
+                self.push(&tri_keys, &tri_normals, per, sh.material, sh.smooth)?;
+                continue;
+            }
+            // Spans wait for `settle`; the whole sphere is measured now.
+            scratch.clear();
+            scratch.resize((n - 1) * per as usize, Span::ZERO);
+            let bound: Sphere = bound_motion(&tri_keys, per, &mut scratch)
+                .ok_or_else(|| Error::Render("cannot bound a moving triangle".to_string()))?;
+            let first_normal = self.push_normals(&tri_normals, sh.smooth)?;
+            let rest = u32::try_from(j)
+                .ok()
+                .and_then(|j| first_rest.checked_add(j))
+                .ok_or_else(|| too_many(()))?;
+            self.triangles.push(MotionTriangle {
+                first_key: first_pose,
+                keys: n as u32,
+                rest,
+                first_normal,
+                first_span: 0,
+                spans: 0,
+                bound,
+                material: sh.material,
+                smooth: sh.smooth,
+            });
+        }
+        if let Some((poses, affine, rest)) = posed {
+            if exact {
+                self.poses.try_reserve_exact(poses.len()).map_err(short)?;
+                self.poses.extend_from_slice(poses);
+            }
+            self.push_posed(first, affine, rest)?;
+        }
+        Ok(())
     }
 
     /// Records that the MB triangles from `first` on are `rest` under `keys`.
-    pub fn push_posed(
-        &mut self,
-        first: usize,
-        keys: &[AffineKey],
-        rest: &[Triangle],
-    ) -> Result<()> {
-        let too_many = |_| Error::Render("too many moving triangles".to_string());
+    fn push_posed(&mut self, first: usize, keys: &[AffineKey], rest: &[Triangle]) -> Result<()> {
         let object = PosedObject {
             first: u32::try_from(first).map_err(too_many)?,
             count: u32::try_from(rest.len()).map_err(too_many)?,
@@ -79,7 +247,6 @@ impl MotionParts {
             keys: u32::try_from(keys.len()).map_err(too_many)?,
             first_rest: u32::try_from(self.rest.len()).map_err(too_many)?,
         };
-        let short = |_| Error::Render("cannot allocate the moving triangles".to_string());
         self.rest.try_reserve_exact(rest.len()).map_err(short)?;
         self.affine.try_reserve_exact(keys.len()).map_err(short)?;
         self.posed.try_reserve(1).map_err(short)?;
@@ -89,17 +256,65 @@ impl MotionParts {
         Ok(())
     }
 
+    /// Measures the frames of the posed objects (when `rest_poses`, for rays from within
+    /// `reach`), and gives every MB triangle outside them the spans it waited for.
+    pub fn settle(&mut self, rest_poses: bool, reach: f32) -> Result<()> {
+        self.frames = if rest_poses {
+            let motion = self.motion()?;
+            self.measure(&motion, reach)
+        } else {
+            Vec::new()
+        };
+        let framed = |i: u32| {
+            let k = self.frames.partition_point(|f| f.first <= i);
+            k.checked_sub(1)
+                .and_then(|k| self.frames.get(k))
+                .is_some_and(|f| i.checked_sub(f.first).is_some_and(|d| d < f.count))
+        };
+        let waiting: Vec<u32> = (0u32..)
+            .zip(&self.triangles)
+            .filter(|(i, m)| m.spans == 0 && !framed(*i))
+            .map(|(i, _)| i)
+            .collect();
+        let mut keys = Vec::new();
+        for i in waiting {
+            let m = self.triangles[i as usize];
+            let n = m.keys as usize;
+            keys.clear();
+            let rest = self.rest.get(m.rest as usize).copied();
+            let poses = self.poses.get(m.first_key as usize..).unwrap_or(&[]);
+            keys.extend(
+                rest.iter()
+                    .flat_map(|r| poses.iter().take(n).map(|p| posed_key(p, r))),
+            );
+            if keys.len() != n {
+                return Err(Error::Render(
+                    "a posed moving triangle has no keys".to_string(),
+                ));
+            }
+            let per = spans_for(&keys);
+            let first_span = u32::try_from(self.spans.len()).map_err(too_many)?;
+            let count = (n - 1) * per as usize;
+            self.spans.try_reserve(count).map_err(short)?;
+            self.spans.resize(self.spans.len() + count, Span::ZERO);
+            let bound = bound_motion(&keys, per, &mut self.spans[first_span as usize..])
+                .ok_or_else(|| Error::Render("cannot bound a moving triangle".to_string()))?;
+            let m = &mut self.triangles[i as usize];
+            m.first_span = first_span;
+            m.spans = per;
+            m.bound = bound;
+        }
+        Ok(())
+    }
+
     /// The frames of the posed objects that can be walked in their rest pose
-    /// ([`Frame::measure`], for rays from within `reach` in every coordinate), each with its
-    /// rest triangles.
-    pub fn frames(&self, motion: &Motion, reach: f32) -> Vec<(Frame, &[Triangle])> {
+    /// ([`Frame::measure`], for rays from within `reach` in every coordinate), in the order of
+    /// their first MB triangles.
+    fn measure(&self, motion: &Motion, reach: f32) -> Vec<Frame> {
         self.posed
             .iter()
             .filter_map(|o| {
-                let rest = self
-                    .rest
-                    .get(o.first_rest as usize..)?
-                    .get(..o.count as usize)?;
+                let rest = self.rest_of(o)?;
                 let keys = self
                     .affine
                     .get(o.first_key as usize..)?
@@ -113,73 +328,37 @@ impl MotionParts {
                     o.first_rest,
                     reach,
                 )
-                .map(|f| (f, rest))
             })
             .collect()
     }
 
-    /// Makes room for `count` more MB triangles of `keys` keys and `spans` spans in all, or says
-    /// why not.
-    pub fn reserve(
-        &mut self,
-        count: usize,
-        keys: usize,
-        spans: usize,
-    ) -> std::result::Result<(), &'static str> {
-        let short = |_| "cannot allocate the moving triangles";
-        self.triangles.try_reserve_exact(count).map_err(short)?;
-        self.keys
-            .try_reserve_exact(count.saturating_mul(keys))
-            .map_err(short)?;
-        self.normals
-            .try_reserve_exact(count.saturating_mul(keys))
-            .map_err(short)?;
-        self.spans.try_reserve_exact(spans).map_err(short)
+    fn rest_of(&self, o: &PosedObject) -> Option<&[Triangle]> {
+        self.rest
+            .get(o.first_rest as usize..)?
+            .get(..o.count as usize)
     }
 
-    /// Appends one MB triangle of `keys` (at least two), with vertex normals per key, bounding
-    /// its motion with `per` spans per segment (from [`spans_for`], which the caller asks first to
-    /// count the bytes).
-    ///
-    /// [`spans_for`]: fuji_kernel::motion::spans_for
-    pub fn push(
-        &mut self,
-        keys: &[Triangle],
-        normals: &[[Vec3; 3]],
-        per: u32,
-        material: u32,
-        smooth: bool,
-    ) -> Result<()> {
-        let too_many = |_| Error::Render("too many moving triangles".to_string());
-        let first_key = u32::try_from(self.keys.len()).map_err(too_many)?;
-        let first_span = u32::try_from(self.spans.len()).map_err(too_many)?;
-        let n = keys.len();
-        if n < 2 || normals.len() != n {
-            return Err(Error::Render(format!(
-                "a moving triangle needs 2 or more keys, has {n}"
-            )));
-        }
-        self.keys.extend_from_slice(keys);
-        self.normals.extend_from_slice(normals);
-        self.spans
-            .resize(self.spans.len() + (n - 1) * per as usize, Span::ZERO);
-        let bound: Sphere = bound_motion(keys, per, &mut self.spans[first_span as usize..])
-            .ok_or_else(|| Error::Render("cannot bound a moving triangle".to_string()))?;
-        self.triangles.push(MotionTriangle {
-            first_key,
-            keys: n as u32,
-            first_span,
-            spans: per,
-            bound,
-            material,
-            smooth,
-        });
-        Ok(())
+    /// The frames with their rest triangles.
+    pub fn framed(&self) -> Vec<(Frame, &[Triangle])> {
+        self.frames
+            .iter()
+            .filter_map(|f| {
+                let r = f.first_rest as usize;
+                Some((*f, self.rest.get(r..r.checked_add(f.count as usize)?)?))
+            })
+            .collect()
     }
 
     /// The kernel's view.
     pub fn motion(&self) -> Result<Motion<'_>> {
-        Motion::new(&self.triangles, &self.keys, &self.normals, &self.spans)
-            .map_err(|e| Error::Render(format!("{e}")))
+        Motion::with_poses(
+            &self.triangles,
+            &self.keys,
+            &self.normals,
+            &self.spans,
+            &self.poses,
+            &self.rest,
+        )
+        .map_err(|e| Error::Render(format!("{e}")))
     }
 }

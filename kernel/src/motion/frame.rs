@@ -259,7 +259,8 @@ impl Frame {
             if p.keys.len() != n {
                 return None;
             }
-            for (key, affine) in p.keys.iter().zip(keys) {
+            for (k, affine) in keys.iter().enumerate() {
+                let key = p.keys.get(k)?;
                 for (v, l) in key.v.iter().zip(&local.v) {
                     let v = v.as_dvec3();
                     key_error = key_error.max(largest(v - affine.apply(l.as_dvec3())));
@@ -271,9 +272,9 @@ impl Frame {
             if n > 2 {
                 for s in 0..n - 1 {
                     let c = controls(keys, s)?;
-                    for (v, l) in local.v.iter().enumerate() {
-                        let inner = super::bound::vertex_controls(p.keys, s, v)?;
-                        for (point, model) in inner[1..3].iter().zip([&c[1], &c[2]]) {
+                    let paths = p.keys.controls(s)?;
+                    for (path, l) in paths.iter().zip(&local.v) {
+                        for (point, model) in path[1..3].iter().zip([&c[1], &c[2]]) {
                             let model = AffineKey::from_array(*model);
                             let point = point.as_dvec3();
                             key_error = key_error.max(largest(point - model.apply(l.as_dvec3())));
@@ -337,8 +338,15 @@ impl Frame {
     /// same interval, time and culling, if every hit it can have on this object lies within the
     /// pad of the rest-pose triangle (see the module's account); `None` otherwise.
     pub fn carry(&self, keys: &[AffineKey], ray: &Ray) -> Option<Ray> {
-        self.carry_bounded(keys, ray)
-            .and_then(|(local, bound)| (bound <= f64::from(self.pad)).then_some(local))
+        self.carry_within(keys, ray).map(|(local, _)| local)
+    }
+
+    /// [`carry`](Self::carry), with the ray's own bound (rounded up, at most the pad): how far
+    /// from a hit triangle's rest pose the carried ray can pass.
+    pub fn carry_within(&self, keys: &[AffineKey], ray: &Ray) -> Option<(Ray, f32)> {
+        self.carry_bounded(keys, ray).and_then(|(local, bound)| {
+            (bound <= f64::from(self.pad)).then(|| (local, up(bound).min(self.pad)))
+        })
     }
 
     /// `ray` carried into the rest pose at its time through `keys`, and a bound on how far,
@@ -414,9 +422,9 @@ impl<'a> Frames<'a> {
             let Some((keys, rest)) = self.meets(frame, ray) else {
                 continue;
             };
-            best = match frame.carry(keys, ray) {
-                Some(local) => {
-                    let mut mapped = Mapped::new(prims, frame, ray, Some((rest, frame.pad)));
+            best = match frame.carry_within(keys, ray) {
+                Some((local, bound)) => {
+                    let mut mapped = Mapped::new(prims, frame, ray, Some((rest, bound)));
                     self.grids.grid(j).closest_with(&mut mapped, &local, best)
                 }
                 None => {
@@ -433,9 +441,9 @@ impl<'a> Frames<'a> {
             let Some((keys, rest)) = self.meets(frame, ray) else {
                 return false;
             };
-            match frame.carry(keys, ray) {
-                Some(local) => {
-                    let mut mapped = Mapped::new(prims, frame, ray, Some((rest, frame.pad)));
+            match frame.carry_within(keys, ray) {
+                Some((local, bound)) => {
+                    let mut mapped = Mapped::new(prims, frame, ray, Some((rest, bound)));
                     self.grids.grid(j).any_with(&mut mapped, &local)
                 }
                 None => crate::brute::any_with(&mut Mapped::new(prims, frame, ray, None), ray),
@@ -458,9 +466,9 @@ impl<'a> Frames<'a> {
 
 /// A frame's triangles as an [`Intersector`]: rest-pose triangle `r` is MB triangle `first +
 /// r`, tested by the world ray at the interval of the ray it is given. In a rest-pose walk
-/// (`near`: the rest triangles and the pad) the ray it is given is the carried one, and a
-/// triangle whose rest pose the carried line passes further than the pad from cannot be hit
-/// (see the module's account): it is refused before the world test.
+/// (`near`: the rest triangles and the ray's bound, at most the pad) the ray it is given is the
+/// carried one, and a triangle whose rest pose the carried line passes further than the bound
+/// from cannot be hit (see the module's account): it is refused before the world test.
 struct Mapped<'p, 'r, I: Intersector> {
     prims: &'p mut I,
     world: ShearedRay,

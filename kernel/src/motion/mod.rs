@@ -16,12 +16,19 @@
 //! or without them, every hit is bit-identical). The grid lists an MB triangle in every cell that
 //! the prisms swept by its spans reach ([`sweep`]).
 //!
-//! Storage is the caller's, three slices written once ([`bound_motion`]): the MB triangles; their
-//! keys (`K` consecutive [`Triangle`]s each) with optional key normals beside them; and their
-//! spans ([`Span`], `S` per segment of the `K - 1`: the interpolated spheres and the prisms'
-//! pads). A segment's inner Bézier control points are not stored: the triangle at a time
-//! computes them from the keys around its segment ([`spline::controls`]), the same expression
-//! the bounds are measured from.
+//! Storage is the caller's, slices written once ([`bound_motion`]): the MB triangles; their
+//! keys (`K` consecutive [`Triangle`]s each) and key normals; and their spans ([`Span`], `S` per
+//! segment of the `K - 1`: the interpolated spheres and the prisms' pads). A segment's inner
+//! Bézier control points are not stored: the triangle at a time computes them from the keys
+//! around its segment ([`spline::controls`]), the same expression the bounds are measured from.
+//!
+//! An object moved by whole transforms need not store its keys either: a *posed* MB triangle
+//! names its rest triangle and its object's key [`Transform`]s, and its key `k` is
+//! [`posed_key`]`(pose k, rest)`, the very `f32` expression that places a static object's
+//! vertices, so the caller that stored keys made that way gets the same keys, bit for bit. An MB
+//! triangle may also have no spans (`spans == 0`), when only its rest pose's grid lists it
+//! ([`frame`]): its whole-motion sphere then stands in for them, in boxes and cell tests alike,
+//! which is loose but never wrong.
 //!
 //! Scene fragment (keys over the frame; the camera's `shutter` picks the part an image sees):
 //! ```toml
@@ -46,6 +53,7 @@ pub use window::{SIZES_PER_SLAB, Window, slabs_for, slabs_for_where};
 
 use crate::aabb::Aabb;
 use crate::ray::Ray;
+use crate::transform::Transform;
 use crate::triangle::{Hit, ShearedRay, Triangle};
 use bound::SphereRay;
 use glam::Vec3;
@@ -53,16 +61,32 @@ use glam::Vec3;
 /// The most keys one MB triangle may have.
 pub const MAX_KEYS: u32 = 256;
 
+/// [`MotionTriangle::rest`] of an MB triangle whose keys are stored.
+pub const STORED: u32 = u32::MAX;
+
+/// Key `k` of a posed MB triangle: its rest triangle under the object's key transform `k`.
+#[inline]
+pub fn posed_key(pose: &Transform, rest: &Triangle) -> Triangle {
+    Triangle {
+        v: rest.v.map(|v| pose.point(v)),
+    }
+}
+
 /// One moving triangle: where its keys and spans are, and its whole-motion sphere.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotionTriangle {
-    /// The index of its first key in [`Motion`]'s key slice.
+    /// The index of its first key in [`Motion`]'s key slice, or for a posed triangle of its
+    /// first key transform in the pose slice.
     pub first_key: u32,
     /// Its number of keys, at least 2.
     pub keys: u32,
+    /// [`STORED`], or the index of its rest triangle: its keys are then [`posed_key`]s.
+    pub rest: u32,
+    /// The index of its first key normal (it has one per key when `smooth`).
+    pub first_normal: u32,
     /// The index of its first span; it has `spans` per segment.
     pub first_span: u32,
-    /// Spans per segment, 1 to [`MAX_SPANS`] ([`spans_for`]).
+    /// Spans per segment, 0 (none: its whole sphere stands in) to [`MAX_SPANS`] ([`spans_for`]).
     pub spans: u32,
     /// The sphere that holds it at every time.
     pub bound: Sphere,
@@ -76,13 +100,13 @@ pub struct MotionTriangle {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum MotionError {
-    /// MB triangle `0` has fewer than 2 or more than [`MAX_KEYS`] keys, or keys or spans
-    /// outside their slices.
+    /// MB triangle `0` has fewer than 2 or more than [`MAX_KEYS`] keys, or keys, poses, its
+    /// rest triangle or spans outside their slices.
     Range(u32),
     /// MB triangle `0` has a non-finite key, key normal or bound.
     NonFinite(u32),
-    /// The key normals are neither absent nor one per key.
-    NormalsLength,
+    /// MB triangle `0` is smooth and its key normals lie outside their slice.
+    Normals(u32),
     /// More MB triangles than `u32` can index.
     TooMany,
     /// Moving triangles were given to a kernel built without the `motion` feature.
@@ -94,8 +118,8 @@ impl core::fmt::Display for MotionError {
         match self {
             Self::Range(i) => write!(
                 f,
-                "moving triangle {i} has fewer than 2 or more than {MAX_KEYS} keys, or keys \
-                 outside their slices"
+                "moving triangle {i} has fewer than 2 or more than {MAX_KEYS} keys, or keys, \
+                 poses, rest triangle or spans outside their slices"
             ),
             Self::NonFinite(i) => {
                 write!(
@@ -103,8 +127,8 @@ impl core::fmt::Display for MotionError {
                     "moving triangle {i} has a non-finite key, key normal or bound"
                 )
             }
-            Self::NormalsLength => {
-                f.write_str("the key normals are neither absent nor one per key")
+            Self::Normals(i) => {
+                write!(f, "moving triangle {i} has key normals outside their slice")
             }
             Self::TooMany => f.write_str("more moving triangles than 32-bit indices can count"),
             Self::Disabled => {
@@ -187,33 +211,94 @@ pub struct Motion<'a> {
     keys: &'a [Triangle],
     normals: &'a [[Vec3; 3]],
     spans: &'a [Span],
+    poses: &'a [Transform],
+    rest: &'a [Triangle],
+}
+
+/// Where one MB triangle's keys come from.
+#[derive(Clone, Copy)]
+pub(crate) enum Keys<'a> {
+    /// Stored, one triangle per key.
+    Stored(&'a [Triangle]),
+    /// Its rest triangle under one transform per key ([`posed_key`]).
+    Posed(&'a Triangle, &'a [Transform]),
+}
+
+impl Keys<'_> {
+    /// The number of keys.
+    #[inline]
+    pub(crate) fn len(&self) -> usize {
+        match self {
+            Self::Stored(keys) => keys.len(),
+            Self::Posed(_, poses) => poses.len(),
+        }
+    }
+
+    /// Key `k`.
+    #[inline]
+    pub(crate) fn get(&self, k: usize) -> Option<Triangle> {
+        match self {
+            Self::Stored(keys) => keys.get(k).copied(),
+            Self::Posed(rest, poses) => poses.get(k).map(|p| posed_key(p, rest)),
+        }
+    }
+
+    /// The Bézier control points of each vertex's path on segment `s` ([`spline::controls`]),
+    /// for three keys or more; `None` past the last segment.
+    #[inline]
+    pub(crate) fn controls(&self, s: usize) -> Option<[[Vec3; 4]; 3]> {
+        // A segment's controls read the keys from `s - 1` to `s + 2` (those there are): built
+        // once each.
+        let n = self.len();
+        let first = s.saturating_sub(1);
+        let last = (s + 2).min(n.checked_sub(1)?);
+        let mut near = [Triangle::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO); 4];
+        for (j, t) in near
+            .iter_mut()
+            .enumerate()
+            .take((last + 1).saturating_sub(first))
+        {
+            *t = self.get(first + j)?;
+        }
+        let vertex =
+            |i: usize| spline::controls(n, s, |k| near[k.saturating_sub(first).min(3)].v[i]);
+        Some([vertex(0)?, vertex(1)?, vertex(2)?])
+    }
 }
 
 /// One MB triangle's slices.
 #[derive(Clone, Copy)]
-struct Parts<'a> {
-    m: &'a MotionTriangle,
-    keys: &'a [Triangle],
-    spans: &'a [Span],
+pub(crate) struct Parts<'a> {
+    pub(crate) m: &'a MotionTriangle,
+    pub(crate) keys: Keys<'a>,
+    pub(crate) spans: &'a [Span],
 }
 
 impl<'a> Parts<'a> {
-    /// The span and the parameter within it of segment `s` at parameter `w`.
+    /// The span and the parameter within it of segment `s` at parameter `w` (`None` without
+    /// spans).
     #[inline]
     fn span(&self, s: u32, w: f32) -> Option<(&'a Span, f32)> {
         let per = self.m.spans;
         let x = w * per as f32;
-        let j = (x as u32).min(per - 1);
+        let j = (x as u32).min(per.checked_sub(1)?);
         let span = self.spans.get((s * per + j) as usize)?;
         Some((span, (x - j as f32).clamp(0.0, 1.0)))
     }
 
     /// The triangle at the start (`end == 0`) or end (`end == 1`) of span `k` (of all the
     /// triangle's spans).
-    fn span_end(&self, k: usize, end: usize) -> Option<Triangle> {
-        let per = self.m.spans as usize;
+    pub(crate) fn span_end(&self, k: usize, end: usize) -> Option<Triangle> {
+        let per = (self.m.spans as usize).max(1);
         let (s, j) = (k / per, k % per + end);
-        at(self.keys, s, j as f32 / per as f32)
+        at(&self.keys, s, j as f32 / per as f32)
+    }
+
+    /// The box of the whole-motion sphere.
+    fn sphere_box(&self) -> Aabb {
+        let b = &self.m.bound;
+        let r = Vec3::splat(b.radius);
+        Aabb::new(b.centre - r, b.centre + r)
     }
 }
 
@@ -224,15 +309,31 @@ impl<'a> Motion<'a> {
         keys: &[],
         normals: &[],
         spans: &[],
+        poses: &[],
+        rest: &[],
     };
 
-    /// Checks every range and number once, so that queries never index out of range. `normals`
-    /// is empty or holds one entry (three vertex normals) per key.
+    /// Checks every range and number once, so that queries never index out of range: MB
+    /// triangles whose keys are stored (none posed).
     pub fn new(
         triangles: &'a [MotionTriangle],
         keys: &'a [Triangle],
         normals: &'a [[Vec3; 3]],
         spans: &'a [Span],
+    ) -> Result<Self, MotionError> {
+        Self::with_poses(triangles, keys, normals, spans, &[], &[])
+    }
+
+    /// [`new`](Self::new) with posed MB triangles, whose key transforms are in `poses` and rest
+    /// triangles in `rest`. A smooth MB triangle has one entry of `normals` (three vertex
+    /// normals) per key.
+    pub fn with_poses(
+        triangles: &'a [MotionTriangle],
+        keys: &'a [Triangle],
+        normals: &'a [[Vec3; 3]],
+        spans: &'a [Span],
+        poses: &'a [Transform],
+        rest: &'a [Triangle],
     ) -> Result<Self, MotionError> {
         if !cfg!(feature = "motion") && !triangles.is_empty() {
             return Err(MotionError::Disabled);
@@ -240,43 +341,48 @@ impl<'a> Motion<'a> {
         if u32::try_from(triangles.len()).is_err() {
             return Err(MotionError::TooMany);
         }
-        if !normals.is_empty() && normals.len() != keys.len() {
-            return Err(MotionError::NormalsLength);
-        }
+        let motion = Self {
+            triangles,
+            keys,
+            normals,
+            spans,
+            poses,
+            rest,
+        };
         for (m, i) in triangles.iter().zip(0u32..) {
-            let k = m.first_key as usize;
             let n = m.keys as usize;
             let p = m.first_span as usize;
             let in_range = (2..=MAX_KEYS).contains(&m.keys)
-                && (1..=MAX_SPANS).contains(&m.spans)
-                && k.checked_add(n).is_some_and(|e| e <= keys.len())
+                && m.spans <= MAX_SPANS
                 && p.checked_add((n - 1) * m.spans as usize)
                     .is_some_and(|e| e <= spans.len());
-            if !in_range {
+            let Some(parts) = motion.parts(i).filter(|_| in_range) else {
                 return Err(MotionError::Range(i));
-            }
-            let per = m.spans as usize;
-            let finite = keys[k..k + n].iter().all(Triangle::is_finite)
-                && normals
-                    .get(k..k + n)
-                    .is_none_or(|ns| ns.iter().flatten().all(|v| v.is_finite()))
-                && spans[p..p + (n - 1) * per].iter().all(|b| {
+            };
+            let k = m.first_normal as usize;
+            let key_normals = if m.smooth {
+                match k.checked_add(n).and_then(|e| normals.get(k..e)) {
+                    Some(ns) => ns,
+                    None => return Err(MotionError::Normals(i)),
+                }
+            } else {
+                &[]
+            };
+            let finite = (0..n).all(|k| parts.keys.get(k).is_some_and(|t| t.is_finite()))
+                && key_normals.iter().flatten().all(|v| v.is_finite())
+                && parts.spans.iter().all(|b| {
                     b.centre.iter().all(|c| c.is_finite())
                         && b.radius.iter().all(|r| r.is_finite() && *r >= 0.0)
                         && b.pad.is_finite()
                 })
                 && m.bound.centre.is_finite()
-                && m.bound.radius.is_finite();
+                && m.bound.radius.is_finite()
+                && m.bound.radius >= 0.0;
             if !finite {
                 return Err(MotionError::NonFinite(i));
             }
         }
-        Ok(Self {
-            triangles,
-            keys,
-            normals,
-            spans,
-        })
+        Ok(motion)
     }
 
     /// The MB triangles.
@@ -295,33 +401,42 @@ impl<'a> Motion<'a> {
         !cfg!(feature = "motion") || self.triangles.is_empty()
     }
 
-    /// Bytes of storage: MB triangles, keys, key normals and span bounds.
+    /// Bytes of storage: MB triangles, keys, key normals, span bounds, poses and rest
+    /// triangles.
     pub fn bytes(&self) -> usize {
         core::mem::size_of_val(self.triangles)
             + core::mem::size_of_val(self.keys)
             + core::mem::size_of_val(self.normals)
             + core::mem::size_of_val(self.spans)
+            + core::mem::size_of_val(self.poses)
+            + core::mem::size_of_val(self.rest)
     }
 
     #[inline]
-    fn parts(&self, i: u32) -> Option<Parts<'a>> {
+    pub(crate) fn parts(&self, i: u32) -> Option<Parts<'a>> {
         let m = self.triangles.get(i as usize)?;
         let k = m.first_key as usize;
         let p = m.first_span as usize;
         let n = (m.keys as usize).checked_sub(1)?;
+        let end = k.checked_add(n + 1)?;
+        let keys = if m.rest == STORED {
+            Keys::Stored(self.keys.get(k..end)?)
+        } else {
+            Keys::Posed(self.rest.get(m.rest as usize)?, self.poses.get(k..end)?)
+        };
         Some(Parts {
             m,
-            keys: self.keys.get(k..k + n + 1)?,
-            spans: self.spans.get(p..p + n * m.spans as usize)?,
+            keys,
+            spans: self.spans.get(p..p.checked_add(n * m.spans as usize)?)?,
         })
     }
 
-    /// The keys of MB triangle `i`.
-    pub fn keys(&self, i: u32) -> Option<&'a [Triangle]> {
-        self.parts(i).map(|p| p.keys)
+    /// Key `k` of MB triangle `i`.
+    pub fn key(&self, i: u32, k: usize) -> Option<Triangle> {
+        self.parts(i)?.keys.get(k)
     }
 
-    /// The spans of MB triangle `i`, segment by segment.
+    /// The spans of MB triangle `i`, segment by segment (none when its sphere stands in).
     pub fn spans(&self, i: u32) -> Option<&'a [Span]> {
         self.parts(i).map(|p| p.spans)
     }
@@ -337,15 +452,39 @@ impl<'a> Motion<'a> {
     pub fn triangle_at(&self, i: u32, time: f32) -> Option<Triangle> {
         let p = self.parts(i)?;
         let (s, w) = spline::segment_at(time, p.m.keys);
-        at(p.keys, s as usize, w)
+        at(&p.keys, s as usize, w)
+    }
+
+    /// Calls `f` with every key and inner control point of MB triangle `i`: the points its
+    /// paths stay among.
+    pub fn for_each_control(&self, i: u32, mut f: impl FnMut(Vec3)) {
+        let Some(p) = self.parts(i) else {
+            return;
+        };
+        let n = p.keys.len();
+        for k in 0..n {
+            p.keys.get(k).into_iter().flat_map(|t| t.v).for_each(&mut f);
+        }
+        if n > 2 {
+            for s in 0..n - 1 {
+                p.keys
+                    .controls(s)
+                    .into_iter()
+                    .flatten()
+                    .for_each(|c| [c[1], c[2]].into_iter().for_each(&mut f));
+            }
+        }
     }
 
     /// The vertex normals of MB triangle `i` at `time`, interpolated like its vertices (not
-    /// normalized), or `None` without key normals.
+    /// normalized), or `None` for a flat triangle.
     pub fn normals_at(&self, i: u32, time: f32) -> Option<[Vec3; 3]> {
         let m = self.triangles.get(i as usize)?;
-        let k = m.first_key as usize;
-        let normals = self.normals.get(k..k + m.keys as usize)?;
+        if !m.smooth {
+            return None;
+        }
+        let k = m.first_normal as usize;
+        let normals = self.normals.get(k..k.checked_add(m.keys as usize)?)?;
         let (s, w) = spline::segment_at(time, m.keys);
         let s = s as usize;
         if normals.len() <= 2 {
@@ -359,9 +498,12 @@ impl<'a> Motion<'a> {
     }
 
     /// The box that holds MB triangle `i` at every time: the prisms of its spans grown by their
-    /// pads.
+    /// pads (without spans, its sphere's box).
     pub fn bounds(&self, i: u32) -> Option<Aabb> {
         let p = self.parts(i)?;
+        if p.spans.is_empty() {
+            return Some(p.sphere_box());
+        }
         let mut b = Aabb::EMPTY;
         // A span starts where the one before it ends (up to rounding, inside the pads).
         let mut start = p.span_end(0, 0)?;
@@ -377,11 +519,16 @@ impl<'a> Motion<'a> {
     }
 
     /// Whether MB triangle `i` may meet the box `centre ± half` at some time of the frame: one of
-    /// its spans' prisms meets the box grown by the span's pad ([`sweep`]).
+    /// its spans' prisms meets the box grown by the span's pad ([`sweep`]); without spans, its
+    /// sphere's box meets it.
     pub fn may_overlap(&self, i: u32, centre: Vec3, half: Vec3) -> bool {
         let Some(p) = self.parts(i) else {
             return false;
         };
+        if p.spans.is_empty() {
+            let b = p.sphere_box();
+            return !((b.min - centre).cmpgt(half).any() || (b.max - centre).cmplt(-half).any());
+        }
         let mut carried: Option<(usize, Triangle)> = None;
         for (k, span) in p.spans.iter().enumerate() {
             // The span's spheres hold it: their box, against the cell, rejects most spans
@@ -407,8 +554,8 @@ impl<'a> Motion<'a> {
     }
 
     /// The hit of the prepared ray with MB triangle `i` at the ray's time, tagged `tag`, after the
-    /// sphere `stages` (tested with `sphere_ray`, the same ray prepared for spheres); `stats`
-    /// counts what each stage did.
+    /// sphere `stages` (tested with `sphere_ray`, the same ray prepared for spheres; the one at
+    /// the ray's time only where there are spans); `stats` counts what each stage did.
     #[inline]
     pub fn intersect(
         &self,
@@ -428,14 +575,15 @@ impl<'a> Motion<'a> {
         }
         let (s, w) = spline::segment_at(ray.time(), p.m.keys);
         if stages.at_time {
-            let (span, u) = p.span(s, w)?;
-            let sphere = span.at(u);
-            if !sphere_ray.may_meet(sphere.centre, sphere.radius) {
-                stats.rejected_at_time += 1;
-                return None;
+            if let Some((span, u)) = p.span(s, w) {
+                let sphere = span.at(u);
+                if !sphere_ray.may_meet(sphere.centre, sphere.radius) {
+                    stats.rejected_at_time += 1;
+                    return None;
+                }
             }
         }
-        let tri = at(p.keys, s as usize, w)?;
+        let tri = at(&p.keys, s as usize, w)?;
         let hit = ray.intersect(&tri, tag);
         if hit.is_none() {
             stats.missed += 1;
@@ -466,19 +614,19 @@ impl<'a> Motion<'a> {
 /// The triangle at parameter `w` of segment `s`: a lerp of the two keys for linear motion, the
 /// segment's cubic Bézier ([`spline::controls`] of the keys around it) otherwise.
 #[inline(always)]
-fn at(keys: &[Triangle], s: usize, w: f32) -> Option<Triangle> {
-    let (a, b) = (keys.get(s)?, keys.get(s + 1)?);
+fn at(keys: &Keys, s: usize, w: f32) -> Option<Triangle> {
     if keys.len() == 2 {
+        let (a, b) = (keys.get(0)?, keys.get(1)?);
         return Some(Triangle {
             v: [0, 1, 2].map(|i| spline::lerp(a.v[i], b.v[i], w)),
         });
     }
-    let [c0, c1, c2] = [0, 1, 2].map(|i| bound::vertex_controls(keys, s, i));
+    let [c0, c1, c2] = keys.controls(s)?;
     Some(Triangle {
         v: [
-            spline::bezier(&c0?, w),
-            spline::bezier(&c1?, w),
-            spline::bezier(&c2?, w),
+            spline::bezier(&c0, w),
+            spline::bezier(&c1, w),
+            spline::bezier(&c2, w),
         ],
     })
 }

@@ -74,7 +74,7 @@ impl<'m, 'a> Window<'m, 'a> {
         // Spans are equal in time: span `k` of `n` covers `[k / n, (k + 1) / n]`.
         let n = p.spans.len();
         if n == 0 {
-            // `Motion::new` gives every MB triangle a span; nothing to list otherwise.
+            // Listed by its sphere instead (see `shape`).
             return true;
         }
         let time = |k: usize| k as f64 / n as f64;
@@ -186,10 +186,11 @@ impl Listing for Window<'_, '_> {
             };
             Some((b, shape))
         };
-        if self.whole() {
+        let p = self.motion.parts(i)?;
+        // Without spans, the whole sphere stands in at every time.
+        if self.whole() || p.spans.is_empty() {
             return whole(self.motion.bounds(i)?);
         }
-        let p = self.motion.parts(i)?;
         let mut b = Aabb::EMPTY;
         let mut pieces = heapless::Vec::new();
         let mut all_kept = true;

@@ -1,7 +1,10 @@
 //! Owned storage for moving triangles, shared by the motion tests.
 
 use fuji_kernel::grid::{Cell, GridLevel, GridSizes};
-use fuji_kernel::motion::{Motion, MotionTriangle, Span, bound_motion, spans_for};
+use fuji_kernel::motion::{
+    Motion, MotionTriangle, STORED, Span, Sphere, bound_motion, posed_key, spans_for,
+};
+use fuji_kernel::transform::Transform;
 use fuji_kernel::triangle::Triangle;
 
 /// Grids laid out one after another, as `GridParts` and `TimeSlabs` read them.
@@ -38,6 +41,8 @@ pub struct Store {
     pub triangles: Vec<MotionTriangle>,
     pub keys: Vec<Triangle>,
     pub spans: Vec<Span>,
+    pub poses: Vec<Transform>,
+    pub rest: Vec<Triangle>,
 }
 
 impl Store {
@@ -45,33 +50,75 @@ impl Store {
     pub fn of(key_lists: &[Vec<Triangle>]) -> Self {
         let mut s = Store::default();
         for keys in key_lists {
-            let first_key = s.keys.len() as u32;
-            let first_span = s.spans.len() as u32;
-            let per = spans_for(keys);
-            s.keys.extend_from_slice(keys);
-            s.spans
-                .resize(s.spans.len() + (keys.len() - 1) * per as usize, Span::ZERO);
-            let bound = bound_motion(
-                &s.keys[first_key as usize..],
-                per,
-                &mut s.spans[first_span as usize..],
-            )
-            .expect("finite keys");
-            s.triangles.push(MotionTriangle {
-                first_key,
-                keys: keys.len() as u32,
-                first_span,
-                spans: per,
-                bound,
-                material: 0,
-                smooth: false,
-            });
+            s.push(keys);
         }
         s
     }
 
+    /// Appends one MB triangle of stored `keys`.
+    pub fn push(&mut self, keys: &[Triangle]) {
+        let first_key = self.keys.len() as u32;
+        let (first_span, per, bound) = self.bound(keys, true);
+        self.keys.extend_from_slice(keys);
+        self.triangles.push(MotionTriangle {
+            first_key,
+            keys: keys.len() as u32,
+            rest: STORED,
+            first_normal: 0,
+            first_span,
+            spans: per,
+            bound,
+            material: 0,
+            smooth: false,
+        });
+    }
+
+    /// Appends one posed MB triangle per triangle of `rest` under `poses`, with its spans or,
+    /// without `spans`, its whole sphere in their stead.
+    pub fn push_posed(&mut self, rest: &[Triangle], poses: &[Transform], spans: bool) {
+        let first_key = self.poses.len() as u32;
+        self.poses.extend_from_slice(poses);
+        for t in rest {
+            let keys: Vec<Triangle> = poses.iter().map(|p| posed_key(p, t)).collect();
+            let (first_span, per, bound) = self.bound(&keys, spans);
+            self.triangles.push(MotionTriangle {
+                first_key,
+                keys: keys.len() as u32,
+                rest: self.rest.len() as u32,
+                first_normal: 0,
+                first_span,
+                spans: if spans { per } else { 0 },
+                bound,
+                material: 0,
+                smooth: false,
+            });
+            self.rest.push(*t);
+        }
+    }
+
+    /// Bounds `keys`, keeping the spans if `keep`: where they start, how many per segment, and
+    /// the whole sphere.
+    fn bound(&mut self, keys: &[Triangle], keep: bool) -> (u32, u32, Sphere) {
+        let first_span = self.spans.len() as u32;
+        let per = spans_for(keys);
+        let mut spans = vec![Span::ZERO; (keys.len() - 1) * per as usize];
+        let bound = bound_motion(keys, per, &mut spans).expect("finite keys");
+        if keep {
+            self.spans.extend(spans);
+        }
+        (first_span, per, bound)
+    }
+
     /// The kernel's view.
     pub fn motion(&self) -> Motion<'_> {
-        Motion::new(&self.triangles, &self.keys, &[], &self.spans).expect("valid")
+        Motion::with_poses(
+            &self.triangles,
+            &self.keys,
+            &[],
+            &self.spans,
+            &self.poses,
+            &self.rest,
+        )
+        .expect("valid")
     }
 }

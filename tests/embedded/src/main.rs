@@ -27,7 +27,7 @@ use fuji_kernel::light::{DiscSampling, Light};
 use fuji_kernel::material::{Caustics, Material};
 use fuji_kernel::motion::Stages;
 #[cfg(feature = "motion")]
-use fuji_kernel::motion::{Motion, MotionError, MotionTriangle, Span, Sphere};
+use fuji_kernel::motion::{Motion, MotionError, MotionTriangle, STORED, Span, Sphere};
 use fuji_kernel::render::{RenderError, Tile, render_tile};
 use fuji_kernel::scene::{Scene, SceneError, Settings, Shading};
 use fuji_kernel::triangle::Triangle;
