@@ -126,6 +126,7 @@ fn round_centre(c: P64) -> Vec3 {
 }
 
 /// The Bézier control points of vertex `i` on segment `s` of `keys`.
+#[inline(always)]
 pub(crate) fn vertex_controls(keys: &[Triangle], s: usize, i: usize) -> Option<[Vec3; 4]> {
     spline::controls(keys.len(), s, |k| keys[k].v[i])
 }

@@ -245,10 +245,14 @@ impl Keys<'_> {
 
     /// The Bézier control points of each vertex's path on segment `s` ([`spline::controls`]),
     /// for three keys or more; `None` past the last segment.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn controls(&self, s: usize) -> Option<[[Vec3; 4]; 3]> {
-        // A segment's controls read the keys from `s - 1` to `s + 2` (those there are): built
-        // once each.
+        if let Self::Stored(keys) = self {
+            let vertex = |i| bound::vertex_controls(keys, s, i);
+            return Some([vertex(0)?, vertex(1)?, vertex(2)?]);
+        }
+        // A posed segment's controls read the keys from `s - 1` to `s + 2` (those there are):
+        // built once each.
         let n = self.len();
         let first = s.saturating_sub(1);
         let last = (s + 2).min(n.checked_sub(1)?);

@@ -54,7 +54,7 @@ pub fn segment_at(time: f32, keys: u32) -> (u32, f32) {
 /// The four Bézier control points of segment `s` of the Catmull-Rom spline through `n` keys
 /// (at least two) given by `key`; `None` unless `s + 1 < n`. With two keys the segment is the
 /// straight line, whose inner control points are the chord's thirds.
-#[inline]
+#[inline(always)]
 pub fn controls(n: usize, s: usize, key: impl Fn(usize) -> Vec3) -> Option<[Vec3; 4]> {
     if s + 1 >= n {
         return None;
