@@ -1010,6 +1010,14 @@ fn coordinates_beyond_the_traced_range_are_refused() {
         ),
         &["scene.toml:5:9", "coordinate of 2e19", "up to 1e18"],
     );
+    // Moved there by its last key (an object keyed by whole transforms stores no keys).
+    assert_refused(
+        &format!(
+            "{CAMERA}[[objects]]\nshape = \"cube\"\nmotion = {{ transforms = [ {{ }}, \
+             {{ translate = [0, 3e19, 0] }} ] }}\n"
+        ),
+        &["scene.toml:5:9", "coordinate of 3e19", "up to 1e18"],
+    );
     assert_refused(
         "[camera]\nposition = [0, 0, 3e19]\nlook_at = [0, 0, 0]\n",
         &["camera: position", "1e18"],

@@ -125,7 +125,7 @@ impl Geometry {
         let total = self
             .triangles
             .len()
-            .saturating_add(self.motion.keys.len())
+            .saturating_add(self.motion.key_triangles())
             .saturating_add(count);
         if total > MAX_TRIANGLES {
             return Err(src.at(
@@ -179,12 +179,13 @@ impl Geometry {
     }
 
     pub(super) fn add(&mut self, object: &ObjectDef, material: u32, src: &Source) -> Result<()> {
-        let before = (self.triangles.len(), self.motion.keys.len());
+        let before = (self.triangles.len(), self.motion.triangles.len());
         self.add_unchecked(object, material, src)?;
-        let placed = self.triangles[before.0..]
+        let keys = (before.1..self.motion.triangles.len()).flat_map(|i| self.motion.keys_of(i));
+        let largest = self.triangles[before.0..]
             .iter()
-            .chain(&self.motion.keys[before.1..]);
-        let largest = placed
+            .copied()
+            .chain(keys)
             .flat_map(|t| t.v)
             .map(|v| v.abs().max_element())
             .fold(0.0f32, f32::max);

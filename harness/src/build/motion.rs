@@ -38,6 +38,8 @@ pub struct MotionParts {
     pub rest: Vec<Triangle>,
     /// The posed objects walked in their rest pose ([`settle`](Self::settle)).
     pub frames: Vec<Frame>,
+    /// The keys of the posed MB triangles, all told (none of them stored).
+    pub posed_keys: usize,
 }
 
 /// A moving object keyed by whole transforms: its MB triangles `first..first + count` are its
@@ -72,6 +74,33 @@ fn same_bits(a: &Triangle, b: &Triangle) -> bool {
 }
 
 impl MotionParts {
+    /// The key triangles of every MB triangle, stored or posed.
+    pub fn key_triangles(&self) -> usize {
+        self.keys.len().saturating_add(self.posed_keys)
+    }
+
+    /// The keys of MB triangle `i`, stored or posed (none past the end).
+    pub fn keys_of(&self, i: usize) -> impl Iterator<Item = Triangle> + '_ {
+        let m = self.triangles.get(i);
+        let n = m.map_or(0, |m| m.keys as usize);
+        let first = m.map_or(0, |m| m.first_key as usize);
+        let stored = m
+            .filter(|m| m.rest == STORED)
+            .and_then(|_| self.keys.get(first..first.checked_add(n)?))
+            .unwrap_or(&[]);
+        let rest = m
+            .filter(|m| m.rest != STORED)
+            .and_then(|m| self.rest.get(m.rest as usize));
+        let poses = self
+            .poses
+            .get(first..first.saturating_add(n).min(self.poses.len()))
+            .unwrap_or(&[]);
+        let posed = rest
+            .into_iter()
+            .flat_map(move |r| poses.iter().map(move |p| posed_key(p, r)));
+        stored.iter().copied().chain(posed)
+    }
+
     /// The most bytes one MB triangle of `keys` keys and `spans` spans per segment takes.
     pub fn bytes_for(keys: usize, spans: u32) -> u64 {
         let segments = keys.saturating_sub(1);
@@ -216,6 +245,7 @@ impl MotionParts {
                 .ok()
                 .and_then(|j| first_rest.checked_add(j))
                 .ok_or_else(|| too_many(()))?;
+            self.posed_keys = self.posed_keys.saturating_add(n);
             self.triangles.push(MotionTriangle {
                 first_key: first_pose,
                 keys: n as u32,
@@ -281,12 +311,7 @@ impl MotionParts {
             let m = self.triangles[i as usize];
             let n = m.keys as usize;
             keys.clear();
-            let rest = self.rest.get(m.rest as usize).copied();
-            let poses = self.poses.get(m.first_key as usize..).unwrap_or(&[]);
-            keys.extend(
-                rest.iter()
-                    .flat_map(|r| poses.iter().take(n).map(|p| posed_key(p, r))),
-            );
+            keys.extend(self.keys_of(i as usize));
             if keys.len() != n {
                 return Err(Error::Render(
                     "a posed moving triangle has no keys".to_string(),
