@@ -200,7 +200,8 @@ fn main() {
         mp.keys.clear();
         for (m, i) in mp.triangles.iter_mut().zip(0u32..) {
             let first = mp.keys.len() as u32;
-            mp.keys.extend((0..m.keys as usize).filter_map(|k| motion.key(i, k)));
+            mp.keys
+                .extend((0..m.keys as usize).filter_map(|k| motion.key(i, k)));
             m.first_key = first;
             m.rest = STORED;
         }
