@@ -9,6 +9,7 @@
 use crate::error::{Error, Result};
 use crate::memory;
 use fuji_kernel::Vec3;
+use fuji_kernel::motion::frame::Unframed;
 use fuji_kernel::motion::{
     AffineKey, Frame, Motion, MotionTriangle, STORED, Span, Sphere, bound_motion, posed_key,
     spans_for,
@@ -295,17 +296,18 @@ impl MotionParts {
         } else {
             Vec::new()
         };
-        let framed = |i: u32| {
-            let k = self.frames.partition_point(|f| f.first <= i);
-            k.checked_sub(1)
-                .and_then(|k| self.frames.get(k))
-                .is_some_and(|f| i.checked_sub(f.first).is_some_and(|d| d < f.count))
+        let waiting: Vec<u32> = {
+            let motion = self.motion()?;
+            let listed = Unframed {
+                inner: &motion,
+                hidden: &self.frames,
+            };
+            (0u32..)
+                .zip(&self.triangles)
+                .filter(|(i, m)| m.spans == 0 && !listed.framed(*i))
+                .map(|(i, _)| i)
+                .collect()
         };
-        let waiting: Vec<u32> = (0u32..)
-            .zip(&self.triangles)
-            .filter(|(i, m)| m.spans == 0 && !framed(*i))
-            .map(|(i, _)| i)
-            .collect();
         let mut keys = Vec::new();
         for i in waiting {
             let m = self.triangles[i as usize];
