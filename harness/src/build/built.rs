@@ -35,7 +35,7 @@ pub struct Built {
     /// size.
     pub time_slabs: Option<u32>,
     /// Whether moving objects keyed by whole transforms are walked in their rest pose
-    /// ([`fuji_kernel::motion::frame`]; which are is settled when the scene is built, see
+    /// ([`fuji_kernel::motion::frame`]; settled when the scene is built, see
     /// [`Built::without_rest_poses`]); the image is the same either way.
     pub rest_poses: bool,
     /// Photon maps to build.
