@@ -278,8 +278,10 @@ impl BuiltGrid {
         // Depth of every level, slab by slab: children are listed by their parents' cells.
         let mut depth = vec![0usize; self.levels.len()];
         let mut first_level = 0;
+        let mut words = 0usize;
         for end in &self.ends {
             let grid = self.slab(first_level);
+            words += grid.reach_words();
             for (index, level) in grid.levels().iter().enumerate() {
                 let first = level.first_cell as usize;
                 let cells = grid
@@ -308,8 +310,9 @@ impl BuiltGrid {
             grids_per_depth,
             root_resolution: self.levels.first().map_or([0; 3], |l| l.res),
             time_slabs: self.ends.len(),
-            refs: self.refs.len(),
-            refs_per_triangle: self.refs.len() as f64 / triangles.max(1) as f64,
+            refs: self.refs.len().saturating_sub(words),
+            refs_per_triangle: self.refs.len().saturating_sub(words) as f64
+                / triangles.max(1) as f64,
             bytes: self.bytes(),
             build_ms: self.count_ms + self.fill_ms,
             count_ms: self.count_ms,

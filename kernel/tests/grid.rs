@@ -213,6 +213,37 @@ fn sparse() -> impl Strategy<Value = Vec<Triangle>> {
     prop::collection::vec(tri, 1..40)
 }
 
+/// A few large planes across the whole box, tilted or not, with small triangles strewn about:
+/// many root cells list the same one or two large triangles, some a small one too.
+fn floors() -> impl Strategy<Value = Vec<Triangle>> {
+    let point = |r: f32| (-r..r, -r..r, -r..r).prop_map(|(x, y, z)| Vec3::new(x, y, z));
+    let plane = (
+        0usize..3,
+        -4.0f32..4.0,
+        prop_oneof![Just(0.0f32), -0.3f32..0.3],
+    )
+        .prop_map(|(axis, at, tilt)| {
+            let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
+            let corner = |u: f32, w: f32| {
+                let mut p = Vec3::ZERO;
+                p[b] = u;
+                p[c] = w;
+                p[axis] = at + tilt * u;
+                p
+            };
+            let s = 8.0;
+            let (p, q, r, t) = (corner(-s, -s), corner(s, -s), corner(s, s), corner(-s, s));
+            [Triangle::new(p, q, r), Triangle::new(p, r, t)]
+        });
+    let small =
+        (point(8.0), point(0.4), point(0.4)).prop_map(|(a, d, e)| Triangle::new(a, a + d, a + e));
+    (
+        prop::collection::vec(plane, 1..4),
+        prop::collection::vec(small, 0..40),
+    )
+        .prop_map(|(planes, small)| planes.into_iter().flatten().chain(small).collect())
+}
+
 /// The cell index of every cell of a level, in storage order.
 fn cells_of(level: &GridLevel) -> impl Iterator<Item = [i64; 3]> + '_ {
     (0..level.res[2]).flat_map(move |z| {
@@ -270,11 +301,57 @@ proptest! {
         }
     }
 
-    /// Walks that jump over empty cells find what brute force finds: rays at random, aimed at
+    /// A root cell that lists triangles records reaches over boxes of cells that list nothing
+    /// else and hold no nested grid, and at least the largest box of cells that list exactly
+    /// what it lists; a cell too long to compare records none.
+    #[test]
+    fn listing_cells_reach_over_what_they_list(
+        tris in prop_oneof![floors(), soup()],
+        density in prop_oneof![Just(0.5f32), Just(8.0)],
+    ) {
+        let (levels, cells, refs) = filled_at(&tris, None, &GridParams::scaled(density / 0.5));
+        let root = &levels[0];
+        prop_assume!(reach::has_words(0, root));
+        let grid = Grid::new(&levels, &cells, &refs);
+        let own = &cells[..root.cell_count() as usize];
+        let res = root.res.map(i64::from);
+        let at = |p: [i64; 3]| {
+            let inside = (0..3).all(|a| p[a] >= 0 && p[a] < res[a]);
+            inside.then(|| own[(p[0] + res[0] * (p[1] + res[1] * p[2])) as usize])
+        };
+        for (i, c) in cells_of(root).zip(own) {
+            if c.count == 0 || c.nested().is_some() {
+                continue;
+            }
+            let mine = grid.run(c);
+            let word = refs[c.first as usize - 1];
+            for octant in 0..8 {
+                let r = i64::from(reach::of_word(word, octant));
+                let s = [0, 1, 2].map(|a| if octant >> a & 1 == 1 { -1i64 } else { 1 });
+                let in_box = |r: i64, fits: &dyn Fn(&Cell) -> bool| {
+                    (0..=r).all(|a| (0..=r).all(|b| (0..=r).all(|d| {
+                        at([i[0] + a * s[0], i[1] + b * s[1], i[2] + d * s[2]]).is_none_or(|n| fits(&n))
+                    })))
+                };
+                let within = |n: &Cell| n.nested().is_none() && grid.run(n).iter().all(|t| mine.contains(t));
+                prop_assert!(in_box(r, &within), "cell {:?} octant {} reach {}", i, octant, r);
+                let same = |n: &Cell| n.nested().is_none() && grid.run(n) == mine;
+                let largest = if mine.len() > reach::MAX_COMPARED {
+                    0
+                } else {
+                    (0..=i64::from(reach::MAX_REACH)).take_while(|&r| in_box(r, &same)).last().unwrap_or(0)
+                };
+                prop_assert!(r >= largest, "cell {:?} octant {} reach {} < {}", i, octant, r, largest);
+            }
+        }
+        prop_assert_eq!(grid.reach_words(), own.iter().filter(|c| c.count != 0).count());
+    }
+
+    /// Walks that jump over cells find what brute force finds: rays at random, aimed at
     /// vertices and edges, and along the planes of cell boundaries.
     #[test]
     fn jumps_find_what_brute_force_finds(
-        tris in sparse(),
+        tris in prop_oneof![sparse(), floors()],
         density in prop_oneof![Just(0.5f32), Just(8.0), Just(64.0)],
         scale in prop_oneof![Just(1.0f32), Just(1e-6), Just(1e6)],
         picks in prop::collection::vec((0usize..40, 0u8..5, prop::array::uniform3(-12.0f32..12.0), prop::array::uniform3(0.0f32..1.0)), 1..24),

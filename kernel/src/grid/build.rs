@@ -192,12 +192,19 @@ impl GridPlan {
             });
         }
         let mut total = 0u64;
+        let mut listing = 0usize;
         for e in ends.iter_mut() {
             let count = u64::from(*e);
             *e = u32::try_from(total).map_err(|_| GridError::TooLarge)?;
             total += count;
+            listing += usize::from(count != 0);
         }
         let root_refs = usize::try_from(total).map_err(|_| GridError::TooLarge)?;
+        let words = if super::reach::has_words(0, root) {
+            listing
+        } else {
+            0
+        };
         let runs = rest
             .get_mut(..root_refs)
             .ok_or(GridError::StorageTooSmall)?;
@@ -214,7 +221,10 @@ impl GridPlan {
         let mut sizes = GridSizes {
             levels: 1,
             cells: n_cells,
-            refs: root_refs,
+            refs: root_refs
+                .checked_add(words)
+                .filter(|&r| r <= u32::MAX as usize)
+                .ok_or(GridError::TooLarge)?,
         };
         if self.params.max_depth == 0 {
             return Ok(sizes);
@@ -394,9 +404,13 @@ impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
                 });
             }
         }
-        // Place the runs.
+        // Place the runs, each after its word of reaches in a level that keeps them.
+        let words = super::reach::has_words(index, &level);
         let mut next = self.sizes.refs;
         for c in &mut self.cells[region.clone()] {
+            if words && c.count != 0 {
+                next += 1;
+            }
             c.first = u32::try_from(next).map_err(|_| GridError::TooLarge)?;
             next += c.count as usize;
             c.count = 0;
@@ -431,17 +445,25 @@ impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
                 });
             }
         }
-        super::reach::mark(&mut self.cells[region.clone()], level.res);
-        if depth >= self.plan.params.max_depth {
-            return Ok(());
+        if depth < self.plan.params.max_depth {
+            self.nest(&level, depth)?;
         }
-        // Nest the crowded cells, depth first.
+        // After the nesting, so that a nested cell is known as one.
+        let words = words.then_some(&mut *self.refs);
+        super::reach::mark(&mut self.cells[region], level.res, words);
+        Ok(())
+    }
+
+    /// Nests the crowded cells of `level` (at `depth`), depth first.
+    fn nest(&mut self, level: &GridLevel, depth: u32) -> Result<(), GridError> {
+        let first = level.first_cell as usize;
+        let n_cells = level.cell_count() as usize;
         for c in 0..n_cells {
             let cell = self.cells[first + c];
             if cell.count <= self.plan.params.max_leaf {
                 continue;
             }
-            let i = cell_coords(&level, c);
+            let i = cell_coords(level, c);
             let run = Candidates::Run {
                 first: cell.first as usize,
                 count: cell.count as usize,
@@ -458,7 +480,7 @@ impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
             let child_first = u32::try_from(self.sizes.cells).map_err(|_| GridError::TooLarge)?;
             let child = self
                 .plan
-                .nested_level(&level, i, bounds, cell.count, child_first);
+                .nested_level(level, i, bounds, cell.count, child_first);
             let child_index = self.sizes.levels;
             let slot = self
                 .levels

@@ -26,7 +26,8 @@
 //!
 //! ## Storage
 //! Three flat slices the caller owns: the levels, the cells of all levels, and the triangle
-//! references of all leaf cells. [`GridPlan::count`] gives their lengths; [`GridPlan::fill`] writes
+//! references of all leaf cells (with, before each run of a large root's listing cells, a word of
+//! its [reaches](reach)). [`GridPlan::count`] gives their lengths; [`GridPlan::fill`] writes
 //! them; [`Grid::new`] wraps them for traversal. The build is deterministic: triangles are visited
 //! in index order, cells in row-major order, nested grids depth first.
 
@@ -148,9 +149,24 @@ impl<'a> Grid<'a> {
         self.cells
     }
 
-    /// The triangle references of all leaf cells.
+    /// The triangle references of all leaf cells, each run of the root's listing cells after its
+    /// word of reaches ([`reach::has_words`]).
     pub fn refs(&self) -> &'a [u32] {
         self.refs
+    }
+
+    /// How many of [`Grid::refs`] are words of reaches rather than triangle references.
+    pub fn reach_words(&self) -> usize {
+        let Some(root) = self.levels.first() else {
+            return 0;
+        };
+        if !reach::has_words(0, root) {
+            return 0;
+        }
+        let first = root.first_cell as usize;
+        self.cells
+            .get(first..first.saturating_add(root.cell_count() as usize))
+            .map_or(0, |cells| cells.iter().filter(|c| c.count != 0).count())
     }
 
     /// Bytes of storage the grid uses.

@@ -1,20 +1,31 @@
-//! Empty space ahead of a cell: how far a walk may jump without missing a listed triangle.
+//! Space ahead of a cell that holds nothing new: how far a walk may jump without missing a listed
+//! triangle.
 //!
-//! An empty cell's `first` (which no run needs) holds its *reach* in each of the eight octants of
-//! directions, four bits apiece: for the octant of signs `s`, the largest `r` (at most
-//! [`MAX_REACH`]) such that the box of cells `i + (a, b, c) * s`, `0 <= a, b, c <= r`, holds no
-//! listed triangle (a nested cell counts as listed; cells past the level's faces do not count). A
-//! ray whose direction lies in that octant and which is in the cell may leave that box in one step
-//! instead of crossing up to `3r` cells, and skipping empty cells changes no hit. These are the
-//! exit boundaries extended over empty neighbours of the irregular grids of Pérard-Gayot,
-//! Kalojanov and Slusallek ("GPU ray tracing using irregular grids", Eurographics 2017), per octant
-//! rather than per face, and a directed form of the proximity clouds of Cohen and Sheffer (1994):
-//! a cell beside a surface still lets a ray leaving the surface jump.
+//! A cell's *reach* in each of the eight octants of directions, four bits apiece, is for the octant
+//! of signs `s` the largest `r` (at most [`MAX_REACH`]) found such that every cell of the box
+//! `i + (a, b, c) * s`, `0 <= a, b, c <= r`, lists only triangles that cell `i` lists itself (no
+//! triangle at all, for an empty cell; a nested cell counts as listing everything; cells past the
+//! level's faces do not count). A ray whose direction lies in that octant and which has been tested
+//! against cell `i`'s triangles may leave that box in one step instead of crossing up to `3r`
+//! cells: every triangle listed there was already tested, so skipping those cells changes no hit.
+//! These are the exit boundaries extended over empty neighbours of the irregular grids of
+//! Pérard-Gayot, Kalojanov and Slusallek ("GPU ray tracing using irregular grids", Eurographics
+//! 2017), per octant rather than per face, and a directed form of the proximity clouds of Cohen and
+//! Sheffer (1994): a cell beside a surface still lets a ray leaving the surface jump. Cells that
+//! list the same large triangles (a floor under many cells) merge the same way, as those grids'
+//! merged cells do.
 //!
-//! The box of reach `r` at `i` is `i` itself together with the boxes of reach `r - 1` at its seven
-//! neighbours `i + d * s` (`d` in `{0, 1}^3`, not zero), so one raster pass per octant, visiting
-//! those neighbours first, gives every reach exactly (a property test compares it with a
-//! brute-force search).
+//! An empty cell keeps its reaches in its `first`, which no run needs. A root cell that lists
+//! triangles keeps them in the word just before its run in the reference slice ([`has_words`]):
+//! the root is where a large triangle spans many cells, while a nested level is fitted to a
+//! crowded cell whose cells seldom repeat one another's lists.
+//!
+//! The box of reach `r` at `i` lies within `i` together with the boxes of reach `r - 1` at its
+//! seven neighbours `i + d * s` (`d` in `{0, 1}^3`, not zero), so one raster pass per octant,
+//! visiting those neighbours first, gives every reach: for an empty cell the largest exactly (a
+//! property test compares it with a brute-force search), for a listing cell the least over the
+//! neighbours that list only what it lists, which is at least the largest box of cells listing
+//! exactly what it lists.
 
 use super::Cell;
 
@@ -30,18 +41,64 @@ pub fn octant(step: [i8; 3]) -> usize {
     usize::from(step[0] < 0) | usize::from(step[1] < 0) << 1 | usize::from(step[2] < 0) << 2
 }
 
+/// A listing cell's run is compared with its neighbours' only up to this length; a longer one
+/// records no reach.
+pub const MAX_COMPARED: usize = 32;
+
 /// The reach of an empty cell in octant `octant` (0 for a cell that lists triangles).
 #[inline]
 pub fn reach(cell: &Cell, octant: usize) -> u32 {
     if cell.count != 0 {
         return 0;
     }
-    (cell.first >> (4 * (octant & 7))) & MAX_REACH
+    of_word(cell.first, octant)
+}
+
+/// The reach in octant `octant` that a word of eight reaches holds.
+#[inline]
+pub fn of_word(word: u32, octant: usize) -> u32 {
+    (word >> (4 * (octant & 7))) & MAX_REACH
+}
+
+/// Whether level `index` of a grid (`level`) keeps the reaches of its listing cells, each in the
+/// word just before the cell's run: the root, when it is large enough to record reaches at all.
+#[inline]
+pub fn has_words(index: usize, level: &super::GridLevel) -> bool {
+    index == 0 && level.cell_count() as usize >= MIN_CELLS
+}
+
+/// Where a listing cell's word of reaches is, in a level that keeps them ([`has_words`]): just
+/// before its run. `None` for an empty or nested cell.
+#[inline]
+pub fn word_index(cell: &Cell) -> Option<usize> {
+    if cell.count == 0 || cell.count == Cell::NESTED {
+        return None;
+    }
+    (cell.first as usize).checked_sub(1)
+}
+
+/// Whether every triangle of `inner` is in `outer` (both ascending, as runs are).
+fn within(inner: &[u32], outer: &[u32]) -> bool {
+    let mut rest = outer.iter();
+    inner.iter().all(|t| rest.by_ref().any(|o| o == t))
 }
 
 /// Writes the reaches of every empty cell of a level of resolution `res` whose cells are `cells`
-/// (row-major). Cells of another length than `res` says get reach 0 everywhere.
-pub fn mark(cells: &mut [Cell], res: [u32; 3]) {
+/// (row-major), and with `words` (the reference slice the runs are in, each listing cell's run
+/// preceded by a word of its own) those of every listing cell. Cells of another length than `res`
+/// says get reach 0 everywhere.
+pub fn mark(cells: &mut [Cell], res: [u32; 3], mut words: Option<&mut [u32]>) {
+    let word_of = |c: &Cell| word_index(c);
+    for c in cells.iter() {
+        if c.count == 0 {
+            continue;
+        }
+        if let (Some(w), Some(refs)) = (word_of(c), words.as_deref_mut()) {
+            if let Some(slot) = refs.get_mut(w) {
+                *slot = 0;
+            }
+        }
+    }
     for c in cells.iter_mut().filter(|c| c.count == 0) {
         c.first = 0;
     }
@@ -54,6 +111,11 @@ pub fn mark(cells: &mut [Cell], res: [u32; 3]) {
         return;
     }
     let dims = [rx, ry, rz];
+    let run = |refs: &[u32], c: &Cell| -> Option<core::ops::Range<usize>> {
+        let first = c.first as usize;
+        let range = first..first.checked_add(c.count as usize)?;
+        refs.get(range.clone()).map(|_| range)
+    };
     for octant in 0..8 {
         let down = [octant & 1 != 0, octant & 2 != 0, octant & 4 != 0];
         // Each coordinate runs against its direction, so the neighbours come first.
@@ -72,9 +134,21 @@ pub fn mark(cells: &mut [Cell], res: [u32; 3]) {
                 for kx in 0..rx {
                     let x = order(0, kx);
                     let k = x + rx * (y + ry * z);
-                    if cells[k].count != 0 {
+                    let cell = cells[k];
+                    // What the cell lists, and where its reaches go; `None` records none.
+                    let own = if cell.count == 0 {
+                        Some(None)
+                    } else {
+                        match (word_of(&cell), words.as_deref()) {
+                            (Some(w), Some(refs)) if (cell.count as usize) <= MAX_COMPARED => {
+                                run(refs, &cell).filter(|_| w < refs.len()).map(Some)
+                            }
+                            _ => None,
+                        }
+                    };
+                    let Some(own) = own else {
                         continue;
-                    }
+                    };
                     let here = [x, y, z];
                     let interior = (0..3).all(|a| {
                         if down[a] {
@@ -104,13 +178,38 @@ pub fn mark(cells: &mut [Cell], res: [u32; 3]) {
                         let Some(n) = neighbour(d).and_then(|n| cells.get(n)) else {
                             continue;
                         };
-                        if n.count != 0 {
-                            r = 0;
-                            break;
+                        // The neighbour's reach, if it lists nothing the cell does not.
+                        let theirs = if n.count == 0 {
+                            Some(reach(n, octant))
+                        } else {
+                            match (&own, word_of(n), words.as_deref()) {
+                                (Some(mine), Some(w), Some(refs)) => run(refs, n)
+                                    .filter(|theirs| {
+                                        within(&refs[theirs.clone()], &refs[mine.clone()])
+                                    })
+                                    .and_then(|_| refs.get(w))
+                                    .map(|&word| of_word(word, octant)),
+                                _ => None,
+                            }
+                        };
+                        match theirs {
+                            Some(t) => r = r.min(t + 1),
+                            None => {
+                                r = 0;
+                                break;
+                            }
                         }
-                        r = r.min(reach(n, octant) + 1);
                     }
-                    cells[k].first |= r << (4 * octant);
+                    match own {
+                        None => cells[k].first |= r << (4 * octant),
+                        Some(_) => {
+                            if let Some(slot) = word_of(&cell)
+                                .and_then(|w| words.as_deref_mut().and_then(|refs| refs.get_mut(w)))
+                            {
+                                *slot |= r << (4 * octant);
+                            }
+                        }
+                    }
                 }
             }
         }

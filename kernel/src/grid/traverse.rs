@@ -9,10 +9,10 @@
 //! corner) the lower axis steps first and the cell in between is visited with zero length, which
 //! costs a little and loses nothing.
 //!
-//! From an empty cell whose [reach](super::reach) in the ray's octant says the cells ahead of
-//! it are empty too, the walk jumps to where the ray leaves that box of empty cells, instead of
-//! stepping through them one by one; no triangle is listed in the cells it skips, so the hits
-//! are the same.
+//! From a cell whose [reach](super::reach) in the ray's octant says the cells ahead of it list
+//! nothing it does not list itself (nothing at all, ahead of an empty cell), the walk jumps to
+//! where the ray leaves that box of cells, instead of stepping through them one by one; every
+//! triangle listed in the cells it skips has been tested, so the hits are the same.
 //!
 //! The closest-hit walk tests every reference of each leaf cell against the full ray interval,
 //! keeps the best hit under [`Hit::is_closer_than`], and stops once that hit lies strictly before
@@ -50,6 +50,21 @@ impl Grid<'_> {
         self.refs
             .get(first..first.saturating_add(cell.count as usize))
             .unwrap_or(&[])
+    }
+
+    /// How far a walk in `octant` may jump from `cell` once it has been visited ([`mod@reach`]);
+    /// `words`: the cell's level keeps the reaches of its listing cells.
+    #[inline]
+    fn reach(&self, cell: &Cell, octant: usize, words: bool) -> u32 {
+        if cell.count == 0 {
+            return cell.reach(octant);
+        }
+        if !words {
+            return 0;
+        }
+        super::reach::word_index(cell)
+            .and_then(|w| self.refs.get(w))
+            .map_or(0, |&word| super::reach::of_word(word, octant))
     }
 
     /// The closest hit of `ray` among `triangles` (the slice the grid was built over).
@@ -148,6 +163,7 @@ impl Grid<'_> {
             next[a] = exit_of(level, ray, inv, a, i[a], step[a]);
         }
         let octant = super::reach::octant(step);
+        let words = super::reach::has_words(index as usize, level);
         // Every step moves one index monotonically, so the walk ends within this many cells.
         let limit = level.res[0]
             .saturating_add(level.res[1])
@@ -175,11 +191,11 @@ impl Grid<'_> {
             if !(t_exit < t1) {
                 break;
             }
-            let r = cell.reach(octant);
+            let r = self.reach(cell, octant, words);
             if r > 0 {
                 match jump(level, ray, inv, &mut i, &mut next, step, r, t1) {
                     Jump::Landed(t) => {
-                        // The stop rule at the end of the empty cells jumped over.
+                        // The stop rule at the end of the cells jumped over.
                         if visit(self, &Cell::default(), t) == Flow::Stop {
                             return Flow::Stop;
                         }
@@ -281,7 +297,8 @@ enum Jump {
 }
 
 /// Moves the walk from cell `i` to the cell where the ray leaves the box of cells from `i` to `r`
-/// cells beyond it along each axis in the ray's directions (all empty), updating `i` and the
+/// cells beyond it along each axis in the ray's directions (none listing a triangle the walk has
+/// not tested), updating `i` and the
 /// boundary parameters `next`. The axis whose face the ray leaves by moves by `r + 1` exactly;
 /// the others take the cell of the exit point, kept within the box and never behind `i`, so every
 /// index still moves monotonically (the walk's bound on its steps holds) and a rounded exit point
