@@ -8,7 +8,7 @@
 //! - `... -- profile`: a steady build-and-walk load on the bunny, for `perf record`.
 //!
 //! One thread throughout. Throughput is closest-hit over incoherent chords through the scene's
-//! box and coherent camera rays at it.
+//! box and coherent camera rays at it, on a grid padded for the farthest of their origins.
 
 use fuji_harness::accel::BuiltGrid;
 use fuji_harness::study::{bounds, camera_rays, chords, model as load_model};
@@ -50,8 +50,16 @@ fn mrays(tris: &[Triangle], grid: &BuiltGrid, rays: &[Ray]) -> f64 {
 
 fn measure(tris: &[Triangle], params: &GridParams) -> Measure {
     let b = bounds(tris);
+    let (chords, camera) = (chords(&b, 20_000), camera_rays(&b, 128));
+    // Padded for the farthest origin, as `fuji rays` and the renderer pad theirs.
+    let reach = chords
+        .iter()
+        .chain(&camera)
+        .map(|r| r.origin.abs().max_element())
+        .fold(0.0f32, f32::max);
+    let params = GridParams { reach, ..*params };
     let start = Instant::now();
-    let grid = BuiltGrid::build(tris, params).expect("grid");
+    let grid = BuiltGrid::build(tris, &params).expect("grid");
     let build_ms = start.elapsed().as_secs_f64() * 1e3;
     let stats = grid.stats(tris.len());
     Measure {
@@ -59,8 +67,8 @@ fn measure(tris: &[Triangle], params: &GridParams) -> Measure {
         refs_per_tri: stats.refs_per_triangle,
         mib: stats.bytes as f64 / (1 << 20) as f64,
         levels: stats.levels,
-        chords: mrays(tris, &grid, &chords(&b, 20_000)),
-        camera: mrays(tris, &grid, &camera_rays(&b, 128)),
+        chords: mrays(tris, &grid, &chords),
+        camera: mrays(tris, &grid, &camera),
     }
 }
 

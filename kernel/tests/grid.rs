@@ -244,6 +244,124 @@ fn floors() -> impl Strategy<Value = Vec<Triangle>> {
         .prop_map(|(planes, small)| planes.into_iter().flatten().chain(small).collect())
 }
 
+/// The storage index within its level of cell `p`.
+fn index_of(level: &GridLevel, p: [i64; 3]) -> usize {
+    let res = level.res.map(i64::from);
+    (p[0] + res[0] * (p[1] + res[1] * p[2])) as usize
+}
+
+/// The cells of the box of reach `r` ahead of cell `i` in `octant`, within the level.
+fn box_cells(
+    level: &GridLevel,
+    i: [i64; 3],
+    octant: usize,
+    r: i64,
+) -> impl Iterator<Item = [i64; 3]> {
+    let [lo, hi] = bounds_of_box(level, i, octant, r);
+    (lo[2]..=hi[2]).flat_map(move |z| {
+        (lo[1]..=hi[1]).flat_map(move |y| (lo[0]..=hi[0]).map(move |x| [x, y, z]))
+    })
+}
+
+/// The lowest and highest cell of the box of reach `r` ahead of cell `i` in `octant`, clipped
+/// to the level.
+fn bounds_of_box(level: &GridLevel, i: [i64; 3], octant: usize, r: i64) -> [[i64; 3]; 2] {
+    let res = level.res.map(i64::from);
+    let lo = [0, 1, 2].map(|a| {
+        if octant >> a & 1 == 1 {
+            (i[a] - r).max(0)
+        } else {
+            i[a]
+        }
+    });
+    let hi = [0, 1, 2].map(|a| {
+        if octant >> a & 1 == 1 {
+            i[a]
+        } else {
+            (i[a] + r).min(res[a] - 1)
+        }
+    });
+    [lo, hi]
+}
+
+/// The largest reach up to [`reach::MAX_REACH`] for which `holds` (true at 0) holds, trying
+/// each until the box it gives stops growing.
+fn ahead(level: &GridLevel, i: [i64; 3], octant: usize, holds: impl Fn(i64) -> bool) -> u32 {
+    let res = level.res.map(i64::from);
+    // Past this reach the box, clipped to the level, grows no more.
+    let whole = (0..3)
+        .map(|a| {
+            if octant >> a & 1 == 1 {
+                i[a]
+            } else {
+                res[a] - 1 - i[a]
+            }
+        })
+        .max()
+        .unwrap_or(0);
+    let mut r = 0;
+    while r < i64::from(reach::MAX_REACH) && holds(r + 1) {
+        r += 1;
+        if r >= whole {
+            return reach::MAX_REACH;
+        }
+    }
+    r as u32
+}
+
+/// The largest of [`reach::REACHES`] at most `r`.
+fn recordable(r: u32) -> u32 {
+    reach::REACHES
+        .into_iter()
+        .filter(|&q| q <= r)
+        .max()
+        .unwrap_or(0)
+}
+
+/// Counts of the cells of a level for which a predicate holds, in any box, by prefix sums.
+struct Boxes {
+    sums: Vec<u32>,
+}
+
+impl Boxes {
+    fn new(level: &GridLevel, holds: impl Fn([i64; 3]) -> bool) -> Self {
+        let [rx, ry, rz] = level.res.map(|r| r as usize + 1);
+        let mut sums = vec![0u32; rx * ry * rz];
+        let at = |x: usize, y: usize, z: usize| x + rx * (y + ry * z);
+        for z in 1..rz {
+            for y in 1..ry {
+                for x in 1..rx {
+                    let here = u32::from(holds([x, y, z].map(|c| c as i64 - 1)));
+                    sums[at(x, y, z)] = here
+                        + sums[at(x - 1, y, z)]
+                        + sums[at(x, y - 1, z)]
+                        + sums[at(x, y, z - 1)]
+                        - sums[at(x - 1, y - 1, z)]
+                        - sums[at(x - 1, y, z - 1)]
+                        - sums[at(x, y - 1, z - 1)]
+                        + sums[at(x - 1, y - 1, z - 1)];
+                }
+            }
+        }
+        Self { sums }
+    }
+
+    /// How many cells of the box of reach `r` ahead of `i` in `octant` the predicate holds for.
+    fn count(&self, level: &GridLevel, i: [i64; 3], octant: usize, r: i64) -> u32 {
+        let [lo, hi] = bounds_of_box(level, i, octant, r);
+        let [rx, ry, _] = level.res.map(|r| r as i64 + 1);
+        let s = |x: i64, y: i64, z: i64| i64::from(self.sums[(x + rx * (y + ry * z)) as usize]);
+        let (x0, y0, z0) = (lo[0], lo[1], lo[2]);
+        let (x1, y1, z1) = (hi[0] + 1, hi[1] + 1, hi[2] + 1);
+        let n = s(x1, y1, z1) - s(x0, y1, z1) - s(x1, y0, z1) - s(x1, y1, z0)
+            + s(x0, y0, z1)
+            + s(x0, y1, z0)
+            + s(x1, y0, z0)
+            - s(x0, y0, z0);
+        n as u32
+    }
+}
+
 /// The cell index of every cell of a level, in storage order.
 fn cells_of(level: &GridLevel) -> impl Iterator<Item = [i64; 3]> + '_ {
     (0..level.res[2]).flat_map(move |z| {
@@ -260,40 +378,28 @@ proptest! {
         ..ProptestConfig::with_cases(256)
     })]
 
-    /// Every empty cell's reach in every octant is the largest box of empty cells that starts at
-    /// it and runs that octant's way, found by testing every box up to the largest a cell
-    /// records; 0 in a level too small to record any.
+    /// Every empty cell's reach in every octant is the largest recordable reach within the
+    /// largest box of empty cells that starts at it and runs that octant's way, found by
+    /// counting the listing cells of every box up to the largest a cell records; 0 in a level
+    /// too small to record any.
     #[test]
     fn reach_is_the_largest_empty_box_ahead(
-        tris in prop_oneof![soup(), sparse()],
-        density in prop_oneof![Just(0.5f32), Just(8.0)],
+        tris in prop_oneof![soup(), sparse(), floors()],
+        density in prop_oneof![Just(0.5f32), Just(8.0), Just(64.0)],
     ) {
         let (levels, cells, _) = filled_at(&tris, None, &GridParams::scaled(density / 0.5));
         for level in &levels {
             let own = &cells[level.first_cell as usize..][..level.cell_count() as usize];
-            let res = level.res.map(i64::from);
-            let listed = |p: [i64; 3]| {
-                let inside = (0..3).all(|a| p[a] >= 0 && p[a] < res[a]);
-                inside && own[(p[0] + res[0] * (p[1] + res[1] * p[2])) as usize].count != 0
-            };
+            let listing = Boxes::new(level, |p| own[index_of(level, p)].count != 0);
             for (i, c) in cells_of(level).zip(own) {
                 if c.count != 0 {
                     continue;
                 }
                 for octant in 0..8 {
-                    let s = [0, 1, 2].map(|a| if octant >> a & 1 == 1 { -1i64 } else { 1 });
-                    let empty_box = |r: i64| {
-                        (0..=r).all(|a| (0..=r).all(|b| (0..=r).all(|d| {
-                            !listed([i[0] + a * s[0], i[1] + b * s[1], i[2] + d * s[2]])
-                        })))
-                    };
                     let largest = if own.len() < reach::MIN_CELLS {
                         0
                     } else {
-                        (0..=i64::from(reach::MAX_REACH))
-                            .take_while(|&r| empty_box(r))
-                            .last()
-                            .unwrap_or(0) as u32
+                        recordable(ahead(level, i, octant, |r| listing.count(level, i, octant, r) == 0))
                     };
                     prop_assert_eq!(c.reach(octant), largest, "cell {:?} octant {} of a level of {:?}", i, octant, level.res);
                 }
@@ -302,44 +408,37 @@ proptest! {
     }
 
     /// A root cell that lists triangles records reaches over boxes of cells that list nothing
-    /// else and hold no nested grid, and at least the largest box of cells that list exactly
-    /// what it lists; a cell too long to compare records none.
+    /// else and hold no nested grid, and at least the largest recordable reach within the
+    /// largest box of cells that list exactly what it lists; a cell too long to compare records
+    /// none.
     #[test]
     fn listing_cells_reach_over_what_they_list(
         tris in prop_oneof![floors(), soup()],
-        density in prop_oneof![Just(0.5f32), Just(8.0)],
+        density in prop_oneof![Just(0.5f32), Just(8.0), Just(64.0)],
     ) {
         let (levels, cells, refs) = filled_at(&tris, None, &GridParams::scaled(density / 0.5));
         let root = &levels[0];
         prop_assume!(reach::has_words(0, root));
         let grid = Grid::new(&levels, &cells, &refs);
         let own = &cells[..root.cell_count() as usize];
-        let res = root.res.map(i64::from);
-        let at = |p: [i64; 3]| {
-            let inside = (0..3).all(|a| p[a] >= 0 && p[a] < res[a]);
-            inside.then(|| own[(p[0] + res[0] * (p[1] + res[1] * p[2])) as usize])
-        };
         for (i, c) in cells_of(root).zip(own) {
             if c.count == 0 || c.nested().is_some() {
                 continue;
             }
             let mine = grid.run(c);
             let word = refs[c.first as usize - 1];
+            let within = |n: &Cell| n.nested().is_none() && grid.run(n).iter().all(|t| mine.contains(t));
+            let same = |n: &Cell| n.nested().is_none() && grid.run(n) == mine;
+            let all = |r: i64, fits: &dyn Fn(&Cell) -> bool, octant: usize| {
+                box_cells(root, i, octant, r).all(|p| fits(&own[index_of(root, p)]))
+            };
             for octant in 0..8 {
-                let r = i64::from(reach::of_word(word, octant));
-                let s = [0, 1, 2].map(|a| if octant >> a & 1 == 1 { -1i64 } else { 1 });
-                let in_box = |r: i64, fits: &dyn Fn(&Cell) -> bool| {
-                    (0..=r).all(|a| (0..=r).all(|b| (0..=r).all(|d| {
-                        at([i[0] + a * s[0], i[1] + b * s[1], i[2] + d * s[2]]).is_none_or(|n| fits(&n))
-                    })))
-                };
-                let within = |n: &Cell| n.nested().is_none() && grid.run(n).iter().all(|t| mine.contains(t));
-                prop_assert!(in_box(r, &within), "cell {:?} octant {} reach {}", i, octant, r);
-                let same = |n: &Cell| n.nested().is_none() && grid.run(n) == mine;
+                let r = reach::of_word(word, octant);
+                prop_assert!(all(i64::from(r), &within, octant), "cell {:?} octant {} reach {}", i, octant, r);
                 let largest = if mine.len() > reach::MAX_COMPARED {
                     0
                 } else {
-                    (0..=i64::from(reach::MAX_REACH)).take_while(|&r| in_box(r, &same)).last().unwrap_or(0)
+                    recordable(ahead(root, i, octant, |r| all(r, &same, octant)))
                 };
                 prop_assert!(r >= largest, "cell {:?} octant {} reach {} < {}", i, octant, r, largest);
             }

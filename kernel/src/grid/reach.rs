@@ -1,36 +1,52 @@
 //! Space ahead of a cell that holds nothing new: how far a walk may jump without missing a listed
 //! triangle.
 //!
-//! A cell's *reach* in each of the eight octants of directions, four bits apiece, is for the octant
-//! of signs `s` the largest `r` (at most [`MAX_REACH`]) found such that every cell of the box
-//! `i + (a, b, c) * s`, `0 <= a, b, c <= r`, lists only triangles that cell `i` lists itself (no
-//! triangle at all, for an empty cell; a nested cell counts as listing everything; cells past the
-//! level's faces do not count). A ray whose direction lies in that octant and which has been tested
-//! against cell `i`'s triangles may leave that box in one step instead of crossing up to `3r`
-//! cells: every triangle listed there was already tested, so skipping those cells changes no hit.
-//! These are the exit boundaries extended over empty neighbours of the irregular grids of
-//! Pérard-Gayot, Kalojanov and Slusallek ("GPU ray tracing using irregular grids", Eurographics
-//! 2017), per octant rather than per face, and a directed form of the proximity clouds of Cohen and
-//! Sheffer (1994): a cell beside a surface still lets a ray leaving the surface jump. Cells that
-//! list the same large triangles (a floor under many cells) merge the same way, as those grids'
-//! merged cells do.
+//! A cell's *reach* in an octant of directions, for the octant of signs `s`, is an `r` such that
+//! every cell of the box `i + (a, b, c) * s`, `0 <= a, b, c <= r`, lists only triangles that cell
+//! `i` lists itself (no triangle at all, for an empty cell; a nested cell counts as listing
+//! everything; cells past the level's faces do not count). A ray whose direction lies in that
+//! octant and which has been tested against cell `i`'s triangles may leave that box in one step
+//! instead of crossing up to `3r` cells: every triangle listed there was already tested, so
+//! skipping those cells changes no hit. These are the exit boundaries extended over empty
+//! neighbours of the irregular grids of Pérard-Gayot, Kalojanov and Slusallek ("GPU ray tracing
+//! using irregular grids", Eurographics 2017), per octant rather than per face, and a directed
+//! form of the proximity clouds of Cohen and Sheffer (1994): a cell beside a surface still lets a
+//! ray leaving the surface jump. Cells that list the same large triangles (a floor under many
+//! cells) merge the same way, as those grids' merged cells do.
 //!
-//! An empty cell keeps its reaches in its `first`, which no run needs. A root cell that lists
-//! triangles keeps them in the word just before its run in the reference slice ([`has_words`]):
-//! the root is where a large triangle spans many cells, while a nested level is fitted to a
-//! crowded cell whose cells seldom repeat one another's lists.
+//! A cell records its eight reaches in one word, three bits apiece, each as the largest of
+//! [`REACHES`] (0, 1, 2, 4, ... 64) that the box allows: a smaller box is still a box of such
+//! cells, and a jump of up to 64 cells crosses a floor or an empty hall in a few steps. An empty
+//! cell keeps the word in its `first`, which no run needs. A root cell that lists triangles keeps
+//! it just before its run in the reference slice ([`has_words`]): the root is where a large
+//! triangle spans many cells, while a nested level is fitted to a crowded cell whose cells seldom
+//! repeat one another's lists.
 //!
 //! The box of reach `r` at `i` lies within `i` together with the boxes of reach `r - 1` at its
 //! seven neighbours `i + d * s` (`d` in `{0, 1}^3`, not zero), so one raster pass per octant,
-//! visiting those neighbours first, gives every reach: for an empty cell the largest exactly (a
-//! property test compares it with a brute-force search), for a listing cell the least over the
-//! neighbours that list only what it lists, which is at least the largest box of cells listing
-//! exactly what it lists.
+//! visiting those neighbours first, gives every reach, the exact one kept in the word's top bits
+//! for the neighbours until the pass ends: for an empty cell the largest box exactly (a property
+//! test compares it with a brute-force search), for a listing cell the least over the neighbours
+//! that list only what it lists, which is at least the largest box of cells listing exactly what
+//! it lists.
 
 use super::Cell;
 
-/// The largest reach a cell records: what four bits hold.
-pub const MAX_REACH: u32 = 15;
+/// The reaches a cell can record, three bits apiece: a reach is recorded as the largest of these
+/// it attains, so that a jump can cross far more cells than three bits count.
+pub const REACHES: [u32; 8] = [0, 1, 2, 4, 8, 16, 32, 64];
+
+/// The largest reach a cell records.
+pub const MAX_REACH: u32 = REACHES[7];
+
+/// Bits of a word that hold the eight octants' reaches; the pass that computes them keeps the
+/// current octant's exact reach in the bits above.
+const CODE_BITS: u32 = 24;
+
+/// The code of the largest recordable reach that `r` attains.
+fn code(r: u32) -> u32 {
+    (u32::BITS - r.leading_zeros()).min(7)
+}
 
 /// Levels of fewer cells record no reach (every reach is 0).
 pub const MIN_CELLS: usize = 64;
@@ -57,7 +73,7 @@ pub fn reach(cell: &Cell, octant: usize) -> u32 {
 /// The reach in octant `octant` that a word of eight reaches holds.
 #[inline]
 pub fn of_word(word: u32, octant: usize) -> u32 {
-    (word >> (4 * (octant & 7))) & MAX_REACH
+    REACHES[((word >> (3 * (octant & 7))) & 7) as usize]
 }
 
 /// Whether level `index` of a grid (`level`) keeps the reaches of its listing cells, each in the
@@ -180,7 +196,7 @@ pub fn mark(cells: &mut [Cell], res: [u32; 3], mut words: Option<&mut [u32]>) {
                         };
                         // The neighbour's reach, if it lists nothing the cell does not.
                         let theirs = if n.count == 0 {
-                            Some(reach(n, octant))
+                            Some(n.first >> CODE_BITS)
                         } else {
                             match (&own, word_of(n), words.as_deref()) {
                                 (Some(mine), Some(w), Some(refs)) => run(refs, n)
@@ -188,7 +204,7 @@ pub fn mark(cells: &mut [Cell], res: [u32; 3], mut words: Option<&mut [u32]>) {
                                         within(&refs[theirs.clone()], &refs[mine.clone()])
                                     })
                                     .and_then(|_| refs.get(w))
-                                    .map(|&word| of_word(word, octant)),
+                                    .map(|&word| word >> CODE_BITS),
                                 _ => None,
                             }
                         };
@@ -200,17 +216,31 @@ pub fn mark(cells: &mut [Cell], res: [u32; 3], mut words: Option<&mut [u32]>) {
                             }
                         }
                     }
+                    let set = |word: &mut u32| {
+                        let codes = *word & ((1 << CODE_BITS) - 1);
+                        *word = codes | code(r) << (3 * octant) | r << CODE_BITS;
+                    };
                     match own {
-                        None => cells[k].first |= r << (4 * octant),
+                        None => set(&mut cells[k].first),
                         Some(_) => {
                             if let Some(slot) = word_of(&cell)
                                 .and_then(|w| words.as_deref_mut().and_then(|refs| refs.get_mut(w)))
                             {
-                                *slot |= r << (4 * octant);
+                                set(slot);
                             }
                         }
                     }
                 }
+            }
+        }
+    }
+    let codes = (1u32 << CODE_BITS) - 1;
+    for c in cells.iter_mut() {
+        if c.count == 0 {
+            c.first &= codes;
+        } else if let (Some(w), Some(refs)) = (word_of(c), words.as_deref_mut()) {
+            if let Some(slot) = refs.get_mut(w) {
+                *slot &= codes;
             }
         }
     }
