@@ -187,6 +187,14 @@ fn profile() {
 }
 
 fn main() {
+    // The harness builds nested levels on all threads; the study measures one core.
+    if let Err(e) = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build_global()
+    {
+        eprintln!("grid_study: {e}");
+        return;
+    }
     match std::env::args().nth(1).as_deref() {
         Some("scaling") => scaling(),
         Some("params") => params(),

@@ -150,6 +150,9 @@ impl BuiltGrid {
     /// A grid over each of `parts`, laid out one after another: counted on all threads (each
     /// part refused before it allocates a counting scratch that does not fit `budget`), then,
     /// once the storage and the fill pass's scratches are known to fit, filled on all threads.
+    /// Within a part, the root is counted and filled on one thread and its nested levels on all
+    /// of them, each into the storage the counting pass set aside for it: the same bytes as the
+    /// kernel's sequential fill, whatever the thread count.
     fn build_parts<P: Listing + Sync + ?Sized>(
         parts: &[&P],
         shutter: [f32; 2],
@@ -160,32 +163,62 @@ impl BuiltGrid {
         let fail = |e| Error::Render(format!("grid build: {e}"));
         let start = Instant::now();
         let counting = format!("{name}'s counting pass");
-        let planned = parts
+        let plans = parts
             .par_iter()
             .map(|p| {
                 let plan = GridPlan::new(*p, params).map_err(fail)?;
-                let scratch_len = plan.count_scratch_len(*p);
-                budget
-                    .check(&counting, memory::bytes_of::<u32>(scratch_len))
-                    .map_err(Error::Render)?;
+                Ok((plan, plan.count_scratch_len(*p)))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        // Each part's counting scratch is kept for its fill, which copies the root's runs from it.
+        let kept = plans.iter().fold(0u64, |sum, (_, len)| {
+            sum.saturating_add(memory::bytes_of::<u32>(*len))
+        });
+        budget.check(&counting, kept).map_err(Error::Render)?;
+        let planned = parts
+            .par_iter()
+            .zip(plans)
+            .map(|(p, (plan, scratch_len))| {
                 let mut scratch = memory::zeroed::<u32>(scratch_len, &counting)?;
-                let sizes = plan.count(*p, &mut scratch).map_err(fail)?;
-                Ok((plan, sizes, scratch_len))
+                let root = plan.count_root(*p, &mut scratch).map_err(fail)?;
+                let nests = plan
+                    .counted_nests(*p, &scratch)
+                    .collect::<Result<Vec<_>, _>>()
+                    .map_err(fail)?;
+                let nest_refs: Vec<usize> =
+                    nests.par_iter().map(|n| plan.count_nest(*p, n)).collect();
+                let mut sizes = root;
+                for (nest, &refs) in nests.iter().zip(&nest_refs) {
+                    sizes = sizes.with_nest(&nest.level, refs).map_err(fail)?;
+                }
+                Ok(Planned {
+                    plan,
+                    root,
+                    sizes,
+                    nest_refs,
+                    scratch,
+                })
             })
             .collect::<Result<Vec<_>>>()?;
         let mut total = GridSizes::default();
         let mut ends = Vec::with_capacity(planned.len());
-        for (_, sizes, _) in &planned {
-            total.levels = total.levels.saturating_add(sizes.levels);
-            total.cells = total.cells.saturating_add(sizes.cells);
-            total.refs = total.refs.saturating_add(sizes.refs);
+        for p in &planned {
+            total.levels = total.levels.saturating_add(p.sizes.levels);
+            total.cells = total.cells.saturating_add(p.sizes.cells);
+            total.refs = total.refs.saturating_add(p.sizes.refs);
             ends.push(total);
         }
-        // Each thread lists its part's levels in one sweep in a scratch of the counting pass's
-        // size.
-        let widest = planned.iter().map(|p| p.2).max().unwrap_or(0);
-        let threads = rayon::current_num_threads().min(planned.len()).max(1);
-        let listing = memory::bytes_of::<u32>(widest).saturating_mul(threads as u64);
+        // Each thread lists a nested level in one sweep in a scratch of twice its references,
+        // beside the counting scratches kept.
+        let widest = planned
+            .iter()
+            .filter_map(|p| p.nest_refs.iter().max())
+            .max()
+            .map_or(0, |&r| r.saturating_mul(2));
+        let threads = rayon::current_num_threads().max(1);
+        let listing = memory::bytes_of::<u32>(widest)
+            .saturating_mul(threads as u64)
+            .saturating_add(kept);
         budget
             .check(
                 name,
@@ -200,10 +233,10 @@ impl BuiltGrid {
         // Each part's share of the three slices, split off in order.
         let mut shares = Vec::with_capacity(planned.len());
         let (mut l, mut c, mut r) = (&mut levels[..], &mut cells[..], &mut refs[..]);
-        for (_, sizes, _) in &planned {
-            let (lp, lr) = std::mem::take(&mut l).split_at_mut(sizes.levels);
-            let (cp, cr) = std::mem::take(&mut c).split_at_mut(sizes.cells);
-            let (rp, rr) = std::mem::take(&mut r).split_at_mut(sizes.refs);
+        for p in &planned {
+            let (lp, lr) = std::mem::take(&mut l).split_at_mut(p.sizes.levels);
+            let (cp, cr) = std::mem::take(&mut c).split_at_mut(p.sizes.cells);
+            let (rp, rr) = std::mem::take(&mut r).split_at_mut(p.sizes.refs);
             shares.push((lp, cp, rp));
             (l, c, r) = (lr, cr, rr);
         }
@@ -211,17 +244,7 @@ impl BuiltGrid {
             .into_par_iter()
             .zip(planned.par_iter())
             .zip(parts.par_iter())
-            .map(|(((lp, cp, rp), (plan, sizes, scratch_len)), p)| {
-                let mut scratch = memory::zeroed::<u32>(*scratch_len, &counting)?;
-                let filled = plan.fill_with(*p, lp, cp, rp, &mut scratch).map_err(fail)?;
-                if filled != *sizes {
-                    return Err(Error::Render(format!(
-                        "grid build: the fill pass wrote {filled:?}, the counting pass said \
-                         {sizes:?}"
-                    )));
-                }
-                Ok(())
-            })
+            .map(|(((lp, cp, rp), planned), p)| planned.fill(*p, lp, cp, rp, &counting))
             .collect::<Result<()>>()?;
         Ok(Self {
             levels,
@@ -335,6 +358,107 @@ impl BuiltGrid {
 }
 
 /// The bytes of a grid's storage of `levels` levels, `cells` cells and `refs` references.
+/// One grid's counting pass, for its fill pass.
+struct Planned {
+    plan: GridPlan,
+    /// The root's storage.
+    root: GridSizes,
+    /// The whole grid's.
+    sizes: GridSizes,
+    /// Each nested level's references, in order.
+    nest_refs: Vec<usize>,
+    /// The counting pass's scratch: the root's runs.
+    scratch: Vec<u32>,
+}
+
+impl Planned {
+    /// Fills the grid into `levels`, `cells` and `refs` (of the counted sizes): the root, then
+    /// the nested levels on all threads, each in the share the count gave it, then the root's
+    /// nested cells and reaches.
+    fn fill<P: Listing + Sync + ?Sized>(
+        &self,
+        triangles: &P,
+        levels: &mut [GridLevel],
+        cells: &mut [Cell],
+        refs: &mut [u32],
+        counting: &str,
+    ) -> Result<()> {
+        let fail = |e| Error::Render(format!("grid build: {e}"));
+        let differ = |what: &str, wrote: &dyn std::fmt::Debug, said: &dyn std::fmt::Debug| {
+            Error::Render(format!(
+                "grid build: the fill pass wrote {wrote:?} for {what}, the counting pass said \
+                 {said:?}"
+            ))
+        };
+        let plan = &self.plan;
+        let root = plan
+            .fill_root_counted(levels, cells, refs, &self.scratch)
+            .map_err(fail)?;
+        if root != self.root {
+            return Err(differ("the root", &root, &self.root));
+        }
+        {
+            let (root_cells, mut rest_cells) = cells.split_at_mut(root.cells);
+            let (root_refs, mut rest_refs) = refs.split_at_mut(root.refs);
+            let mut rest_levels = levels.get_mut(1..).unwrap_or(&mut []);
+            let nests = plan
+                .filled_nests(triangles, root_cells, root_refs)
+                .collect::<std::result::Result<Vec<_>, _>>()
+                .map_err(fail)?;
+            if nests.len() != self.nest_refs.len() {
+                return Err(differ(
+                    "the nested levels",
+                    &nests.len(),
+                    &self.nest_refs.len(),
+                ));
+            }
+            let mut shares = Vec::with_capacity(nests.len());
+            let mut base = root.refs;
+            for (nest, &n_refs) in nests.iter().zip(&self.nest_refs) {
+                let n_cells = nest.level.cell_count() as usize;
+                let too_small =
+                    || Error::Render("grid build: a nested level's storage is short".into());
+                let (slot, more_levels) = std::mem::take(&mut rest_levels)
+                    .split_first_mut()
+                    .ok_or_else(too_small)?;
+                let (own_cells, more_cells) = std::mem::take(&mut rest_cells)
+                    .split_at_mut_checked(n_cells)
+                    .ok_or_else(too_small)?;
+                let (own_refs, more_refs) = std::mem::take(&mut rest_refs)
+                    .split_at_mut_checked(n_refs)
+                    .ok_or_else(too_small)?;
+                shares.push((slot, own_cells, own_refs, base));
+                base += n_refs;
+                (rest_levels, rest_cells, rest_refs) = (more_levels, more_cells, more_refs);
+            }
+            shares
+                .into_par_iter()
+                .zip(nests.par_iter())
+                .map_init(
+                    Vec::new,
+                    |pairs: &mut Vec<u32>, ((slot, c, r, base), nest)| {
+                        // Room to list the level in one sweep.
+                        let want = r.len().saturating_mul(2);
+                        pairs.clear();
+                        pairs.try_reserve_exact(want).map_err(|_| {
+                            Error::Render(format!("{counting}: no memory to list a nested level"))
+                        })?;
+                        pairs.resize(want, 0);
+                        let written = plan
+                            .fill_nest(triangles, nest, slot, c, r, base, pairs)
+                            .map_err(fail)?;
+                        if written != r.len() {
+                            return Err(differ("a nested level", &written, &r.len()));
+                        }
+                        Ok(())
+                    },
+                )
+                .collect::<Result<()>>()?;
+        }
+        plan.finish_root(cells, refs).map_err(fail)
+    }
+}
+
 fn storage_bytes(levels: usize, cells: usize, refs: usize) -> u64 {
     memory::bytes_of::<GridLevel>(levels)
         .saturating_add(memory::bytes_of::<Cell>(cells))

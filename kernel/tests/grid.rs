@@ -4,7 +4,7 @@
 use fuji_kernel::aabb::Aabb;
 use fuji_kernel::brute;
 use fuji_kernel::grid::build::build_into;
-use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan, reach};
+use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan, GridStorage, reach};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
 use fuji_kernel::shapes::{cube, icosphere_triangle};
@@ -187,8 +187,15 @@ proptest! {
     /// Listing each level once in a scratch writes the grid the two sweeps write, byte for byte,
     /// whether every level fits in the scratch, some do, or none.
     #[test]
-    fn one_sweep_fill_writes_the_same_grid(tris in soup(), small in 0usize..64) {
+    fn one_sweep_fill_writes_the_same_grid(tris in prop_oneof![soup(), floors()], small in 0usize..64) {
         let two_sweeps = filled(&tris, None);
+        // The root copied from the counting pass's scratch rather than listed again.
+        let (plan, sizes) = GridPlan::sized(&tris[..], &GridParams::DEFAULT, |n| vec![0u32; n]).unwrap();
+        let mut scratch = vec![0u32; plan.count_scratch_len(&tris[..])];
+        let (mut l, mut c, mut r) = (vec![GridLevel::EMPTY; sizes.levels], vec![Cell::default(); sizes.cells], vec![9u32; sizes.refs]);
+        let storage = GridStorage { scratch: &mut scratch, levels: &mut l, cells: &mut c, refs: &mut r };
+        let grid = storage.build(&tris[..], &GridParams::DEFAULT).unwrap();
+        prop_assert!((grid.levels(), grid.cells(), grid.refs()) == (&two_sweeps.0[..], &two_sweeps.1[..], &two_sweeps.2[..]));
         let (plan, _) = GridPlan::sized(&tris[..], &GridParams::DEFAULT, |n| vec![0u32; n]).unwrap();
         let roomy = 2 * plan.count_scratch_len(&tris[..]) + 2;
         prop_assert!(filled(&tris, Some(roomy)) == two_sweeps);

@@ -7,7 +7,7 @@ use fuji_harness::study::{bounds, model as load_model};
 use fuji_kernel::Vec3;
 use fuji_kernel::aabb::Aabb;
 use fuji_kernel::brute;
-use fuji_kernel::grid::{Grid, GridParams};
+use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
 use fuji_kernel::triangle::{Hit, Triangle};
@@ -407,6 +407,46 @@ fn builds_are_deterministic() {
                 let run = a.run(cell);
                 assert!(run.windows(2).all(|w| w[0] < w[1]));
             }
+        }
+    }
+}
+
+/// The harness fills nested levels on all threads: one thread, three, and the kernel's
+/// sequential fill give the same storage, bit for bit, with the root's listing cells' words and
+/// at other densities (more nested levels, or none).
+#[test]
+fn builds_are_the_same_on_any_thread_count() {
+    for f in [bunny(), stadium()] {
+        for params in [
+            GridParams::DEFAULT,
+            GridParams::scaled(8.0),
+            GridParams {
+                max_depth: 0,
+                ..GridParams::DEFAULT
+            },
+        ] {
+            let on = |threads: usize| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap()
+                    .install(|| BuiltGrid::build(&f.triangles, &params).unwrap())
+            };
+            let (one, three) = (on(1), on(3));
+            let (plan, sizes) =
+                GridPlan::sized(&f.triangles[..], &params, |n| vec![0u32; n]).unwrap();
+            let mut levels = vec![GridLevel::EMPTY; sizes.levels];
+            let mut cells = vec![Cell::default(); sizes.cells];
+            let mut refs = vec![0u32; sizes.refs];
+            plan.fill(&f.triangles[..], &mut levels, &mut cells, &mut refs)
+                .unwrap();
+            for built in [&one, &three] {
+                let g = built.grid();
+                assert!(g.levels() == &levels[..], "{params:?}");
+                assert!(g.cells() == &cells[..], "{params:?}");
+                assert!(g.refs() == &refs[..], "{params:?}");
+            }
+            assert!(levels.len() > 1 || params.max_depth == 0);
         }
     }
 }

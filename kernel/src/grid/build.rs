@@ -168,8 +168,26 @@ impl GridPlan {
     /// [`GridPlan::count_scratch_len`] values.
     ///
     /// It lays out the root's runs in `scratch` as the fill pass lays them out in the reference
-    /// slice, so a nested level finds its candidates in its root cell's run.
+    /// slice, so a nested level finds its candidates in its root cell's run. It is
+    /// [`GridPlan::count_root`] and then [`GridPlan::count_nest`] for each of
+    /// [`GridPlan::counted_nests`], in order; a caller may count the nests on several threads
+    /// instead.
     pub fn count<P: Listing + ?Sized>(
+        &self,
+        triangles: &P,
+        scratch: &mut [u32],
+    ) -> Result<GridSizes, GridError> {
+        let mut sizes = self.count_root(triangles, scratch)?;
+        for nest in self.counted_nests(triangles, scratch) {
+            let nest = nest?;
+            sizes = sizes.with_nest(&nest.level, self.count_nest(triangles, &nest))?;
+        }
+        Ok(sizes)
+    }
+
+    /// The root's part of the counting pass: its storage lengths, the root's runs laid out in
+    /// `scratch` (of [`GridPlan::count_scratch_len`] values) for [`GridPlan::counted_nests`].
+    pub fn count_root<P: Listing + ?Sized>(
         &self,
         triangles: &P,
         scratch: &mut [u32],
@@ -218,47 +236,40 @@ impl GridPlan {
                 }
             });
         }
-        let mut sizes = GridSizes {
+        Ok(GridSizes {
             levels: 1,
             cells: n_cells,
             refs: root_refs
                 .checked_add(words)
                 .filter(|&r| r <= u32::MAX as usize)
                 .ok_or(GridError::TooLarge)?,
-        };
-        if self.params.max_depth == 0 {
-            return Ok(sizes);
-        }
-        for c in 0..n_cells {
+        })
+    }
+
+    /// The nested levels the counting pass found, in order, from the `scratch` that
+    /// [`GridPlan::count_root`] filled; none for a grid of one level.
+    pub fn counted_nests<'s, P: Listing + ?Sized>(
+        &'s self,
+        triangles: &'s P,
+        scratch: &'s [u32],
+    ) -> Nests<'s, P, impl Fn(usize) -> &'s [u32] + 's> {
+        let n_cells = self.root.cell_count() as usize;
+        let (ends, runs) = scratch.split_at(n_cells.min(scratch.len()));
+        let run = move |c: usize| {
             let start = if c == 0 { 0 } else { ends[c - 1] as usize };
-            let run = runs.get(start..ends[c] as usize).unwrap_or(&[]);
-            if run.len() <= self.params.max_leaf as usize {
-                continue;
-            }
-            let mut bounds = Aabb::EMPTY;
-            for b in run.iter().filter_map(|&t| triangles.bounds(t)) {
-                bounds = bounds.union(b);
-            }
-            let first = u32::try_from(sizes.cells).map_err(|_| GridError::TooLarge)?;
-            let child =
-                self.nested_level(root, cell_coords(root, c), bounds, run.len() as u32, first);
-            sizes.levels += 1;
-            sizes.cells = sizes
-                .cells
-                .checked_add(child.cell_count() as usize)
-                .filter(|&c| c <= u32::MAX as usize)
-                .ok_or(GridError::TooLarge)?;
-            let mut refs = 0usize;
-            for &t in run {
-                for_each_cell(&child, triangles, t, |_| refs += 1);
-            }
-            sizes.refs = sizes
-                .refs
-                .checked_add(refs)
-                .filter(|&r| r <= u32::MAX as usize)
-                .ok_or(GridError::TooLarge)?;
+            let end = ends.get(c).map_or(start, |&e| e as usize);
+            runs.get(start..end).unwrap_or(&[])
+        };
+        Nests::new(self, triangles, run)
+    }
+
+    /// The references of a nested level: one sweep over its candidates.
+    pub fn count_nest<P: Listing + ?Sized>(&self, triangles: &P, nest: &Nest<'_>) -> usize {
+        let mut refs = 0usize;
+        for &t in nest.candidates {
+            for_each_cell(&nest.level, triangles, t, |_| refs += 1);
         }
-        Ok(sizes)
+        refs
     }
 
     /// The fill pass: writes the grid into slices of exactly (or at least) the counted lengths.
@@ -276,6 +287,11 @@ impl GridPlan {
     /// whose listings (two values each) fit in it is listed in one sweep over its triangles
     /// instead of two, so each cell test runs once. The grid written is the same, byte for byte,
     /// whatever the scratch.
+    ///
+    /// It is [`GridPlan::fill_root`], [`GridPlan::fill_nest`] for each of
+    /// [`GridPlan::filled_nests`] in its share of the storage, and [`GridPlan::finish_root`]; a
+    /// caller that knows each nest's references (from [`GridPlan::count_nest`]) may fill the
+    /// nests on several threads instead, with the same bytes.
     pub fn fill_with<'a, P: Listing + ?Sized>(
         &self,
         triangles: &P,
@@ -284,64 +300,341 @@ impl GridPlan {
         refs: &'a mut [u32],
         scratch: &mut [u32],
     ) -> Result<GridSizes, GridError> {
+        let root = self.fill_root(triangles, levels, cells, refs, scratch)?;
+        self.fill_after_root(triangles, levels, cells, refs, root, scratch)
+    }
+
+    /// The rest of the fill pass once the root (of `root`'s sizes) is written: every nest in
+    /// turn, then [`GridPlan::finish_root`].
+    fn fill_after_root<P: Listing + ?Sized>(
+        &self,
+        triangles: &P,
+        levels: &mut [GridLevel],
+        cells: &mut [Cell],
+        refs: &mut [u32],
+        root: GridSizes,
+        scratch: &mut [u32],
+    ) -> Result<GridSizes, GridError> {
+        let mut sizes = root;
+        let n_root = sizes.cells;
+        let (root_refs, rest) = refs.split_at_mut(sizes.refs.min(refs.len()));
+        let (root_cells, mut rest_cells) = cells.split_at_mut(n_root.min(cells.len()));
+        let mut rest_levels = levels.get_mut(1..).unwrap_or(&mut []);
+        let mut rest_refs = rest;
+        for nest in self.filled_nests(triangles, root_cells, root_refs) {
+            let nest = nest?;
+            let n = nest.level.cell_count() as usize;
+            let (slot, more_levels) = core::mem::take(&mut rest_levels)
+                .split_first_mut()
+                .ok_or(GridError::StorageTooSmall)?;
+            let (own_cells, more_cells) = core::mem::take(&mut rest_cells)
+                .split_at_mut_checked(n)
+                .ok_or(GridError::StorageTooSmall)?;
+            let written = self.fill_nest(
+                triangles,
+                &nest,
+                slot,
+                own_cells,
+                &mut *rest_refs,
+                sizes.refs,
+                scratch,
+            )?;
+            let (_, more_refs) = core::mem::take(&mut rest_refs).split_at_mut(written);
+            (rest_levels, rest_cells, rest_refs) = (more_levels, more_cells, more_refs);
+            sizes = sizes.with_nest(&nest.level, written)?;
+        }
+        self.finish_root(cells, refs)?;
+        Ok(sizes)
+    }
+
+    /// The root's part of the fill pass: the root level, its cells and its runs (the nested
+    /// cells' among them, which their nests take their candidates from), written into the start
+    /// of each slice; its storage lengths. The nested cells are marked, and the root's reaches
+    /// recorded, by [`GridPlan::finish_root`] once every nest is filled.
+    pub fn fill_root<P: Listing + ?Sized>(
+        &self,
+        triangles: &P,
+        levels: &mut [GridLevel],
+        cells: &mut [Cell],
+        refs: &mut [u32],
+        scratch: &mut [u32],
+    ) -> Result<GridSizes, GridError> {
         if triangles.count() != self.triangles as usize || levels.is_empty() {
             return Err(GridError::StorageTooSmall);
         }
+        let n_cells = self.root.cell_count() as usize;
+        let cells = cells.get_mut(..n_cells).ok_or(GridError::StorageTooSmall)?;
+        levels[0] = self.root;
         let mut f = Filler {
-            plan: self,
             triangles,
-            levels,
             cells,
             refs,
+            base: 0,
             pairs: scratch,
-            sizes: GridSizes {
-                levels: 1,
-                cells: self.root.cell_count() as usize,
-                refs: 0,
-            },
         };
-        if f.cells.len() < f.sizes.cells {
+        let words = super::reach::has_words(0, &self.root);
+        let written = f.fill_level(&self.root, Candidates::All, words)?;
+        Ok(GridSizes {
+            levels: 1,
+            cells: n_cells,
+            refs: written,
+        })
+    }
+
+    /// [`GridPlan::fill_root`] from the root's runs that [`GridPlan::count_root`] laid out in
+    /// `counted`, instead of listing the triangles again: the same bytes, when `counted` is that
+    /// scratch (anything else gives a grid that misses hits, never a panic).
+    pub fn fill_root_counted(
+        &self,
+        levels: &mut [GridLevel],
+        cells: &mut [Cell],
+        refs: &mut [u32],
+        counted: &[u32],
+    ) -> Result<GridSizes, GridError> {
+        let n_cells = self.root.cell_count() as usize;
+        let (Some(slot), Some(cells), Some((ends, runs))) = (
+            levels.first_mut(),
+            cells.get_mut(..n_cells),
+            counted.split_at_checked(n_cells),
+        ) else {
+            return Err(GridError::StorageTooSmall);
+        };
+        *slot = self.root;
+        let words = super::reach::has_words(0, &self.root);
+        let mut next = 0usize;
+        let mut start = 0usize;
+        for (cell, &end) in cells.iter_mut().zip(ends) {
+            let run = runs
+                .get(start..end as usize)
+                .ok_or(GridError::StorageTooSmall)?;
+            start = end as usize;
+            if words && !run.is_empty() {
+                *refs.get_mut(next).ok_or(GridError::StorageTooSmall)? = 0;
+                next += 1;
+            }
+            let own = refs
+                .get_mut(next..next + run.len())
+                .ok_or(GridError::StorageTooSmall)?;
+            own.copy_from_slice(run);
+            *cell = Cell {
+                first: u32::try_from(next).map_err(|_| GridError::TooLarge)?,
+                count: run.len() as u32,
+            };
+            next += run.len();
+        }
+        Ok(GridSizes {
+            levels: 1,
+            cells: n_cells,
+            refs: next,
+        })
+    }
+
+    /// The nested levels of a grid whose root [`GridPlan::fill_root`] wrote into `cells` and
+    /// `refs`, in order: the same as [`GridPlan::counted_nests`] gives.
+    pub fn filled_nests<'s, P: Listing + ?Sized>(
+        &'s self,
+        triangles: &'s P,
+        cells: &'s [Cell],
+        refs: &'s [u32],
+    ) -> Nests<'s, P, impl Fn(usize) -> &'s [u32] + 's> {
+        let run = move |c: usize| {
+            cells.get(c).map_or(&[][..], |cell| {
+                let first = cell.first as usize;
+                refs.get(first..first.saturating_add(cell.count as usize))
+                    .unwrap_or(&[])
+            })
+        };
+        Nests::new(self, triangles, run)
+    }
+
+    /// Fills `nest` into its level slot, its cells (exactly its level's count) and its share of
+    /// the references, `refs`, which start at index `base` of the grid's reference slice; the
+    /// references it wrote. `scratch` as for [`GridPlan::fill_with`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn fill_nest<P: Listing + ?Sized>(
+        &self,
+        triangles: &P,
+        nest: &Nest<'_>,
+        slot: &mut GridLevel,
+        cells: &mut [Cell],
+        refs: &mut [u32],
+        base: usize,
+        scratch: &mut [u32],
+    ) -> Result<usize, GridError> {
+        if cells.len() != nest.level.cell_count() as usize {
             return Err(GridError::StorageTooSmall);
         }
-        f.levels[0] = self.root;
-        f.fill_level(0, Candidates::All, 0)?;
-        Ok(f.sizes)
+        *slot = nest.level;
+        let mut f = Filler {
+            triangles,
+            cells,
+            refs,
+            base,
+            pairs: scratch,
+        };
+        let written = f.fill_level(&nest.level, Candidates::Run(nest.candidates), false)?;
+        super::reach::mark(cells, nest.level.res, None);
+        Ok(written)
+    }
+
+    /// The end of the fill pass: each nested root cell made to point at its level, then the
+    /// root's reaches recorded (a nested cell known as one).
+    pub fn finish_root(&self, cells: &mut [Cell], refs: &mut [u32]) -> Result<(), GridError> {
+        let n_cells = self.root.cell_count() as usize;
+        let cells = cells.get_mut(..n_cells).ok_or(GridError::StorageTooSmall)?;
+        if self.params.max_depth > 0 {
+            let mut index = 1u32;
+            for cell in cells.iter_mut() {
+                if cell.count > self.params.max_leaf {
+                    *cell = Cell {
+                        first: index,
+                        count: Cell::NESTED,
+                    };
+                    index = index.checked_add(1).ok_or(GridError::TooLarge)?;
+                }
+            }
+        }
+        let words = super::reach::has_words(0, &self.root).then_some(refs);
+        super::reach::mark(cells, self.root.res, words);
+        Ok(())
+    }
+}
+
+impl GridSizes {
+    /// These sizes with one more level, `level`, of `refs` references.
+    pub fn with_nest(self, level: &GridLevel, refs: usize) -> Result<Self, GridError> {
+        let fits = |n: usize| n <= u32::MAX as usize;
+        Ok(Self {
+            levels: self.levels + 1,
+            cells: self
+                .cells
+                .checked_add(level.cell_count() as usize)
+                .filter(|&n| fits(n))
+                .ok_or(GridError::TooLarge)?,
+            refs: self
+                .refs
+                .checked_add(refs)
+                .filter(|&n| fits(n))
+                .ok_or(GridError::TooLarge)?,
+        })
+    }
+}
+
+/// A nested level to build: its level (its first cell placed after those before it) and its
+/// candidates, the run of its root cell.
+#[derive(Clone, Copy, Debug)]
+pub struct Nest<'s> {
+    /// The nested level.
+    pub level: GridLevel,
+    /// Its candidate triangles.
+    pub candidates: &'s [u32],
+}
+
+/// The nested levels of a grid in order, each placed after the ones before it: the root cells
+/// holding more than [`GridParams::max_leaf`] triangles, whose runs `run` gives.
+pub struct Nests<'s, P: Listing + ?Sized, R> {
+    plan: &'s GridPlan,
+    triangles: &'s P,
+    run: R,
+    cell: usize,
+    next_cell: usize,
+    failed: bool,
+}
+
+impl<'s, P: Listing + ?Sized, R: Fn(usize) -> &'s [u32]> Nests<'s, P, R> {
+    fn new(plan: &'s GridPlan, triangles: &'s P, run: R) -> Self {
+        let nests = plan.params.max_depth > 0;
+        let n_cells = plan.root.cell_count() as usize;
+        Self {
+            plan,
+            triangles,
+            run,
+            cell: if nests { 0 } else { n_cells },
+            next_cell: n_cells,
+            failed: false,
+        }
+    }
+}
+
+impl<'s, P: Listing + ?Sized, R: Fn(usize) -> &'s [u32]> Iterator for Nests<'s, P, R> {
+    type Item = Result<Nest<'s>, GridError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let root = &self.plan.root;
+        let n_cells = root.cell_count() as usize;
+        while !self.failed && self.cell < n_cells {
+            let c = self.cell;
+            self.cell += 1;
+            let run = (self.run)(c);
+            if run.len() <= self.plan.params.max_leaf as usize {
+                continue;
+            }
+            let mut bounds = Aabb::EMPTY;
+            for b in run.iter().filter_map(|&t| self.triangles.bounds(t)) {
+                bounds = bounds.union(b);
+            }
+            let Ok(first) = u32::try_from(self.next_cell) else {
+                self.failed = true;
+                return Some(Err(GridError::TooLarge));
+            };
+            let level =
+                self.plan
+                    .nested_level(root, cell_coords(root, c), bounds, run.len() as u32, first);
+            match self
+                .next_cell
+                .checked_add(level.cell_count() as usize)
+                .filter(|&n| n <= u32::MAX as usize)
+            {
+                Some(n) => self.next_cell = n,
+                None => {
+                    self.failed = true;
+                    return Some(Err(GridError::TooLarge));
+                }
+            }
+            return Some(Ok(Nest {
+                level,
+                candidates: run,
+            }));
+        }
+        None
     }
 }
 
 /// Where a level's candidate triangles come from.
 #[derive(Clone, Copy)]
-enum Candidates {
+enum Candidates<'s> {
     /// Every hittable triangle (the root).
     All,
-    /// The run `refs[first .. first + count]` of the parent cell.
-    Run { first: usize, count: usize },
+    /// The run of the parent cell.
+    Run(&'s [u32]),
 }
 
-struct Filler<'p, 't, 'a, P: Listing + ?Sized> {
-    plan: &'p GridPlan,
+/// Fills one level into its cells and its share of the references.
+struct Filler<'t, 'a, P: Listing + ?Sized> {
     triangles: &'t P,
-    levels: &'a mut [GridLevel],
+    /// The level's cells.
     cells: &'a mut [Cell],
+    /// The references from the level's first on.
     refs: &'a mut [u32],
+    /// The index in the grid's reference slice of `refs[0]`.
+    base: usize,
     /// Room for one level's listings, `(cell, triangle)` in listing order.
     pairs: &'a mut [u32],
-    sizes: GridSizes,
 }
 
-impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
+impl<P: Listing + ?Sized> Filler<'_, '_, P> {
     fn candidate(&self, from: Candidates, k: usize) -> Option<u32> {
         match from {
             // A triangle that cannot be hit has no shape, and is listed nowhere.
             Candidates::All => u32::try_from(k).ok(),
-            Candidates::Run { first, .. } => self.refs.get(first + k).copied(),
+            Candidates::Run(run) => run.get(k).copied(),
         }
     }
 
     fn candidate_count(&self, from: Candidates) -> usize {
         match from {
             Candidates::All => self.triangles.count(),
-            Candidates::Run { count, .. } => count,
+            Candidates::Run(run) => run.len(),
         }
     }
 
@@ -373,21 +666,22 @@ impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
         Some(len)
     }
 
-    fn fill_level(&mut self, index: usize, from: Candidates, depth: u32) -> Result<(), GridError> {
-        let level = *self.levels.get(index).ok_or(GridError::StorageTooSmall)?;
-        let first = level.first_cell as usize;
-        let n_cells = level.cell_count() as usize;
-        let region = first..first + n_cells;
-        self.cells
-            .get_mut(region.clone())
-            .ok_or(GridError::StorageTooSmall)?
-            .fill(Cell::default());
+    /// Fills `level` (its cells are all of `self.cells`) from `from`, each listing cell's run
+    /// after a word of reaches when `words`; the references written. The reaches are recorded
+    /// afterwards ([`super::reach::mark`]).
+    fn fill_level(
+        &mut self,
+        level: &GridLevel,
+        from: Candidates,
+        words: bool,
+    ) -> Result<usize, GridError> {
+        self.cells.fill(Cell::default());
         let n = self.candidate_count(from);
-        let listed = self.list_once(&level, from, n);
+        let listed = self.list_once(level, from, n);
         // Count.
         if let Some(len) = listed {
             for pair in self.pairs[..len].chunks_exact(2) {
-                if let Some(c) = self.cells.get_mut(first + pair[0] as usize) {
+                if let Some(c) = self.cells.get_mut(pair[0] as usize) {
                     c.count += 1;
                 }
             }
@@ -397,33 +691,36 @@ impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
                     continue;
                 };
                 let cells = &mut *self.cells;
-                for_each_cell(&level, self.triangles, t, |i| {
-                    if let Some(c) = cells.get_mut(level.cell_index(i)) {
+                for_each_cell(level, self.triangles, t, |i| {
+                    if let Some(c) = cells.get_mut(local_index(level, i)) {
                         c.count += 1;
                     }
                 });
             }
         }
         // Place the runs, each after its word of reaches in a level that keeps them.
-        let words = super::reach::has_words(index, &level);
-        let mut next = self.sizes.refs;
-        for c in &mut self.cells[region.clone()] {
+        let mut next = 0usize;
+        for c in self.cells.iter_mut() {
             if words && c.count != 0 {
+                if let Some(word) = self.refs.get_mut(next) {
+                    *word = 0;
+                }
                 next += 1;
             }
-            c.first = u32::try_from(next).map_err(|_| GridError::TooLarge)?;
+            c.first = u32::try_from(self.base + next).map_err(|_| GridError::TooLarge)?;
             next += c.count as usize;
             c.count = 0;
         }
-        if next > self.refs.len() || next > u32::MAX as usize {
+        if next > self.refs.len() || self.base + next > u32::MAX as usize {
             return Err(GridError::StorageTooSmall);
         }
-        self.sizes.refs = next;
         // Write the references, in triangle order.
+        let base = self.base;
         if let Some(len) = listed {
             for pair in self.pairs[..len].chunks_exact(2) {
-                if let Some(c) = self.cells.get_mut(first + pair[0] as usize) {
-                    if let Some(slot) = self.refs.get_mut(c.first as usize + c.count as usize) {
+                if let Some(c) = self.cells.get_mut(pair[0] as usize) {
+                    let at = (c.first as usize + c.count as usize).wrapping_sub(base);
+                    if let Some(slot) = self.refs.get_mut(at) {
                         *slot = pair[1];
                     }
                     c.count += 1;
@@ -435,9 +732,10 @@ impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
                     continue;
                 };
                 let (cells, refs) = (&mut *self.cells, &mut *self.refs);
-                for_each_cell(&level, self.triangles, t, |i| {
-                    if let Some(c) = cells.get_mut(level.cell_index(i)) {
-                        if let Some(slot) = refs.get_mut(c.first as usize + c.count as usize) {
+                for_each_cell(level, self.triangles, t, |i| {
+                    if let Some(c) = cells.get_mut(local_index(level, i)) {
+                        let at = (c.first as usize + c.count as usize).wrapping_sub(base);
+                        if let Some(slot) = refs.get_mut(at) {
                             *slot = t;
                         }
                         c.count += 1;
@@ -445,60 +743,7 @@ impl<P: Listing + ?Sized> Filler<'_, '_, '_, P> {
                 });
             }
         }
-        if depth < self.plan.params.max_depth {
-            self.nest(&level, depth)?;
-        }
-        // After the nesting, so that a nested cell is known as one.
-        let words = words.then_some(&mut *self.refs);
-        super::reach::mark(&mut self.cells[region], level.res, words);
-        Ok(())
-    }
-
-    /// Nests the crowded cells of `level` (at `depth`), depth first.
-    fn nest(&mut self, level: &GridLevel, depth: u32) -> Result<(), GridError> {
-        let first = level.first_cell as usize;
-        let n_cells = level.cell_count() as usize;
-        for c in 0..n_cells {
-            let cell = self.cells[first + c];
-            if cell.count <= self.plan.params.max_leaf {
-                continue;
-            }
-            let i = cell_coords(level, c);
-            let run = Candidates::Run {
-                first: cell.first as usize,
-                count: cell.count as usize,
-            };
-            let mut bounds = Aabb::EMPTY;
-            for k in 0..cell.count as usize {
-                if let Some(b) = self
-                    .candidate(run, k)
-                    .and_then(|t| self.triangles.bounds(t))
-                {
-                    bounds = bounds.union(b);
-                }
-            }
-            let child_first = u32::try_from(self.sizes.cells).map_err(|_| GridError::TooLarge)?;
-            let child = self
-                .plan
-                .nested_level(level, i, bounds, cell.count, child_first);
-            let child_index = self.sizes.levels;
-            let slot = self
-                .levels
-                .get_mut(child_index)
-                .ok_or(GridError::StorageTooSmall)?;
-            *slot = child;
-            self.sizes.levels += 1;
-            self.sizes.cells += child.cell_count() as usize;
-            if self.sizes.cells > self.cells.len() {
-                return Err(GridError::StorageTooSmall);
-            }
-            self.fill_level(child_index, run, depth + 1)?;
-            self.cells[first + c] = Cell {
-                first: u32::try_from(child_index).map_err(|_| GridError::TooLarge)?,
-                count: Cell::NESTED,
-            };
-        }
-        Ok(())
+        Ok(next)
     }
 }
 
@@ -607,7 +852,9 @@ impl<'a> GridStorage<'a> {
             self.cells.get_mut(..sizes.cells).ok_or(too_small)?,
             self.refs.get_mut(..sizes.refs).ok_or(too_small)?,
         );
-        let filled = plan.fill_with(triangles, levels, cells, refs, self.scratch)?;
+        // The root's runs are in the counting scratch still.
+        let root = plan.fill_root_counted(levels, cells, refs, self.scratch)?;
+        let filled = plan.fill_after_root(triangles, levels, cells, refs, root, self.scratch)?;
         Ok(Grid::new(
             &levels[..filled.levels],
             &cells[..filled.cells],
