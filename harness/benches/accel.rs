@@ -116,7 +116,17 @@ fn throughput(c: &mut Criterion) {
     group
         .sample_size(10)
         .throughput(Throughput::Elements(tris.len() as u64));
+    // The harness builds nested levels on all threads; one of them here, like the BVH.
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a thread pool");
     group.bench_function("grid", |bench| {
+        bench.iter(|| {
+            one.install(|| BuiltGrid::build(black_box(&tris), &GridParams::DEFAULT).expect("grid"))
+        })
+    });
+    group.bench_function("grid-all-threads", |bench| {
         bench.iter(|| BuiltGrid::build(black_box(&tris), &GridParams::DEFAULT).expect("grid"))
     });
     let otris = to_obvhs(&tris);
