@@ -140,6 +140,33 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig {
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_TARGET_TMPDIR"), "/proptest-regressions/kernel-grid-parts.txt")),
+        )),
+        ..ProptestConfig::with_cases(64)
+    })]
+    /// The build's parts fed a counting scratch that the counting pass did not write (short, or
+    /// of any contents) return an error or some grid, never a panic.
+    #[test]
+    fn build_parts_survive_a_foreign_scratch(
+        tris in soup(),
+        scratch in prop::collection::vec(any::<u32>(), 0..300),
+        small in prop::collection::vec(0u32..40, 0..300),
+    ) {
+        let (plan, sizes) = GridPlan::sized(&tris[..], &GridParams::DEFAULT, |n| vec![0u32; n]).unwrap();
+        for counted in [&scratch, &small] {
+            let (mut l, mut c, mut r) = (vec![GridLevel::EMPTY; sizes.levels], vec![Cell::default(); sizes.cells], vec![0u32; sizes.refs]);
+            let _ = plan.fill_root_counted(&mut l, &mut c, &mut r, counted);
+            for nest in plan.counted_nests(&tris[..], counted).take(8).flatten() {
+                let _ = plan.count_nest(&tris[..], &nest);
+            }
+            let _ = plan.finish_root(&mut c, &mut r);
+        }
+    }
+}
+
 /// Triangles of any size anywhere in a box, some degenerate, some clustered (so that root cells
 /// nest).
 fn soup() -> impl Strategy<Value = Vec<Triangle>> {

@@ -256,7 +256,10 @@ impl GridPlan {
         let n_cells = self.root.cell_count() as usize;
         let (ends, runs) = scratch.split_at(n_cells.min(scratch.len()));
         let run = move |c: usize| {
-            let start = if c == 0 { 0 } else { ends[c - 1] as usize };
+            let start = c
+                .checked_sub(1)
+                .and_then(|p| ends.get(p))
+                .map_or(0, |&e| e as usize);
             let end = ends.get(c).map_or(start, |&e| e as usize);
             runs.get(start..end).unwrap_or(&[])
         };
