@@ -23,6 +23,18 @@ pub trait Listing {
     /// Primitive `i`'s box (as [`Listing::bounds`] gives it) and its shape for the cell test, or
     /// `None` if no ray can ever hit it.
     fn shape(&self, i: u32) -> Option<(Aabb, Self::Shape)>;
+    /// [`Listing::bounds`] of a primitive a coarser level already listed, so known to be
+    /// hittable: the same answer, which may skip that check.
+    #[inline]
+    fn listed_bounds(&self, i: u32) -> Option<Aabb> {
+        self.bounds(i)
+    }
+    /// [`Listing::shape`] of a primitive a coarser level already listed, so known to be
+    /// hittable: the same answer, which may skip that check.
+    #[inline]
+    fn listed_shape(&self, i: u32) -> Option<(Aabb, Self::Shape)> {
+        self.shape(i)
+    }
     /// Whether the primitive of `shape` may meet the closed box `centre ± half`; `true` must hold
     /// whenever it does.
     fn overlaps(&self, shape: &Self::Shape, centre: Vec3, half: Vec3) -> bool;
@@ -71,6 +83,20 @@ impl Listing for [Triangle] {
     #[inline]
     fn shape(&self, i: u32) -> Option<(Aabb, Triangle)> {
         Some((self.bounds(i)?, *self.get(i as usize)?))
+    }
+
+    #[inline]
+    fn listed_bounds(&self, i: u32) -> Option<Aabb> {
+        let tri = self.get(i as usize)?;
+        Some(Aabb::new(
+            tri.v[0].min(tri.v[1]).min(tri.v[2]),
+            tri.v[0].max(tri.v[1]).max(tri.v[2]),
+        ))
+    }
+
+    #[inline]
+    fn listed_shape(&self, i: u32) -> Option<(Aabb, Triangle)> {
+        Some((self.listed_bounds(i)?, *self.get(i as usize)?))
     }
 
     #[inline]

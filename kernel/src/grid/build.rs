@@ -203,7 +203,7 @@ impl GridPlan {
         // Counts, then exclusive prefix sums, then the scatter turns each entry into its run's end.
         ends.fill(0);
         for t in 0..self.triangles {
-            for_each_cell(root, triangles, t, |i| {
+            for_each_cell(root, triangles, t, false, |i| {
                 if let Some(e) = ends.get_mut(local_index(root, i)) {
                     *e += 1;
                 }
@@ -227,7 +227,7 @@ impl GridPlan {
             .get_mut(..root_refs)
             .ok_or(GridError::StorageTooSmall)?;
         for t in 0..self.triangles {
-            for_each_cell(root, triangles, t, |i| {
+            for_each_cell(root, triangles, t, false, |i| {
                 if let Some(e) = ends.get_mut(local_index(root, i)) {
                     if let Some(slot) = runs.get_mut(*e as usize) {
                         *slot = t;
@@ -270,7 +270,7 @@ impl GridPlan {
     pub fn count_nest<P: Listing + ?Sized>(&self, triangles: &P, nest: &Nest<'_>) -> usize {
         let mut refs = 0usize;
         for &t in nest.candidates {
-            for_each_cell(&nest.level, triangles, t, |_| refs += 1);
+            for_each_cell(&nest.level, triangles, t, true, |_| refs += 1);
         }
         refs
     }
@@ -573,7 +573,7 @@ impl<'s, P: Listing + ?Sized, R: Fn(usize) -> &'s [u32]> Iterator for Nests<'s, 
                 continue;
             }
             let mut bounds = Aabb::EMPTY;
-            for b in run.iter().filter_map(|&t| self.triangles.bounds(t)) {
+            for b in run.iter().filter_map(|&t| self.triangles.listed_bounds(t)) {
                 bounds = bounds.union(b);
             }
             let Ok(first) = u32::try_from(self.next_cell) else {
@@ -645,6 +645,7 @@ impl<P: Listing + ?Sized> Filler<'_, '_, P> {
     /// triangle)` in the order the two-sweep fill visits them; the pairs' length, or `None` when
     /// they do not fit.
     fn list_once(&mut self, level: &GridLevel, from: Candidates, n: usize) -> Option<usize> {
+        let known = matches!(from, Candidates::Run(_));
         let mut len = 0usize;
         let mut fits = true;
         for k in 0..n {
@@ -652,7 +653,7 @@ impl<P: Listing + ?Sized> Filler<'_, '_, P> {
                 continue;
             };
             let pairs = &mut *self.pairs;
-            for_each_cell(level, self.triangles, t, |i| {
+            for_each_cell(level, self.triangles, t, known, |i| {
                 match pairs.get_mut(len..len + 2) {
                     Some(pair) if fits => {
                         pair[0] = local_index(level, i) as u32;
@@ -679,6 +680,7 @@ impl<P: Listing + ?Sized> Filler<'_, '_, P> {
         words: bool,
     ) -> Result<usize, GridError> {
         self.cells.fill(Cell::default());
+        let known = matches!(from, Candidates::Run(_));
         let n = self.candidate_count(from);
         let listed = self.list_once(level, from, n);
         // Count.
@@ -694,7 +696,7 @@ impl<P: Listing + ?Sized> Filler<'_, '_, P> {
                     continue;
                 };
                 let cells = &mut *self.cells;
-                for_each_cell(level, self.triangles, t, |i| {
+                for_each_cell(level, self.triangles, t, known, |i| {
                     if let Some(c) = cells.get_mut(local_index(level, i)) {
                         c.count += 1;
                     }
@@ -735,7 +737,7 @@ impl<P: Listing + ?Sized> Filler<'_, '_, P> {
                     continue;
                 };
                 let (cells, refs) = (&mut *self.cells, &mut *self.refs);
-                for_each_cell(level, self.triangles, t, |i| {
+                for_each_cell(level, self.triangles, t, known, |i| {
                     if let Some(c) = cells.get_mut(local_index(level, i)) {
                         let at = (c.first as usize + c.count as usize).wrapping_sub(base);
                         if let Some(slot) = refs.get_mut(at) {
@@ -751,15 +753,22 @@ impl<P: Listing + ?Sized> Filler<'_, '_, P> {
 }
 
 /// Calls `f` with every cell of `level` that lists triangle `t` ([`GridLevel::for_each_listed`]);
-/// a triangle that cannot be hit is listed nowhere.
+/// a triangle that cannot be hit is listed nowhere. `listed`: a coarser level listed it
+/// ([`Listing::listed_shape`]).
 #[inline]
 fn for_each_cell<P: Listing + ?Sized>(
     level: &GridLevel,
     triangles: &P,
     t: u32,
+    listed: bool,
     f: impl FnMut([u32; 3]),
 ) {
-    if let Some((b, shape)) = triangles.shape(t) {
+    let shape = if listed {
+        triangles.listed_shape(t)
+    } else {
+        triangles.shape(t)
+    };
+    if let Some((b, shape)) = shape {
         level.for_each_listed(
             &b,
             |centre, half| triangles.overlaps(&shape, centre, half),
