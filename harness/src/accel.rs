@@ -84,7 +84,14 @@ impl BuiltGrid {
         name: &str,
         budget: Budget,
     ) -> Result<Self> {
-        Self::build_parts(&[triangles], [0.0, 1.0], params, name, budget)
+        Self::build_parts(
+            &[triangles],
+            [0.0, 1.0],
+            params,
+            name,
+            budget,
+            Keep::IfTheyFit,
+        )
     }
 
     /// One grid per slab of `slabs` over the MB triangles of `motion` outside the frames
@@ -121,7 +128,7 @@ impl BuiltGrid {
             .map(|inner| Unframed { inner, hidden })
             .collect();
         let parts: Vec<&Unframed<Window>> = unframed.iter().collect();
-        Self::build_parts(&parts, shutter, params, name, budget)
+        Self::build_parts(&parts, shutter, params, name, budget, Keep::IfTheyFit)
     }
 
     /// One grid per frame over its rest triangles, each listed within the frame's pad, laid out
@@ -139,7 +146,14 @@ impl BuiltGrid {
             })
             .collect();
         let parts: Vec<&Padded> = padded.iter().collect();
-        Self::build_parts(&parts, [0.0, 1.0], params, "the rest poses' grids", budget)
+        Self::build_parts(
+            &parts,
+            [0.0, 1.0],
+            params,
+            "the rest poses' grids",
+            budget,
+            Keep::IfTheyFit,
+        )
     }
 
     /// The grids of the rest poses, for traversal.
@@ -159,6 +173,7 @@ impl BuiltGrid {
         params: &GridParams,
         name: &str,
         budget: Budget,
+        keep: Keep,
     ) -> Result<Self> {
         let fail = |e| Error::Render(format!("grid build: {e}"));
         let start = Instant::now();
@@ -185,8 +200,42 @@ impl BuiltGrid {
                     .counted_nests(*p, &scratch)
                     .collect::<Result<Vec<_>, _>>()
                     .map_err(fail)?;
-                let nest_refs: Vec<usize> =
-                    nests.par_iter().map(|n| plan.count_nest(*p, n)).collect();
+                // The nested levels' listings are kept for the fill, which then tests no cell
+                // again, when they fit in the budget as if every part's were as long as this
+                // one's; otherwise the fill lists them again.
+                let bound = nests
+                    .par_iter()
+                    .map(|n| plan.nest_listing_len(*p, n) as u64)
+                    .sum::<u64>();
+                let listing = memory::bytes_of::<u32>(usize::try_from(bound).unwrap_or(usize::MAX));
+                let keep = keep == Keep::IfTheyFit
+                    && budget
+                        .check(
+                            &counting,
+                            kept.saturating_add(listing.saturating_mul(parts.len() as u64)),
+                        )
+                        .is_ok();
+                let (nest_refs, listings): (Vec<usize>, Vec<Vec<u32>>) = nests
+                    .par_iter()
+                    .map(|n| {
+                        if !keep {
+                            return Ok((plan.count_nest(*p, n), Vec::new()));
+                        }
+                        let mut pairs = Vec::new();
+                        pairs
+                            .try_reserve(n.candidates.len().saturating_mul(4))
+                            .map_err(|_| {
+                                Error::Render(format!(
+                                    "{counting}: no memory to list a nested level"
+                                ))
+                            })?;
+                        plan.list_nest(*p, n, |cell, t| pairs.extend_from_slice(&[cell, t]));
+                        let len = pairs.len();
+                        Ok((len / 2, pairs))
+                    })
+                    .collect::<Result<Vec<_>>>()?
+                    .into_iter()
+                    .unzip();
                 let mut sizes = root;
                 for (nest, &refs) in nests.iter().zip(&nest_refs) {
                     sizes = sizes.with_nest(&nest.level, refs).map_err(fail)?;
@@ -196,6 +245,7 @@ impl BuiltGrid {
                     root,
                     sizes,
                     nest_refs,
+                    listings: keep.then_some(listings),
                     scratch,
                 })
             })
@@ -208,17 +258,25 @@ impl BuiltGrid {
             total.refs = total.refs.saturating_add(p.sizes.refs);
             ends.push(total);
         }
-        // Each thread lists a nested level in one sweep in a scratch of twice its references,
-        // beside the counting scratches kept.
+        // Beside the counting scratches and the listings kept, each thread lists a nested level
+        // whose listing was not kept in one sweep in a scratch of twice its references.
         let widest = planned
             .iter()
+            .filter(|p| p.listings.is_none())
             .filter_map(|p| p.nest_refs.iter().max())
             .max()
             .map_or(0, |&r| r.saturating_mul(2));
+        let listed = planned
+            .iter()
+            .flat_map(|p| p.listings.iter().flatten())
+            .fold(0u64, |sum, l| {
+                sum.saturating_add(memory::bytes_of::<u32>(l.len()))
+            });
         let threads = rayon::current_num_threads().max(1);
         let listing = memory::bytes_of::<u32>(widest)
             .saturating_mul(threads as u64)
-            .saturating_add(kept);
+            .saturating_add(kept)
+            .saturating_add(listed);
         budget
             .check(
                 name,
@@ -358,6 +416,16 @@ impl BuiltGrid {
 }
 
 /// The bytes of a grid's storage of `levels` levels, `cells` cells and `refs` references.
+/// Whether the counting pass keeps the nested levels' listings for the fill.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Keep {
+    /// When they fit in the budget.
+    IfTheyFit,
+    /// Never: the fill lists them again.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Never,
+}
+
 /// One grid's counting pass, for its fill pass.
 struct Planned {
     plan: GridPlan,
@@ -367,6 +435,8 @@ struct Planned {
     sizes: GridSizes,
     /// Each nested level's references, in order.
     nest_refs: Vec<usize>,
+    /// Each nested level's listing, when kept for the fill.
+    listings: Option<Vec<Vec<u32>>>,
     /// The counting pass's scratch: the root's runs.
     scratch: Vec<u32>,
 }
@@ -434,19 +504,26 @@ impl Planned {
             shares
                 .into_par_iter()
                 .zip(nests.par_iter())
+                .enumerate()
                 .map_init(
                     Vec::new,
-                    |pairs: &mut Vec<u32>, ((slot, c, r, base), nest)| {
-                        // Room to list the level in one sweep.
-                        let want = r.len().saturating_mul(2);
-                        pairs.clear();
-                        pairs.try_reserve_exact(want).map_err(|_| {
-                            Error::Render(format!("{counting}: no memory to list a nested level"))
-                        })?;
-                        pairs.resize(want, 0);
-                        let written = plan
-                            .fill_nest(triangles, nest, slot, c, r, base, pairs)
-                            .map_err(fail)?;
+                    |pairs: &mut Vec<u32>, (j, ((slot, c, r, base), nest))| {
+                        let written = match self.listings.as_ref().and_then(|l| l.get(j)) {
+                            Some(listed) => plan.fill_nest_listed(nest, slot, c, r, base, listed),
+                            None => {
+                                // Room to list the level in one sweep.
+                                let want = r.len().saturating_mul(2);
+                                pairs.clear();
+                                pairs.try_reserve_exact(want).map_err(|_| {
+                                    Error::Render(format!(
+                                        "{counting}: no memory to list a nested level"
+                                    ))
+                                })?;
+                                pairs.resize(want, 0);
+                                plan.fill_nest(triangles, nest, slot, c, r, base, pairs)
+                            }
+                        }
+                        .map_err(fail)?;
                         if written != r.len() {
                             return Err(differ("a nested level", &written, &r.len()));
                         }
@@ -603,5 +680,43 @@ impl Accels {
         self.traced(built)?
             .with_photons(self.photons.maps())
             .map_err(|e| Error::Render(format!("photon maps: {e}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fuji_kernel::shapes::icosphere_triangle;
+
+    /// Listing the nested levels again in the fill writes the bytes that filling them from the
+    /// counting pass's listings writes, on one thread and on three.
+    #[test]
+    fn listings_kept_or_not_fill_the_same_grid() {
+        let tris: Vec<Triangle> = (0..1280).filter_map(|k| icosphere_triangle(3, k)).collect();
+        let build = |keep: Keep, threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    BuiltGrid::build_parts(
+                        &[&tris[..]],
+                        [0.0, 1.0],
+                        &GridParams::scaled(4.0),
+                        "the grid",
+                        Budget::new(1 << 30),
+                        keep,
+                    )
+                    .unwrap()
+                })
+        };
+        let kept = build(Keep::IfTheyFit, 1);
+        assert!(kept.levels.len() > 1);
+        for (keep, threads) in [(Keep::Never, 1), (Keep::Never, 3), (Keep::IfTheyFit, 3)] {
+            let other = build(keep, threads);
+            assert!(other.levels == kept.levels, "{keep:?} {threads}");
+            assert!(other.cells == kept.cells, "{keep:?} {threads}");
+            assert!(other.refs == kept.refs, "{keep:?} {threads}");
+        }
     }
 }

@@ -450,3 +450,36 @@ fn builds_are_the_same_on_any_thread_count() {
         }
     }
 }
+
+/// Builds under ever tighter budgets write the same bytes (with the counting pass's listings
+/// kept or not) until the budget refuses the grid, by name.
+#[test]
+fn builds_under_a_tight_budget_write_the_same_bytes() {
+    use fuji_harness::memory::Budget;
+    let f = bunny();
+    let reference = f.grid();
+    let mut limit = 64u64 << 20;
+    let mut built = 0;
+    loop {
+        match BuiltGrid::build_within(
+            &f.triangles[..],
+            &GridParams::DEFAULT,
+            "the grid",
+            Budget::new(limit),
+        ) {
+            Ok(g) => {
+                let g = g.grid();
+                assert!(g.levels() == reference.levels(), "{limit}");
+                assert!(g.cells() == reference.cells(), "{limit}");
+                assert!(g.refs() == reference.refs(), "{limit}");
+                built += 1;
+            }
+            Err(e) => {
+                assert!(e.to_string().contains("the grid"), "{e}");
+                break;
+            }
+        }
+        limit = limit * 15 / 16;
+    }
+    assert!(built > 4, "{built} budgets built");
+}

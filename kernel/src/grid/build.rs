@@ -275,6 +275,40 @@ impl GridPlan {
         refs
     }
 
+    /// At most how many values [`GridPlan::list_nest`] writes for `nest`: two for each cell of
+    /// each candidate's padded cell range (the cell test only removes cells from those). One
+    /// sweep over the candidates' boxes, no cell test.
+    pub fn nest_listing_len<P: Listing + ?Sized>(&self, triangles: &P, nest: &Nest<'_>) -> usize {
+        let mut len = 0usize;
+        for b in nest
+            .candidates
+            .iter()
+            .filter_map(|&t| triangles.listed_bounds(t))
+        {
+            let (lo, hi) = nest.level.box_range(&b);
+            let span = |a: usize| (hi[a] - lo[a] + 1) as usize;
+            len = len.saturating_add(2 * span(0) * span(1) * span(2));
+        }
+        len
+    }
+
+    /// Lists `nest`: calls `each(cell within the level, triangle)` in the order its fill lists
+    /// it. Those values, in pairs, are what [`GridPlan::fill_nest_listed`] takes (its references
+    /// are as many as the calls).
+    pub fn list_nest<P: Listing + ?Sized>(
+        &self,
+        triangles: &P,
+        nest: &Nest<'_>,
+        mut each: impl FnMut(u32, u32),
+    ) {
+        let level = &nest.level;
+        for &t in nest.candidates {
+            for_each_cell(level, triangles, t, true, |i| {
+                each(local_index(level, i) as u32, t)
+            });
+        }
+    }
+
     /// The fill pass: writes the grid into slices of exactly (or at least) the counted lengths.
     pub fn fill<'a, P: Listing + ?Sized>(
         &self,
@@ -476,6 +510,27 @@ impl GridPlan {
             pairs: scratch,
         };
         let written = f.fill_level(&nest.level, Candidates::Run(nest.candidates), false)?;
+        super::reach::mark(cells, nest.level.res, None);
+        Ok(written)
+    }
+
+    /// [`GridPlan::fill_nest`] from the listing [`GridPlan::list_nest`] wrote into `pairs`,
+    /// without testing a cell again: the same bytes.
+    #[allow(clippy::too_many_arguments)]
+    pub fn fill_nest_listed(
+        &self,
+        nest: &Nest<'_>,
+        slot: &mut GridLevel,
+        cells: &mut [Cell],
+        refs: &mut [u32],
+        base: usize,
+        pairs: &[u32],
+    ) -> Result<usize, GridError> {
+        if cells.len() != nest.level.cell_count() as usize {
+            return Err(GridError::StorageTooSmall);
+        }
+        *slot = nest.level;
+        let written = write_pairs(cells, refs, base, pairs, false)?;
         super::reach::mark(cells, nest.level.res, None);
         Ok(written)
     }
@@ -682,74 +737,97 @@ impl<P: Listing + ?Sized> Filler<'_, '_, P> {
         self.cells.fill(Cell::default());
         let known = matches!(from, Candidates::Run(_));
         let n = self.candidate_count(from);
-        let listed = self.list_once(level, from, n);
+        if let Some(len) = self.list_once(level, from, n) {
+            let pairs = &self.pairs[..len];
+            return write_pairs(self.cells, self.refs, self.base, pairs, words);
+        }
         // Count.
-        if let Some(len) = listed {
-            for pair in self.pairs[..len].chunks_exact(2) {
-                if let Some(c) = self.cells.get_mut(pair[0] as usize) {
+        for k in 0..n {
+            let Some(t) = self.candidate(from, k) else {
+                continue;
+            };
+            let cells = &mut *self.cells;
+            for_each_cell(level, self.triangles, t, known, |i| {
+                if let Some(c) = cells.get_mut(local_index(level, i)) {
                     c.count += 1;
                 }
-            }
-        } else {
-            for k in 0..n {
-                let Some(t) = self.candidate(from, k) else {
-                    continue;
-                };
-                let cells = &mut *self.cells;
-                for_each_cell(level, self.triangles, t, known, |i| {
-                    if let Some(c) = cells.get_mut(local_index(level, i)) {
-                        c.count += 1;
-                    }
-                });
-            }
+            });
         }
-        // Place the runs, each after its word of reaches in a level that keeps them.
-        let mut next = 0usize;
-        for c in self.cells.iter_mut() {
-            if words && c.count != 0 {
-                if let Some(word) = self.refs.get_mut(next) {
-                    *word = 0;
-                }
-                next += 1;
-            }
-            c.first = u32::try_from(self.base + next).map_err(|_| GridError::TooLarge)?;
-            next += c.count as usize;
-            c.count = 0;
-        }
-        if next > self.refs.len() || self.base + next > u32::MAX as usize {
-            return Err(GridError::StorageTooSmall);
-        }
+        let next = place_runs(self.cells, self.refs, self.base, words)?;
         // Write the references, in triangle order.
         let base = self.base;
-        if let Some(len) = listed {
-            for pair in self.pairs[..len].chunks_exact(2) {
-                if let Some(c) = self.cells.get_mut(pair[0] as usize) {
+        for k in 0..n {
+            let Some(t) = self.candidate(from, k) else {
+                continue;
+            };
+            let (cells, refs) = (&mut *self.cells, &mut *self.refs);
+            for_each_cell(level, self.triangles, t, known, |i| {
+                if let Some(c) = cells.get_mut(local_index(level, i)) {
                     let at = (c.first as usize + c.count as usize).wrapping_sub(base);
-                    if let Some(slot) = self.refs.get_mut(at) {
-                        *slot = pair[1];
+                    if let Some(slot) = refs.get_mut(at) {
+                        *slot = t;
                     }
                     c.count += 1;
                 }
-            }
-        } else {
-            for k in 0..n {
-                let Some(t) = self.candidate(from, k) else {
-                    continue;
-                };
-                let (cells, refs) = (&mut *self.cells, &mut *self.refs);
-                for_each_cell(level, self.triangles, t, known, |i| {
-                    if let Some(c) = cells.get_mut(local_index(level, i)) {
-                        let at = (c.first as usize + c.count as usize).wrapping_sub(base);
-                        if let Some(slot) = refs.get_mut(at) {
-                            *slot = t;
-                        }
-                        c.count += 1;
-                    }
-                });
-            }
+            });
         }
         Ok(next)
     }
+}
+
+/// Counts, places and writes a level's runs from its listing `pairs` (`(cell, triangle)` in
+/// listing order) into its `cells` (zeroed) and its share `refs` of the references, which start
+/// at index `base` of the grid's; the references written.
+fn write_pairs(
+    cells: &mut [Cell],
+    refs: &mut [u32],
+    base: usize,
+    pairs: &[u32],
+    words: bool,
+) -> Result<usize, GridError> {
+    for pair in pairs.chunks_exact(2) {
+        if let Some(c) = cells.get_mut(pair[0] as usize) {
+            c.count += 1;
+        }
+    }
+    let next = place_runs(cells, refs, base, words)?;
+    for pair in pairs.chunks_exact(2) {
+        if let Some(c) = cells.get_mut(pair[0] as usize) {
+            let at = (c.first as usize + c.count as usize).wrapping_sub(base);
+            if let Some(slot) = refs.get_mut(at) {
+                *slot = pair[1];
+            }
+            c.count += 1;
+        }
+    }
+    Ok(next)
+}
+
+/// Places the runs of `cells`, whose counts are set, one after another in `refs` (which starts
+/// at index `base` of the grid's references), each after a zeroed word of reaches when `words`,
+/// and sets the counts back to 0 for the writing; the references the runs take.
+fn place_runs(
+    cells: &mut [Cell],
+    refs: &mut [u32],
+    base: usize,
+    words: bool,
+) -> Result<usize, GridError> {
+    let mut next = 0usize;
+    for c in cells.iter_mut() {
+        if words && c.count != 0 {
+            if let Some(word) = refs.get_mut(next) {
+                *word = 0;
+            }
+            next += 1;
+        }
+        c.first = u32::try_from(base + next).map_err(|_| GridError::TooLarge)?;
+        next += c.count as usize;
+        c.count = 0;
+    }
+    if next > refs.len() || base + next > u32::MAX as usize {
+        return Err(GridError::StorageTooSmall);
+    }
+    Ok(next)
 }
 
 /// Calls `f` with every cell of `level` that lists triangle `t` ([`GridLevel::for_each_listed`]);
