@@ -73,11 +73,8 @@ impl Listing for [Triangle] {
 
     #[inline]
     fn bounds(&self, i: u32) -> Option<Aabb> {
-        let tri = self.get(i as usize).filter(|t| hittable(t))?;
-        Some(Aabb::new(
-            tri.v[0].min(tri.v[1]).min(tri.v[2]),
-            tri.v[0].max(tri.v[1]).max(tri.v[2]),
-        ))
+        self.get(i as usize).filter(|t| hittable(t))?;
+        self.listed_bounds(i)
     }
 
     #[inline]

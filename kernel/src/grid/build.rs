@@ -762,13 +762,7 @@ impl<P: Listing + ?Sized> Filler<'_, '_, P> {
             };
             let (cells, refs) = (&mut *self.cells, &mut *self.refs);
             for_each_cell(level, self.triangles, t, known, |i| {
-                if let Some(c) = cells.get_mut(local_index(level, i)) {
-                    let at = (c.first as usize + c.count as usize).wrapping_sub(base);
-                    if let Some(slot) = refs.get_mut(at) {
-                        *slot = t;
-                    }
-                    c.count += 1;
-                }
+                append(cells.get_mut(local_index(level, i)), refs, base, t);
             });
         }
         Ok(next)
@@ -792,15 +786,22 @@ fn write_pairs(
     }
     let next = place_runs(cells, refs, base, words)?;
     for pair in pairs.chunks_exact(2) {
-        if let Some(c) = cells.get_mut(pair[0] as usize) {
-            let at = (c.first as usize + c.count as usize).wrapping_sub(base);
-            if let Some(slot) = refs.get_mut(at) {
-                *slot = pair[1];
-            }
-            c.count += 1;
-        }
+        append(cells.get_mut(pair[0] as usize), refs, base, pair[1]);
     }
     Ok(next)
+}
+
+/// Writes triangle `t` after the references the run of `cell` holds so far (its count), in
+/// `refs`, which start at index `base` of the grid's references.
+#[inline]
+fn append(cell: Option<&mut Cell>, refs: &mut [u32], base: usize, t: u32) {
+    if let Some(c) = cell {
+        let at = (c.first as usize + c.count as usize).wrapping_sub(base);
+        if let Some(slot) = refs.get_mut(at) {
+            *slot = t;
+        }
+        c.count += 1;
+    }
 }
 
 /// Places the runs of `cells`, whose counts are set, one after another in `refs` (which starts
