@@ -203,11 +203,13 @@ impl BuiltGrid {
                 // The nested levels' listings are kept for the fill, which then tests no cell
                 // again, when they fit in the budget as if every part's were as long as this
                 // one's; otherwise the fill lists them again.
-                let bound = nests
+                let bounds: Vec<usize> = nests
                     .par_iter()
-                    .map(|n| plan.nest_listing_len(*p, n) as u64)
-                    .sum::<u64>();
-                let listing = memory::bytes_of::<u32>(usize::try_from(bound).unwrap_or(usize::MAX));
+                    .map(|n| plan.nest_listing_len(*p, n))
+                    .collect();
+                let listing = bounds.iter().fold(0u64, |sum, &b| {
+                    sum.saturating_add(memory::bytes_of::<u32>(b))
+                });
                 let keep = keep == Keep::IfTheyFit
                     && budget
                         .check(
@@ -217,18 +219,17 @@ impl BuiltGrid {
                         .is_ok();
                 let (nest_refs, listings): (Vec<usize>, Vec<Vec<u32>>) = nests
                     .par_iter()
-                    .map(|n| {
+                    .zip(&bounds)
+                    .map(|(n, &bound)| {
                         if !keep {
                             return Ok((plan.count_nest(*p, n), Vec::new()));
                         }
+                        // Room for the longest listing the level can have: the listing never
+                        // grows its vector past what the budget was checked for.
                         let mut pairs = Vec::new();
-                        pairs
-                            .try_reserve(n.candidates.len().saturating_mul(4))
-                            .map_err(|_| {
-                                Error::Render(format!(
-                                    "{counting}: no memory to list a nested level"
-                                ))
-                            })?;
+                        pairs.try_reserve_exact(bound).map_err(|_| {
+                            Error::Render(format!("{counting}: no memory to list a nested level"))
+                        })?;
                         plan.list_nest(*p, n, |cell, t| pairs.extend_from_slice(&[cell, t]));
                         let len = pairs.len();
                         Ok((len / 2, pairs))
@@ -270,7 +271,7 @@ impl BuiltGrid {
             .iter()
             .flat_map(|p| p.listings.iter().flatten())
             .fold(0u64, |sum, l| {
-                sum.saturating_add(memory::bytes_of::<u32>(l.len()))
+                sum.saturating_add(memory::bytes_of::<u32>(l.capacity()))
             });
         let threads = rayon::current_num_threads().max(1);
         let listing = memory::bytes_of::<u32>(widest)
