@@ -516,7 +516,6 @@ impl GridPlan {
 
     /// [`GridPlan::fill_nest`] from the listing [`GridPlan::list_nest`] wrote into `pairs`,
     /// without testing a cell again: the same bytes.
-    #[allow(clippy::too_many_arguments)]
     pub fn fill_nest_listed(
         &self,
         nest: &Nest<'_>,
