@@ -11,7 +11,7 @@ use fuji_kernel::grid::MAX_SLABS;
 use fuji_kernel::grid::{
     Cell, Grid, GridLevel, GridParams, GridParts, GridPlan, GridSizes, TimeSlabs,
 };
-use fuji_kernel::motion::frame::{Padded, Unframed};
+use fuji_kernel::motion::frame::{FrameBoxes, Padded, Unframed};
 use fuji_kernel::motion::{Frame, Frames, Motion, Window, slabs_for_where};
 use fuji_kernel::primitives::Listing;
 use fuji_kernel::scene::Scene;
@@ -95,12 +95,14 @@ impl BuiltGrid {
     }
 
     /// One grid per slab of `slabs` over the MB triangles of `motion` outside the frames
-    /// `hidden` (which have grids of their own), each seen through the slab's window, counted
+    /// `hidden` (which have grids of their own; `listed`: the MB triangles of the listed ones,
+    /// ascending), each seen through the slab's window, counted
     /// and filled on all threads (each slab's bytes depend on nothing else), within `budget`.
     /// One slab of a shutter that covers the whole frame is the grid over the whole frame.
     pub fn build_unframed(
         motion: &Motion,
         hidden: &[Frame],
+        listed: &[u32],
         shutter: [f32; 2],
         slabs: u32,
         params: &GridParams,
@@ -113,6 +115,7 @@ impl BuiltGrid {
             let unframed = Unframed {
                 inner: motion,
                 hidden,
+                listed,
             };
             return Self::build_within(&unframed, params, name, budget);
         }
@@ -125,7 +128,11 @@ impl BuiltGrid {
             .collect();
         let unframed: Vec<Unframed<Window>> = windows
             .iter()
-            .map(|inner| Unframed { inner, hidden })
+            .map(|inner| Unframed {
+                inner,
+                hidden,
+                listed,
+            })
             .collect();
         let parts: Vec<&Unframed<Window>> = unframed.iter().collect();
         Self::build_parts(&parts, shutter, params, name, budget, Keep::IfTheyFit)
@@ -543,6 +550,9 @@ fn storage_bytes(levels: usize, cells: usize, refs: usize) -> u64 {
         .saturating_add(memory::bytes_of::<u32>(refs))
 }
 
+/// The fewest frames that get a grid over their boxes: fewer are clipped one by one.
+pub const TOP_FRAMES: usize = 4;
+
 /// The accelerators of a scene: one for its static triangles, one for its moving ones (none
 /// when nothing moves); `None` means brute force.
 #[derive(Clone, Debug, Default)]
@@ -555,6 +565,8 @@ pub struct Accels {
     pub frames: Vec<Frame>,
     /// Their rest poses' grids, one per frame.
     pub rest_pose_grids: Option<BuiltGrid>,
+    /// The grid over the frames' boxes, when there are [`TOP_FRAMES`] or more.
+    pub frame_grid: Option<BuiltGrid>,
     /// The photon maps (empty when the scene asks for none).
     pub photons: BuiltPhotons,
 }
@@ -599,6 +611,16 @@ impl Accels {
                     budget = budget.with(grids.bytes_held());
                     accels.rest_pose_grids = Some(grids);
                     accels.frames = frames.iter().map(|(f, _)| *f).collect();
+                    if accels.frames.len() >= TOP_FRAMES {
+                        let top = BuiltGrid::build_within(
+                            &FrameBoxes(&accels.frames),
+                            &params,
+                            "the grid over the rest poses",
+                            budget,
+                        )?;
+                        budget = budget.with(top.bytes_held());
+                        accels.frame_grid = Some(top);
+                    }
                 }
                 let hidden = accels.frames.as_slice();
                 let framed: u64 = hidden.iter().map(|f| u64::from(f.count)).sum();
@@ -609,6 +631,7 @@ impl Accels {
                     let listed = Unframed {
                         inner: &motion,
                         hidden,
+                        listed: &built.motion.listed,
                     };
                     let slabs = built.time_slabs.unwrap_or_else(|| {
                         slabs_for_where(&motion, shutter, MAX_SLABS, |i| !listed.framed(i))
@@ -617,6 +640,7 @@ impl Accels {
                         BuiltGrid::build_unframed(
                             &motion,
                             hidden,
+                            &built.motion.listed,
                             shutter,
                             slabs,
                             &params,
@@ -645,7 +669,11 @@ impl Accels {
         let grid_ms = |g: &BuiltGrid| g.count_ms + g.fill_ms;
         let moving = match (&self.motion_grid, &self.rest_pose_grids) {
             (None, None) => None,
-            (a, b) => Some(a.as_ref().map_or(0.0, grid_ms) + b.as_ref().map_or(0.0, grid_ms)),
+            (a, b) => Some(
+                a.as_ref().map_or(0.0, grid_ms)
+                    + b.as_ref().map_or(0.0, grid_ms)
+                    + self.frame_grid.as_ref().map_or(0.0, grid_ms),
+            ),
         };
         (
             self.static_grid.as_ref().map_or(0.0, grid_ms),
@@ -658,12 +686,19 @@ impl Accels {
         let of = |g: &'a Option<BuiltGrid>| g.as_ref().map_or(Accel::Brute, BuiltGrid::accel);
         let moving = match &self.rest_pose_grids {
             Some(grids) => Accel::Framed(Framed {
-                frames: Frames::new(
-                    &self.frames,
-                    &built.motion.affine,
-                    &built.motion.rest,
-                    grids.parts(),
-                ),
+                frames: {
+                    let frames = Frames::new(
+                        &self.frames,
+                        &built.motion.affine,
+                        &built.motion.rest,
+                        &built.motion.members,
+                        grids.parts(),
+                    );
+                    match &self.frame_grid {
+                        Some(top) => frames.with_top(top.grid()),
+                        None => frames,
+                    }
+                },
                 rest: match of(&self.motion_grid) {
                     Accel::Grid(grid) => Rest::Grid(grid),
                     Accel::Slabs(slabs) => Rest::Slabs(slabs),

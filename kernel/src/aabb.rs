@@ -62,6 +62,13 @@ impl Aabb {
     /// slab (boundary included) and excludes everything otherwise; this avoids the `0 * inf = NaN`
     /// that the division would give for an origin on a slab plane.
     pub fn clip(&self, ray: &Ray) -> Option<(f32, f32)> {
+        self.clip_inv(ray, Vec3::ONE / ray.dir)
+    }
+
+    /// [`clip`](Self::clip) with `1 / ray.dir` given: the same bits, for a ray clipped to many
+    /// boxes.
+    #[inline]
+    pub fn clip_inv(&self, ray: &Ray, inv: Vec3) -> Option<(f32, f32)> {
         let mut lo = ray.tmin;
         let mut hi = ray.tmax;
         for axis in 0..3 {
@@ -73,7 +80,7 @@ impl Aabb {
                 }
                 continue;
             }
-            let inv = 1.0 / d;
+            let inv = inv[axis];
             let (a, b) = ((min - o) * inv, (max - o) * inv);
             let (near, far) = if a <= b { (a, b) } else { (b, a) };
             // `f32::max`/`min` return the other operand when one is NaN.

@@ -4,7 +4,7 @@
 use fuji_kernel::accel::{Accel, Framed, Rest};
 use fuji_kernel::grid::{Cell, GridLevel, GridParams, GridParts, GridPlan, GridSizes};
 use fuji_kernel::motion::frame::{Padded, Unframed, affine_at};
-use fuji_kernel::motion::{AffineKey, Frame, Frames, Motion, MotionStats, Stages};
+use fuji_kernel::motion::{AffineKey, Frame, Frames, Members, Motion, MotionStats, Stages};
 use fuji_kernel::primitives::{Listing, MotionQuery};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::rng::Stream;
@@ -178,7 +178,9 @@ impl World {
             let affine = o.affine();
             let reach = 3.0 * size;
             let (k, r) = (keys.len() as u32, all_rest.len() as u32);
-            if let Some(f) = Frame::measure(&motion, first, &o.rest, &affine, k, r, reach) {
+            if let Some(f) =
+                Frame::measure(&motion, Members::Run(first), &o.rest, &affine, k, r, reach)
+            {
                 frames.push(f);
                 keys.extend(affine);
                 rests.push(o.rest.clone());
@@ -291,11 +293,13 @@ fn frames_equal_the_oracle() {
                 &world.frames,
                 &world.keys,
                 &world.all_rest,
+                &[],
                 GridParts::new(&levels, &cells, &refs, &ends),
             );
             let unframed = Unframed {
                 inner: &motion,
                 hidden: &world.frames,
+                listed: &[],
             };
             let (rl, rc, rr) = grid_of(&unframed);
             let rest_grid = fuji_kernel::grid::Grid::new(&rl, &rc, &rr);
@@ -407,30 +411,30 @@ fn frames_are_refused_when_they_would_be_wrong() {
             })
             .collect()
     };
-    let exact = Frame::measure(&motion, 0, &rest, &affine, 0, 0, 10.0).unwrap();
-    let near = Frame::measure(&motion, 0, &moved(1e-3), &affine, 0, 0, 10.0).unwrap();
+    let exact = Frame::measure(&motion, Members::Run(0), &rest, &affine, 0, 0, 10.0).unwrap();
+    let near = Frame::measure(&motion, Members::Run(0), &moved(1e-3), &affine, 0, 0, 10.0).unwrap();
     assert!(
-        exact.pad < 1e-3 && near.pad >= 4e-3,
+        exact.pad < 1e-3 && near.pad >= 1.25e-3,
         "{} {}",
         exact.pad,
         near.pad
     );
     assert_eq!(
-        Frame::measure(&motion, 0, &moved(0.1), &affine, 0, 0, 10.0),
+        Frame::measure(&motion, Members::Run(0), &moved(0.1), &affine, 0, 0, 10.0),
         None
     );
-    let far = Frame::measure(&motion, 0, &rest, &affine, 0, 0, 1e3).unwrap();
+    let far = Frame::measure(&motion, Members::Run(0), &rest, &affine, 0, 0, 1e3).unwrap();
     assert!(far.pad > exact.pad * 50.0, "{} {}", far.pad, exact.pad);
     let shuffled: Vec<Triangle> = rest
         .iter()
         .map(|t| Triangle::new(t.v[1], t.v[2], t.v[0]))
         .collect();
     assert_eq!(
-        Frame::measure(&motion, 0, &shuffled, &affine, 0, 0, 10.0),
+        Frame::measure(&motion, Members::Run(0), &shuffled, &affine, 0, 0, 10.0),
         None
     );
     assert_eq!(
-        Frame::measure(&motion, 0, &rest, &affine[..1], 0, 0, 10.0),
+        Frame::measure(&motion, Members::Run(0), &rest, &affine[..1], 0, 0, 10.0),
         None
     );
     let flat = Object {

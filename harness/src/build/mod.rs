@@ -14,6 +14,7 @@ mod built;
 mod geometry;
 mod motion;
 mod overrides;
+mod parts;
 mod source;
 
 pub use built::Built;

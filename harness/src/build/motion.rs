@@ -6,13 +6,14 @@
 //! Its spans wait for [`MotionParts::settle`]: a triangle whose object is walked in its rest
 //! pose needs none, the others get theirs then.
 
+use super::parts::{Part, parts_of};
 use crate::error::{Error, Result};
 use crate::memory;
 use fuji_kernel::Vec3;
 use fuji_kernel::motion::frame::Unframed;
 use fuji_kernel::motion::{
-    AffineKey, Frame, Motion, MotionTriangle, STORED, Span, Sphere, bound_motion, posed_key,
-    spans_for,
+    AffineKey, Frame, Members, Motion, MotionTriangle, STORED, Span, Sphere, bound_motion,
+    posed_key, spans_for,
 };
 use fuji_kernel::scene::Shading;
 use fuji_kernel::transform::Transform;
@@ -37,7 +38,16 @@ pub struct MotionParts {
     pub affine: Vec<AffineKey>,
     /// Their rest poses, each object's triangles consecutive, in the order of its MB triangles.
     pub rest: Vec<Triangle>,
-    /// The posed objects walked in their rest pose ([`settle`](Self::settle)).
+    /// The deforming objects (keys stored, none of them whole transforms): their first MB
+    /// triangle and count.
+    pub deforming: Vec<(u32, u32)>,
+    /// The MB triangles of the parts of deforming objects walked in a rest pose, each part's
+    /// consecutive ([`Frame::listed`]).
+    pub members: Vec<u32>,
+    /// The same, ascending.
+    pub listed: Vec<u32>,
+    /// The objects and parts walked in their rest pose ([`settle`](Self::settle)), in the order
+    /// of their first MB triangles.
     pub frames: Vec<Frame>,
     /// The keys of the posed MB triangles, all told (none of them stored).
     pub posed_keys: usize,
@@ -124,6 +134,9 @@ impl MotionParts {
             .saturating_add(memory::bytes_of::<AffineKey>(self.affine.capacity()))
             .saturating_add(memory::bytes_of::<Triangle>(self.rest.capacity()))
             .saturating_add(memory::bytes_of::<Frame>(self.frames.capacity()))
+            .saturating_add(memory::bytes_of::<(u32, u32)>(self.deforming.capacity()))
+            .saturating_add(memory::bytes_of::<u32>(self.members.capacity()))
+            .saturating_add(memory::bytes_of::<u32>(self.listed.capacity()))
     }
 
     /// Appends one MB triangle of `keys` (at least two), with vertex normals per key (kept for a
@@ -259,6 +272,14 @@ impl MotionParts {
                 smooth: sh.smooth,
             });
         }
+        if posed.is_none() {
+            let object = (
+                u32::try_from(first).map_err(too_many)?,
+                u32::try_from(count).map_err(too_many)?,
+            );
+            self.deforming.try_reserve(1).map_err(short)?;
+            self.deforming.push(object);
+        }
         if let Some((poses, affine, rest)) = posed {
             if exact {
                 self.poses.try_reserve_exact(poses.len()).map_err(short)?;
@@ -290,9 +311,14 @@ impl MotionParts {
     /// Measures the frames of the posed objects (when `rest_poses`, for rays from within
     /// `reach`), and gives every MB triangle outside them the spans it waited for.
     pub fn settle(&mut self, rest_poses: bool, reach: f32) -> Result<()> {
+        self.forget_parts();
         self.frames = if rest_poses {
             let motion = self.motion()?;
-            self.measure(&motion, reach)
+            let mut frames = self.measure(&motion, reach);
+            let parts = self.parts(&motion, reach);
+            self.append_parts(parts, &mut frames)?;
+            frames.sort_by_key(|f| f.first);
+            frames
         } else {
             Vec::new()
         };
@@ -301,6 +327,7 @@ impl MotionParts {
             let listed = Unframed {
                 inner: &motion,
                 hidden: &self.frames,
+                listed: &self.listed,
             };
             (0u32..)
                 .zip(&self.triangles)
@@ -348,7 +375,7 @@ impl MotionParts {
                     .get(..o.keys as usize)?;
                 Frame::measure(
                     motion,
-                    o.first,
+                    Members::Run(o.first),
                     rest,
                     keys,
                     o.first_key,
@@ -357,6 +384,62 @@ impl MotionParts {
                 )
             })
             .collect()
+    }
+
+    /// The parts of the deforming objects that can be walked in a rest pose
+    /// ([`parts::parts_of`]).
+    fn parts(&self, motion: &Motion, reach: f32) -> Vec<Part> {
+        self.deforming
+            .iter()
+            .flat_map(|&(first, count)| {
+                let keys = self
+                    .triangles
+                    .get(first as usize)
+                    .map_or(0, |m| m.keys as usize);
+                let key = |i: u32, k: usize| self.keys_of(i as usize).nth(k);
+                parts_of(motion, key, (first, count), keys, reach)
+            })
+            .collect()
+    }
+
+    /// Drops the parts a previous [`settle`](Self::settle) appended.
+    fn forget_parts(&mut self) {
+        let (rest, affine) = self.posed.last().map_or((0, 0), |o| {
+            (
+                o.first_rest.saturating_add(o.count) as usize,
+                o.first_key.saturating_add(o.keys) as usize,
+            )
+        });
+        self.rest.truncate(rest);
+        self.affine.truncate(affine);
+        self.members.clear();
+        self.listed.clear();
+    }
+
+    /// Appends `parts`' rest triangles, keys and members, and their frames to `frames`.
+    fn append_parts(&mut self, parts: Vec<Part>, frames: &mut Vec<Frame>) -> Result<()> {
+        let members: usize = parts.iter().map(|p| p.members.len()).sum();
+        let keys: usize = parts.iter().map(|p| p.keys.len()).sum();
+        self.rest.try_reserve_exact(members).map_err(short)?;
+        self.members.try_reserve_exact(members).map_err(short)?;
+        self.listed.try_reserve_exact(members).map_err(short)?;
+        self.affine.try_reserve_exact(keys).map_err(short)?;
+        frames.try_reserve(parts.len()).map_err(short)?;
+        for p in parts {
+            let frame = Frame {
+                listed: Some(u32::try_from(self.members.len()).map_err(too_many)?),
+                first_key: u32::try_from(self.affine.len()).map_err(too_many)?,
+                first_rest: u32::try_from(self.rest.len()).map_err(too_many)?,
+                ..p.frame
+            };
+            self.members.extend_from_slice(&p.members);
+            self.listed.extend_from_slice(&p.members);
+            self.rest.extend_from_slice(&p.rest);
+            self.affine.extend_from_slice(&p.keys);
+            frames.push(frame);
+        }
+        self.listed.sort_unstable();
+        Ok(())
     }
 
     fn rest_of(&self, o: &PosedObject) -> Option<&[Triangle]> {

@@ -143,7 +143,7 @@ impl Grid<'_> {
         if !(rounding <= level.pad) {
             return self.visit_all(index, level, ray, inv, depth, rounding, visit);
         }
-        let Some((t0, t1)) = clip(&level.padded_bounds(), ray, inv) else {
+        let Some((t0, t1)) = level.padded_bounds().clip_inv(ray, inv) else {
             return Flow::Continue;
         };
         let entry = ray.at(t0);
@@ -252,7 +252,7 @@ impl Grid<'_> {
     ) -> Flow {
         let grow = Vec3::splat(rounding + level.pad);
         let grown = Aabb::new(level.bounds.min - grow, level.bounds.max + grow);
-        if clip(&grown, ray, inv).is_none() {
+        if grown.clip_inv(ray, inv).is_none() {
             return Flow::Continue;
         }
         let first = level.first_cell as usize;
@@ -420,27 +420,6 @@ impl Mailbox {
         self.recent.write(r);
         true
     }
-}
-
-/// [`Aabb::clip`] with a precomputed reciprocal direction.
-#[inline]
-fn clip(b: &Aabb, ray: &Ray, inv: Vec3) -> Option<(f32, f32)> {
-    let mut lo = ray.tmin;
-    let mut hi = ray.tmax;
-    for a in 0..3 {
-        let o = ray.origin[a];
-        if ray.dir[a] == 0.0 {
-            if !(o >= b.min[a] && o <= b.max[a]) {
-                return None;
-            }
-            continue;
-        }
-        let (p, q) = ((b.min[a] - o) * inv[a], (b.max[a] - o) * inv[a]);
-        let (near, far) = if p <= q { (p, q) } else { (q, p) };
-        lo = lo.max(near);
-        hi = hi.min(far);
-    }
-    (lo <= hi).then_some((lo, hi))
 }
 
 struct Closest<'p, I: Intersector> {

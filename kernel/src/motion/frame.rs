@@ -32,6 +32,7 @@
 
 use super::{Motion, spline};
 use crate::aabb::Aabb;
+use crate::grid::Grid;
 use crate::primitives::{Intersector, Listing};
 use crate::ray::Ray;
 use crate::triangle::{Hit, ShearedRay, Triangle};
@@ -46,11 +47,23 @@ const ROUNDINGS: f64 = 16.0;
 /// The least pad of a rest-pose grid, as a fraction of the rest pose's largest coordinate.
 const MIN_PAD: f64 = 1.0 / 65536.0;
 
-/// How many times the largest error of a ray from within the scene's reach the pad holds.
+/// How many times the largest rounding of a ray from within the scene's reach the pad holds.
 const PAD_MARGIN: f64 = 4.0;
+
+/// How many times the largest distance of the vertices from the affine path, through `A(t)^-1`
+/// at the checked times, the pad holds: the distance is measured, not estimated, and only the
+/// norm between the checked times can add to it.
+const FIT_MARGIN: f64 = 1.25;
 
 /// The largest condition number of `A(t)` a ray is carried through.
 const MAX_CONDITION: f64 = 1e6;
+
+/// The most frames one ray is sorted through ([`Frames::closest_with`]).
+pub const MET: usize = 32;
+
+/// How far past the best hit, relative to its parameter, a frame's entry must lie to be left
+/// out.
+const ENTRY_SLACK: f32 = 1.0 / 256.0;
 
 /// Times of the frame at which [`Frame::measure`] checks the map's conditioning.
 const CHECKS: u32 = 256;
@@ -188,14 +201,33 @@ fn up(x: f64) -> f32 {
     }
 }
 
-/// One moving object seen from its rest pose: MB triangles `first..first + count` (in that order
-/// the triangles of its rest pose) under the affine keys `first_key..first_key + keys`.
+/// Which MB triangles a frame holds, in the order of its rest triangles.
+#[derive(Clone, Copy, Debug)]
+pub enum Members<'a> {
+    /// MB triangles `first..` (a whole object).
+    Run(u32),
+    /// The MB triangles `list`, which lie in the scene's slice of members from `at` (a part of
+    /// a deforming object, whose triangles need not be consecutive).
+    Listed {
+        /// Where `list` starts in the members slice.
+        at: u32,
+        /// The MB triangles.
+        list: &'a [u32],
+    },
+}
+
+/// One moving object, or one part of it, seen from its rest pose: MB triangles `first..first +
+/// count` (in that order the triangles of its rest pose), or when `listed`, the `count`
+/// members from there, under the affine keys `first_key..first_key + keys`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
     /// Its first MB triangle.
     pub first: u32,
     /// Its number of MB triangles.
     pub count: u32,
+    /// Where its MB triangles lie in the slice of members, when they are not `first..first +
+    /// count` ([`Members::Listed`]; `first` is then the first of them).
+    pub listed: Option<u32>,
     /// Its first affine key.
     pub first_key: u32,
     /// Its number of keys (those of its MB triangles).
@@ -218,20 +250,21 @@ pub struct Frame {
 }
 
 impl Frame {
-    /// The frame of MB triangles `first..first + rest.len()` of `motion`, whose rest pose is
-    /// `rest` under the affine `keys`, or `None` if they do not describe those triangles (a
+    /// The frame of the MB triangles `members` of `motion` (as many as `rest`), whose rest pose
+    /// is `rest` under the affine `keys`, or `None` if they do not describe those triangles (a
     /// different vertex order or key count, keys further from `A_k v + b_k` than the pad allows),
     /// or if the map is too badly conditioned at some time of the frame for rays to be carried
     /// through it. `first_key` and `first_rest` are where `keys` and `rest` will lie in the
     /// slices of keys and rest triangles.
     ///
     /// The pad is sized for rays whose origins lie within `reach` in every coordinate (the
-    /// scene's extent and the camera's): four times their largest error at any of 257 times of
-    /// the frame, and at least `2^-16` of the rest pose's extent. Rays from further away may be
-    /// tested one triangle after another.
+    /// scene's extent and the camera's): four times their largest rounding at any of 257 times
+    /// of the frame plus 1.25 times the vertices' largest distance from the affine path there,
+    /// and at least `2^-16` of the rest pose's extent. Rays from further away may be tested one
+    /// triangle after another.
     pub fn measure(
         motion: &Motion,
-        first: u32,
+        members: Members,
         rest: &[Triangle],
         keys: &[AffineKey],
         first_key: u32,
@@ -243,6 +276,15 @@ impl Frame {
         if count == 0 || n < 2 {
             return None;
         }
+        let (first, listed, list) = match members {
+            Members::Run(first) => (first, None, None),
+            Members::Listed { at, list } => {
+                if list.len() != rest.len() {
+                    return None;
+                }
+                (*list.first()?, Some(at), Some(list))
+            }
+        };
         let extent = rest
             .iter()
             .flat_map(|t| t.v)
@@ -253,8 +295,12 @@ impl Frame {
         }
         let (mut key_error, mut world) = (0.0f64, 0.0f64);
         let mut bounds = Aabb::EMPTY;
+        let member = |j: usize| match list {
+            Some(list) => list.get(j).copied(),
+            None => first.checked_add(u32::try_from(j).ok()?),
+        };
         for (j, local) in rest.iter().enumerate() {
-            let i = first.checked_add(j as u32)?;
+            let i = member(j)?;
             let p = motion.parts(i)?;
             if p.keys.len() != n {
                 return None;
@@ -267,23 +313,23 @@ impl Frame {
                     world = world.max(largest(v));
                 }
             }
-            // Three or more keys interpolate through the inner control points: measured
-            // against the affine controls too (two keys interpolate the keys alone).
-            if n > 2 {
-                for s in 0..n - 1 {
-                    let c = controls(keys, s)?;
-                    let paths = p.keys.controls(s)?;
-                    for (path, l) in paths.iter().zip(&local.v) {
-                        for (point, model) in path[1..3].iter().zip([&c[1], &c[2]]) {
-                            let model = AffineKey::from_array(*model);
-                            let point = point.as_dvec3();
-                            key_error = key_error.max(largest(point - model.apply(l.as_dvec3())));
-                            world = world.max(largest(point));
-                        }
+            bounds = bounds.union(motion.bounds(i)?);
+        }
+        // Three or more keys interpolate through the inner control points: measured against
+        // the affine controls too (two keys interpolate the keys alone).
+        for s in 0..if n > 2 { n - 1 } else { 0 } {
+            let c = controls(keys, s)?;
+            let models = [AffineKey::from_array(c[1]), AffineKey::from_array(c[2])];
+            for (j, local) in rest.iter().enumerate() {
+                let paths = motion.parts(member(j)?)?.keys.controls(s)?;
+                for (path, l) in paths.iter().zip(&local.v) {
+                    for (point, model) in path[1..3].iter().zip(&models) {
+                        let point = point.as_dvec3();
+                        key_error = key_error.max(largest(point - model.apply(l.as_dvec3())));
+                        world = world.max(largest(point));
                     }
                 }
             }
-            bounds = bounds.union(motion.bounds(i)?);
         }
         // The curve is a convex combination of its control points: no further than they are.
         let error = key_error + ROUNDINGS * EPS * world;
@@ -291,7 +337,7 @@ impl Frame {
         if !reach.is_finite() {
             return None;
         }
-        let (mut worst, mut local_reach) = (0.0f64, 0.0f64);
+        let (mut fit, mut rounding, mut local_reach) = (0.0f64, 0.0f64, 0.0f64);
         for q in 0..=CHECKS {
             let a = affine_at(keys, q as f32 / CHECKS as f32)?;
             let inv = a.linear.inverse();
@@ -300,20 +346,22 @@ impl Frame {
                 return None;
             }
             let local = n_inv * (reach + largest(a.shift));
+            // The bound is linear in the error: the measured distance, then the rest.
             let at = Bound {
                 n,
                 n_inv,
-                error,
+                error: error - key_error,
                 world,
                 origin: reach,
                 local,
                 extent,
                 pad: 0.0,
             };
-            worst = worst.max(at.value());
+            fit = fit.max(n_inv * key_error);
+            rounding = rounding.max(at.value());
             local_reach = local_reach.max(local);
         }
-        let pad = (worst * PAD_MARGIN).max(extent * MIN_PAD);
+        let pad = (fit * FIT_MARGIN + rounding * PAD_MARGIN).max(extent * MIN_PAD);
         // A pad beyond a tenth of the rest pose lists every triangle nearly everywhere.
         if !(pad <= extent / 10.0) {
             return None;
@@ -322,6 +370,7 @@ impl Frame {
         Some(Frame {
             first,
             count,
+            listed,
             first_key,
             keys: n as u32,
             first_rest,
@@ -390,82 +439,240 @@ pub struct Frames<'a> {
     frames: &'a [Frame],
     keys: &'a [AffineKey],
     rest: &'a [Triangle],
+    members: &'a [u32],
     grids: crate::grid::GridParts<'a>,
+    top: Option<Grid<'a>>,
 }
 
 impl<'a> Frames<'a> {
-    /// Frame `j` of `frames` with its keys in `keys`, its rest triangles in `rest` and its
-    /// rest-pose grid `grids.grid(j)`.
+    /// Frame `j` of `frames` with its keys in `keys`, its rest triangles in `rest`, the MB
+    /// triangles of the listed ones in `members`, and its rest-pose grid `grids.grid(j)`.
     pub fn new(
         frames: &'a [Frame],
         keys: &'a [AffineKey],
         rest: &'a [Triangle],
+        members: &'a [u32],
         grids: crate::grid::GridParts<'a>,
     ) -> Self {
         Self {
             frames,
             keys,
             rest,
+            members,
             grids,
+            top: None,
+        }
+    }
+
+    /// The same frames met through `top`, a grid over their boxes ([`FrameBoxes`]): a ray then
+    /// meets only the frames whose cells it crosses, in the order it crosses them.
+    pub fn with_top(self, top: Grid<'a>) -> Self {
+        Self {
+            top: Some(top),
+            ..self
         }
     }
 
     /// The closest hit of `ray` among the framed MB triangles behind `prims` if it beats `best`;
     /// otherwise `best`.
+    ///
+    /// The frames the ray meets are walked in the order it enters their boxes, and once the
+    /// best hit lies before the next entry (with a relative slack far beyond the rounding of
+    /// either) no later frame can beat it. More than [`MET`] frames met are walked in their
+    /// order instead, to the end: the same hit.
     pub fn closest_with<I: Intersector>(
         &self,
         prims: &mut I,
         ray: &Ray,
         mut best: Option<Hit>,
     ) -> Option<Hit> {
-        for (j, frame) in self.frames.iter().enumerate() {
-            let Some((keys, rest)) = self.meets(frame, ray) else {
-                continue;
+        if let Some(top) = &self.top {
+            let mut search = FrameSearch {
+                frames: self,
+                prims,
+                ray,
+                any: false,
             };
-            best = match frame.carry_within(keys, ray) {
-                Some((local, bound)) => {
-                    let mut mapped = Mapped::new(prims, frame, ray, Some((rest, bound)));
-                    self.grids.grid(j).closest_with(&mut mapped, &local, best)
+            return top.closest_with(&mut search, ray, best);
+        }
+        let inv = Vec3::ONE / ray.dir;
+        let mut met: heapless::Vec<(f32, u32), MET> = heapless::Vec::new();
+        let mut all = false;
+        for (j, frame) in (0u32..).zip(self.frames) {
+            if let Some((entry, _)) = frame.bounds.clip_inv(ray, inv) {
+                if met.push((entry, j)).is_err() {
+                    all = true;
+                    break;
                 }
-                None => {
-                    crate::brute::closest_with(&mut Mapped::new(prims, frame, ray, None), ray, best)
+            }
+        }
+        if all {
+            for (j, frame) in (0u32..).zip(self.frames) {
+                if frame.bounds.clip_inv(ray, inv).is_some() {
+                    best = self.closest_in(j, frame, prims, ray, best);
                 }
-            };
+            }
+            return best;
+        }
+        met.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for &(entry, j) in &met {
+            if best.is_some_and(|b| entry > b.t + b.t.abs() * ENTRY_SLACK) {
+                break;
+            }
+            if let Some(frame) = self.frames.get(j as usize) {
+                best = self.closest_in(j, frame, prims, ray, best);
+            }
         }
         best
     }
 
+    /// [`closest_with`](Self::closest_with) within frame `j`, whose box the ray meets.
+    #[inline]
+    fn closest_in<I: Intersector>(
+        &self,
+        j: u32,
+        frame: &Frame,
+        prims: &mut I,
+        ray: &Ray,
+        best: Option<Hit>,
+    ) -> Option<Hit> {
+        let Some((keys, rest, members)) = self.parts_of(frame) else {
+            return best;
+        };
+        match frame.carry_within(keys, ray) {
+            Some((local, bound)) => {
+                let mut mapped = Mapped::new(prims, frame, members, ray, Some((rest, bound)));
+                self.grids
+                    .grid(j as usize)
+                    .closest_with(&mut mapped, &local, best)
+            }
+            None => crate::brute::closest_with(
+                &mut Mapped::new(prims, frame, members, ray, None),
+                ray,
+                best,
+            ),
+        }
+    }
+
     /// Whether `ray` hits any of the framed MB triangles behind `prims`.
     pub fn any_with<I: Intersector>(&self, prims: &mut I, ray: &Ray) -> bool {
-        self.frames.iter().enumerate().any(|(j, frame)| {
-            let Some((keys, rest)) = self.meets(frame, ray) else {
-                return false;
+        if let Some(top) = &self.top {
+            let mut search = FrameSearch {
+                frames: self,
+                prims,
+                ray,
+                any: true,
             };
-            match frame.carry_within(keys, ray) {
-                Some((local, bound)) => {
-                    let mut mapped = Mapped::new(prims, frame, ray, Some((rest, bound)));
-                    self.grids.grid(j).any_with(&mut mapped, &local)
-                }
-                None => crate::brute::any_with(&mut Mapped::new(prims, frame, ray, None), ray),
-            }
+            return top.any_with(&mut search, ray);
+        }
+        let inv = Vec3::ONE / ray.dir;
+        (0u32..).zip(self.frames).any(|(j, frame)| {
+            frame.bounds.clip_inv(ray, inv).is_some() && self.any_in(j, frame, prims, ray)
         })
     }
 
-    /// The keys and rest triangles of `frame` if `ray` meets its box.
+    /// Whether `ray` hits any of frame `j`'s MB triangles.
     #[inline]
-    fn meets(&self, frame: &Frame, ray: &Ray) -> Option<(&'a [AffineKey], &'a [Triangle])> {
-        frame.bounds.clip(ray)?;
+    fn any_in<I: Intersector>(&self, j: u32, frame: &Frame, prims: &mut I, ray: &Ray) -> bool {
+        let Some((keys, rest, members)) = self.parts_of(frame) else {
+            return false;
+        };
+        match frame.carry_within(keys, ray) {
+            Some((local, bound)) => {
+                let mut mapped = Mapped::new(prims, frame, members, ray, Some((rest, bound)));
+                self.grids.grid(j as usize).any_with(&mut mapped, &local)
+            }
+            None => crate::brute::any_with(&mut Mapped::new(prims, frame, members, ray, None), ray),
+        }
+    }
+
+    /// The keys, rest triangles and (when listed) MB triangles of `frame`.
+    #[inline]
+    #[allow(clippy::type_complexity)]
+    fn parts_of(
+        &self,
+        frame: &Frame,
+    ) -> Option<(&'a [AffineKey], &'a [Triangle], Option<&'a [u32]>)> {
         let k = frame.first_key as usize;
         let r = frame.first_rest as usize;
+        let n = frame.count as usize;
+        let members = match frame.listed {
+            Some(m) => Some(self.members.get(m as usize..)?.get(..n)?),
+            None => None,
+        };
         Some((
             self.keys.get(k..k.checked_add(frame.keys as usize)?)?,
-            self.rest.get(r..r.checked_add(frame.count as usize)?)?,
+            self.rest.get(r..r.checked_add(n)?)?,
+            members,
         ))
     }
 }
 
+/// Frames as the primitives of their top grid ([`Frames::with_top`]): frame `j`'s "hit" is
+/// the closest hit among its MB triangles within the interval the walk has left (so the walk's
+/// best is the best over all frames), or, for an any-hit walk (`any`), any hit of them.
+struct FrameSearch<'f, 'a, 'p, I: Intersector> {
+    frames: &'f Frames<'a>,
+    prims: &'p mut I,
+    ray: &'f Ray,
+    any: bool,
+}
+
+impl<I: Intersector> Intersector for FrameSearch<'_, '_, '_, I> {
+    #[inline]
+    fn intersect(&mut self, sheared: &ShearedRay, j: u32) -> Option<Hit> {
+        let frame = self.frames.frames.get(j as usize)?;
+        let ray = Ray {
+            tmax: sheared.tmax(),
+            ..*self.ray
+        };
+        // The top grid lists a frame in every cell its box meets, not only where the ray does.
+        frame.bounds.clip(&ray)?;
+        if self.any {
+            // Only whether there is a hit is read.
+            return self.frames.any_in(j, frame, self.prims, &ray).then_some(Hit {
+                t: ray.tmin,
+                b: [0.0; 3],
+                facing: crate::triangle::Facing::Front,
+                index: j,
+            });
+        }
+        self.frames.closest_in(j, frame, self.prims, &ray, None)
+    }
+
+    fn count(&self) -> usize {
+        self.frames.frames.len()
+    }
+}
+
+/// The boxes of frames, as the primitives a grid lists ([`Frames::with_top`]).
+#[derive(Clone, Copy, Debug)]
+pub struct FrameBoxes<'a>(pub &'a [Frame]);
+
+impl Listing for FrameBoxes<'_> {
+    type Shape = ();
+
+    fn count(&self) -> usize {
+        self.0.len()
+    }
+
+    fn bounds(&self, i: u32) -> Option<Aabb> {
+        let b = self.0.get(i as usize)?.bounds;
+        (b.min.is_finite() && b.max.is_finite() && b.min.cmple(b.max).all()).then_some(b)
+    }
+
+    fn shape(&self, i: u32) -> Option<(Aabb, ())> {
+        Some((self.bounds(i)?, ()))
+    }
+
+    fn overlaps(&self, _: &(), _: Vec3, _: Vec3) -> bool {
+        // A box meets every cell of the range its bounds give.
+        true
+    }
+}
+
 /// A frame's triangles as an [`Intersector`]: rest-pose triangle `r` is MB triangle `first +
-/// r`, tested by the world ray at the interval of the ray it is given. In a rest-pose walk
+/// r` (or member `r`, when listed), tested by the world ray at the interval of the ray it is given. In a rest-pose walk
 /// (`near`: the rest triangles and the ray's bound, at most the pad) the ray it is given is the
 /// carried one, and a triangle whose rest pose the carried line passes further than the bound
 /// from cannot be hit (see the module's account): it is refused before the world test.
@@ -474,6 +681,7 @@ struct Mapped<'p, 'r, I: Intersector> {
     world: ShearedRay,
     first: u32,
     count: u32,
+    members: Option<&'r [u32]>,
     near: Option<(&'r [Triangle], f32)>,
 }
 
@@ -481,6 +689,7 @@ impl<'p, 'r, I: Intersector> Mapped<'p, 'r, I> {
     fn new(
         prims: &'p mut I,
         frame: &Frame,
+        members: Option<&'r [u32]>,
         ray: &Ray,
         near: Option<(&'r [Triangle], f32)>,
     ) -> Self {
@@ -489,6 +698,7 @@ impl<'p, 'r, I: Intersector> Mapped<'p, 'r, I> {
             world: ShearedRay::new(ray),
             first: frame.first,
             count: frame.count,
+            members,
             near,
         }
     }
@@ -501,7 +711,10 @@ impl<I: Intersector> Intersector for Mapped<'_, '_, I> {
             return None;
         }
         let world = self.world.with_tmax(ray.tmax());
-        let i = self.first.wrapping_add(r);
+        let i = match self.members {
+            Some(m) => *m.get(r as usize)?,
+            None => self.first.wrapping_add(r),
+        };
         match self.near {
             Some((rest, pad)) => {
                 if !rest
@@ -561,14 +774,20 @@ pub struct Unframed<'a, L: ?Sized> {
     pub inner: &'a L,
     /// The frames whose triangles are left out.
     pub hidden: &'a [Frame],
+    /// The MB triangles of the listed frames among them, ascending.
+    pub listed: &'a [u32],
 }
 
 impl<L: Listing + ?Sized> Unframed<'_, L> {
     /// Whether primitive `i` belongs to one of the hidden frames.
     pub fn framed(&self, i: u32) -> bool {
+        if self.listed.binary_search(&i).is_ok() {
+            return true;
+        }
         let k = self.hidden.partition_point(|f| f.first <= i);
-        k.checked_sub(1)
-            .and_then(|k| self.hidden.get(k))
+        self.hidden
+            .get(..k)
+            .and_then(|before| before.iter().rev().find(|f| f.listed.is_none()))
             .is_some_and(|f| i.checked_sub(f.first).is_some_and(|d| d < f.count))
     }
 }

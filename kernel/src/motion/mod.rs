@@ -48,7 +48,7 @@ pub mod sweep;
 pub mod window;
 
 pub use bound::{MAX_SPANS, Span, Sphere, bound_motion, spans_for};
-pub use frame::{AffineKey, Frame, Frames};
+pub use frame::{AffineKey, Frame, Frames, Members};
 pub use window::{SIZES_PER_SLAB, Window, slabs_for, slabs_for_where};
 
 use crate::aabb::Aabb;
