@@ -94,30 +94,27 @@ impl BuiltGrid {
         )
     }
 
-    /// One grid per slab of `slabs` over the MB triangles of `motion` outside the frames
-    /// `hidden` (which have grids of their own; `listed`: the MB triangles of the listed ones,
-    /// ascending), each seen through the slab's window, counted
-    /// and filled on all threads (each slab's bytes depend on nothing else), within `budget`.
-    /// One slab of a shutter that covers the whole frame is the grid over the whole frame.
+    /// One grid per slab of `slabs` over the MB triangles `unframed` lists (those outside the
+    /// frames, which have grids of their own), each seen through the slab's window, counted and
+    /// filled on all threads (each slab's bytes depend on nothing else), within `budget`. One
+    /// slab of a shutter that covers the whole frame is the grid over the whole frame.
     pub fn build_unframed(
-        motion: &Motion,
-        hidden: &[Frame],
-        listed: &[u32],
+        unframed: &Unframed<Motion>,
         shutter: [f32; 2],
         slabs: u32,
         params: &GridParams,
         name: &str,
         budget: Budget,
     ) -> Result<Self> {
+        let Unframed {
+            inner: motion,
+            hidden,
+            listed,
+        } = *unframed;
         // One slab of the whole frame is the grid of the whole frame; a shorter shutter (an
         // instant, say) gets its one slab.
         if slabs <= 1 && shutter[0] <= 0.0 && shutter[1] >= 1.0 {
-            let unframed = Unframed {
-                inner: motion,
-                hidden,
-                listed,
-            };
-            return Self::build_within(&unframed, params, name, budget);
+            return Self::build_within(unframed, params, name, budget);
         }
         let slabs = slabs.max(1);
         let windows: Vec<Window> = (0..slabs)
@@ -638,9 +635,7 @@ impl Accels {
                     });
                     accels.motion_grid = Some(busy::step(show, &what, || {
                         BuiltGrid::build_unframed(
-                            &motion,
-                            hidden,
-                            &built.motion.listed,
+                            &listed,
                             shutter,
                             slabs,
                             &params,

@@ -227,15 +227,15 @@ fn built_on(
 
 /// `[grid] rest_poses` changes no bit on any moving golden: objects keyed by whole transforms
 /// are walked in their rest pose (the translated ball, the spinning propeller, the ball on its
-/// arc), the twisting mesh is not; and the rest poses' grids are the same bytes whatever the
-/// thread count that builds them.
+/// arc), the twisting mesh in the rest poses of its parts; and the rest poses' grids, and the
+/// parts themselves, are the same bytes whatever the thread count that builds them.
 #[test]
 fn rest_poses_change_no_bit() {
     for (name, framed) in [
         ("motion_translate", true),
         ("motion_spin", true),
         ("motion_mixed", true),
-        ("motion_deform", false),
+        ("motion_deform", true),
     ] {
         let src = golden(name);
         let with = |on: bool| {
@@ -256,6 +256,28 @@ fn rest_poses_change_no_bit() {
     let built = build(&golden("motion_mixed")).unwrap();
     let storage = |threads| built_on(threads, &built, |a| a.rest_pose_grids.as_ref());
     assert!(storage(1) == storage(3));
+    // The parts are found on all threads when the scene is loaded.
+    let deform = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let built = pool.install(|| build(&golden("motion_deform")).unwrap());
+        let m = &built.motion;
+        let parts = (
+            m.frames.clone(),
+            m.members.clone(),
+            m.rest.clone(),
+            m.affine.clone(),
+        );
+        let grids = [
+            built_on(threads, &built, |a| a.rest_pose_grids.as_ref()),
+            built_on(threads, &built, |a| a.frame_grid.as_ref()),
+            built_on(threads, &built, |a| a.motion_grid.as_ref()),
+        ];
+        (parts, grids)
+    };
+    assert!(deform(1) == deform(3));
 }
 
 /// An object moved by whole transforms stores no keys: its MB triangles are its rest pose under

@@ -21,7 +21,7 @@ use rayon::prelude::*;
 pub const MAX_PAD_PER_EDGE: f64 = 0.0625;
 
 /// The fewest triangles a part is cut down to.
-pub const MIN_TRIANGLES: usize = 128;
+pub const MIN_TRIANGLES: usize = 32;
 
 /// The most parts one object is cut into.
 pub const MAX_PARTS: usize = 256;

@@ -630,12 +630,15 @@ impl<I: Intersector> Intersector for FrameSearch<'_, '_, '_, I> {
         frame.bounds.clip(&ray)?;
         if self.any {
             // Only whether there is a hit is read.
-            return self.frames.any_in(j, frame, self.prims, &ray).then_some(Hit {
-                t: ray.tmin,
-                b: [0.0; 3],
-                facing: crate::triangle::Facing::Front,
-                index: j,
-            });
+            return self
+                .frames
+                .any_in(j, frame, self.prims, &ray)
+                .then_some(Hit {
+                    t: ray.tmin,
+                    b: [0.0; 3],
+                    facing: crate::triangle::Facing::Front,
+                    index: j,
+                });
         }
         self.frames.closest_in(j, frame, self.prims, &ray, None)
     }
