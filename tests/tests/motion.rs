@@ -248,10 +248,22 @@ fn rest_poses_change_no_bit() {
             framed,
             "{name}"
         );
-        assert!(
-            bits(&render_built(&on, Some(2))) == bits(&render_built(&off, Some(2))),
-            "{name}"
-        );
+        let image = bits(&render_built(&off, Some(2)));
+        assert!(bits(&render_built(&on, Some(2))) == image, "{name}");
+        // Settled again without rest poses, the framed triangles get back the spans they gave up.
+        let again = on.without_rest_poses().unwrap();
+        assert!(bits(&render_built(&again, Some(2))) == image, "{name}");
+        let spans = |b: &Built| -> Vec<Vec<u8>> {
+            (0..b.motion.triangles.len())
+                .map(|i| {
+                    let m = b.motion.triangles[i];
+                    let n = (m.keys as usize - 1) * m.spans as usize;
+                    let own = &b.motion.spans[m.first_span as usize..][..n];
+                    format!("{:?} {:?}", m.bound, own).into_bytes()
+                })
+                .collect()
+        };
+        assert!(spans(&again) == spans(&off), "{name}");
     }
     let built = build(&golden("motion_mixed")).unwrap();
     let storage = |threads| built_on(threads, &built, |a| a.rest_pose_grids.as_ref());

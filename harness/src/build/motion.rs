@@ -308,8 +308,9 @@ impl MotionParts {
         Ok(())
     }
 
-    /// Measures the frames of the posed objects (when `rest_poses`, for rays from within
-    /// `reach`), and gives every MB triangle outside them the spans it waited for.
+    /// Measures the frames of the posed objects and the parts of the deforming ones (when
+    /// `rest_poses`, for rays from within `reach`), drops the spans of the MB triangles inside
+    /// them, and gives every MB triangle outside them the spans it waited for.
     pub fn settle(&mut self, rest_poses: bool, reach: f32) -> Result<()> {
         self.forget_parts();
         self.frames = if rest_poses {
@@ -322,19 +323,23 @@ impl MotionParts {
         } else {
             Vec::new()
         };
-        let waiting: Vec<u32> = {
+        let framed: Vec<bool> = {
             let motion = self.motion()?;
             let listed = Unframed {
                 inner: &motion,
                 hidden: &self.frames,
                 listed: &self.listed,
             };
-            (0u32..)
-                .zip(&self.triangles)
-                .filter(|(i, m)| m.spans == 0 && !listed.framed(*i))
-                .map(|(i, _)| i)
+            (0u32..self.triangles.len() as u32)
+                .map(|i| listed.framed(i))
                 .collect()
         };
+        self.drop_spans(&framed)?;
+        let waiting: Vec<u32> = (0u32..)
+            .zip(self.triangles.iter().zip(&framed))
+            .filter(|(_, (m, f))| m.spans == 0 && !**f)
+            .map(|(i, _)| i)
+            .collect();
         let mut keys = Vec::new();
         for i in waiting {
             let m = self.triangles[i as usize];
@@ -358,6 +363,42 @@ impl MotionParts {
             m.spans = per;
             m.bound = bound;
         }
+        Ok(())
+    }
+
+    /// Drops the spans of the MB triangles that are `framed` (walked in a rest pose, whose test
+    /// skips the spheres; a ray tested one triangle after another culls by the whole sphere),
+    /// keeping the others' in their order.
+    fn drop_spans(&mut self, framed: &[bool]) -> Result<()> {
+        let keep = |m: &MotionTriangle| (m.keys as usize).saturating_sub(1) * m.spans as usize;
+        if !self.triangles.iter().zip(framed).any(|(m, &f)| f && m.spans > 0) {
+            return Ok(());
+        }
+        let kept: usize = self
+            .triangles
+            .iter()
+            .zip(framed)
+            .filter(|&(_, &f)| !f)
+            .map(|(m, _)| keep(m))
+            .sum();
+        let mut spans = Vec::new();
+        spans.try_reserve_exact(kept).map_err(short)?;
+        for (m, &f) in self.triangles.iter_mut().zip(framed) {
+            let count = keep(m);
+            if f {
+                m.spans = 0;
+                m.first_span = 0;
+                continue;
+            }
+            let from = m.first_span as usize;
+            let own = self
+                .spans
+                .get(from..from.saturating_add(count))
+                .ok_or_else(|| Error::Render("a moving triangle's spans are missing".into()))?;
+            m.first_span = u32::try_from(spans.len()).map_err(too_many)?;
+            spans.extend_from_slice(own);
+        }
+        self.spans = spans;
         Ok(())
     }
 

@@ -23,12 +23,20 @@
 //!   and of its walk in the rest pose.
 //!
 //! Each is bounded with a margin (16 units in the last place where a handful suffice), and the
-//! pad is a few times the bound for rays from anywhere within the scene's reach. A ray for which
+//! pad is a few times the bound for rays from anywhere within the scene's reach (the keys'
+//! measured distance from the affine path only 1.25 times: it is measured, not estimated). A ray for which
 //! the bound does not hold (an origin much further away, a nearly singular `A(t)`) is tested
 //! against the object's triangles one by one, which is never wrong. An object whose
 //! affine keys turn out not to describe its triangles, or whose map is badly conditioned
 //! somewhere in the frame, gets no frame at all ([`Frame::measure`]) and stays in the world-space
 //! grids.
+//!
+//! Nothing asks the keys to be affine images of the rest pose, only the pad to hold how far
+//! they are: a part of a deforming object, under the affine maps that fit it best, is a frame
+//! too. Its MB triangles need not be consecutive; it lists them ([`Members::Listed`]). Many
+//! frames are met through a grid over their boxes ([`Frames::with_top`]), a few in the order
+//! the ray enters their boxes, and either way a frame that cannot hold a hit before the best
+//! one so far is not carried.
 
 use super::{Motion, spline};
 use crate::aabb::Aabb;
