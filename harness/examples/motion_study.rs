@@ -190,13 +190,18 @@ fn main() {
         ("twist 200 deg/unit (large)", twist(200.0)),
     ];
     println!(
-        "| motion | static render (s) / build (s) | one grid: render / build (s) | refs per MB triangle | time slabs | render / build (s) | refs per MB triangle | rest poses | render / build (s) (x static build) | refs per MB triangle | MB tests per camera ray | memory (x static) | whole sphere only / no sphere |"
+        "| motion | static render (s) / build (s) | one grid: render / build (s) | refs per MB triangle | time slabs | render / build (s) | refs per MB triangle | rest poses | render / build (s) (x static build) | refs per MB triangle | MB tests per camera ray | memory (x static) | whole sphere only / no sphere | load (s): rest poses / none |"
     );
     println!(
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
     );
     for (name, motion) in cases.into_iter().filter(|(n, _)| n.contains(&only)) {
+        let started = Instant::now();
         let posed = load(scene(&motion));
+        let posed_load = started.elapsed().as_secs_f64();
+        let started = Instant::now();
+        load(format!("[grid]\nrest_poses = false\n{}", scene(&motion)));
+        let plain_load = started.elapsed().as_secs_f64();
         let frozen = posed.posed(0.5).expect("posed");
         let (frozen_grids, frozen_build) = build_grids(&frozen);
         let (posed_grids, posed_build) = build_grids(&posed);
@@ -239,7 +244,7 @@ fn main() {
         let t: Vec<f64> = times.into_iter().map(median).collect();
         let camera = f64::from(posed.settings.width * posed.settings.height * posed.settings.spp);
         println!(
-            "| {name} | {:.3} / {:.3} | {:.2}x / {:.2} | {:.1} | {slabs} | {:.2}x / {:.2} | {:.1} | {} | **{:.2}x** / {:.2} ({:.1}x) | {:.1} | {:.1} | {:.2} | {:.2}x / {:.2}x |",
+            "| {name} | {:.3} / {:.3} | {:.2}x / {:.2} | {:.1} | {slabs} | {:.2}x / {:.2} | {:.1} | {} | **{:.2}x** / {:.2} ({:.1}x) | {:.1} | {:.1} | {:.2} | {:.2}x / {:.2}x | {posed_load:.2} / {plain_load:.2} |",
             t[0],
             frozen_build,
             t[1] / t[0],

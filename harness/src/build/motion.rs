@@ -371,7 +371,12 @@ impl MotionParts {
     /// keeping the others' in their order.
     fn drop_spans(&mut self, framed: &[bool]) -> Result<()> {
         let keep = |m: &MotionTriangle| (m.keys as usize).saturating_sub(1) * m.spans as usize;
-        if !self.triangles.iter().zip(framed).any(|(m, &f)| f && m.spans > 0) {
+        if !self
+            .triangles
+            .iter()
+            .zip(framed)
+            .any(|(m, &f)| f && m.spans > 0)
+        {
             return Ok(());
         }
         let kept: usize = self

@@ -26,6 +26,9 @@ pub const MIN_TRIANGLES: usize = 32;
 /// The most parts one object is cut into.
 pub const MAX_PARTS: usize = 256;
 
+/// How many triangles of a part that may be cut are fitted first, to see whether it must be.
+const SAMPLED: usize = 1024;
+
 /// The ridge, as a fraction of the spread of a part's rest vertices.
 const RIDGE: f64 = 1e-3;
 
@@ -156,38 +159,29 @@ enum Fitted {
 /// `members` of `object` fitted, and measured unless `cut` (it may be cut) and its keys alone
 /// lie further from the fit than a kept part's pad may.
 fn fitted(motion: &Motion, object: &Object, members: Vec<u32>, cut: bool, reach: f32) -> Fitted {
+    // A large part that may be cut is judged by an even sample of its triangles first.
+    let stride = if cut {
+        members.len().div_ceil(SAMPLED).max(1)
+    } else {
+        1
+    };
+    if stride > 1 {
+        let sample: Vec<u32> = members.iter().step_by(stride).copied().collect();
+        match affine_fit(object, &sample) {
+            Some((_, off, edge)) if off <= MAX_PAD_PER_EDGE * edge => {}
+            _ => return Fitted::Loose(members),
+        }
+    }
+    let Some((affine, off, edge)) = affine_fit(object, &members) else {
+        return Fitted::Loose(members);
+    };
+    if cut && off > MAX_PAD_PER_EDGE * edge {
+        return Fitted::Loose(members);
+    }
     let rest: Vec<Triangle> = members
         .iter()
         .filter_map(|&i| object.rest.get(object.local(i)).copied())
         .collect();
-    let at_rest: Vec<DVec3> = rest
-        .iter()
-        .flat_map(|t| t.v)
-        .map(|v| v.as_dvec3())
-        .collect();
-    let mut affine = Vec::with_capacity(object.keys);
-    let mut off = 0.0f64;
-    for k in 0..object.keys {
-        let points: Vec<DVec3> = members
-            .iter()
-            .filter_map(|&i| object.keyed.get(object.local(i) * object.keys + k))
-            .flat_map(|t| t.v)
-            .map(|v| v.as_dvec3())
-            .collect();
-        if points.len() != at_rest.len() {
-            return Fitted::Loose(members);
-        }
-        let a = fit(&at_rest, &points);
-        off = at_rest
-            .iter()
-            .zip(&points)
-            .map(|(&r, &p)| (a.apply(r) - p).abs().max_element())
-            .fold(off, f64::max);
-        affine.push(a);
-    }
-    if cut && off > MAX_PAD_PER_EDGE * mean_edge(&rest) {
-        return Fitted::Loose(members);
-    }
     let listed = Members::Listed {
         at: 0,
         list: &members,
@@ -201,6 +195,40 @@ fn fitted(motion: &Motion, object: &Object, members: Vec<u32>, cut: bool, reach:
         }),
         None => Fitted::Loose(members),
     }
+}
+
+/// The affine maps that fit `members` of `object` at each key, the largest distance of a key
+/// vertex from its map's image of the rest vertex, and the rest triangles' mean edge.
+fn affine_fit(object: &Object, members: &[u32]) -> Option<(Vec<AffineKey>, f64, f64)> {
+    let rest: Vec<Triangle> = members
+        .iter()
+        .map(|&i| object.rest.get(object.local(i)).copied())
+        .collect::<Option<_>>()?;
+    let at_rest: Vec<DVec3> = rest
+        .iter()
+        .flat_map(|t| t.v)
+        .map(|v| v.as_dvec3())
+        .collect();
+    let mut affine = Vec::with_capacity(object.keys);
+    let mut off = 0.0f64;
+    for k in 0..object.keys {
+        let points: Vec<DVec3> = members
+            .iter()
+            .map(|&i| object.keyed.get(object.local(i) * object.keys + k))
+            .collect::<Option<Vec<&Triangle>>>()?
+            .into_iter()
+            .flat_map(|t| t.v)
+            .map(|v| v.as_dvec3())
+            .collect();
+        let a = fit(&at_rest, &points);
+        off = at_rest
+            .iter()
+            .zip(&points)
+            .map(|(&r, &p)| (a.apply(r) - p).abs().max_element())
+            .fold(off, f64::max);
+        affine.push(a);
+    }
+    Some((affine, off, mean_edge(&rest)))
 }
 
 /// The affine map `v -> A v + b` nearest, in least squares, to taking each of `from` to the
