@@ -550,6 +550,10 @@ fn storage_bytes(levels: usize, cells: usize, refs: usize) -> u64 {
 /// The fewest frames that get a grid over their boxes: fewer are clipped one by one.
 pub const TOP_FRAMES: usize = 4;
 
+/// Cells per frame of the grid over the frames' boxes, which is one level: the boxes of parts
+/// overlap, so a nested level would part them little; a fine root lists fewer per cell.
+pub const TOP_DENSITY: f32 = 16.0;
+
 /// The accelerators of a scene: one for its static triangles, one for its moving ones (none
 /// when nothing moves); `None` means brute force.
 #[derive(Clone, Debug, Default)]
@@ -611,7 +615,11 @@ impl Accels {
                     if accels.frames.len() >= TOP_FRAMES {
                         let top = BuiltGrid::build_within(
                             &FrameBoxes(&accels.frames),
-                            &params,
+                            &GridParams {
+                                density: TOP_DENSITY,
+                                max_depth: 0,
+                                ..params
+                            },
                             "the grid over the rest poses",
                             budget,
                         )?;

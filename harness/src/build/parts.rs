@@ -24,7 +24,7 @@ pub const MAX_PAD_PER_EDGE: f64 = 0.0625;
 pub const MIN_TRIANGLES: usize = 32;
 
 /// The most parts one object is cut into.
-pub const MAX_PARTS: usize = 256;
+pub const MAX_PARTS: usize = 1024;
 
 /// How many triangles of a part that may be cut are fitted first, to see whether it must be.
 const SAMPLED: usize = 1024;
