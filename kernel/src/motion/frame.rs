@@ -522,7 +522,20 @@ impl<'a> Frames<'a> {
             }
             return best;
         }
-        met.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        // Insertion: a few frames, and far less code than a general sort.
+        for k in 1..met.len() {
+            let mut m = k;
+            while m > 0 {
+                let (Some(a), Some(b)) = (met.get(m - 1), met.get(m)) else {
+                    break;
+                };
+                if a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).is_le() {
+                    break;
+                }
+                met.swap(m - 1, m);
+                m -= 1;
+            }
+        }
         for &(entry, j) in &met {
             if best.is_some_and(|b| entry > b.t + b.t.abs() * ENTRY_SLACK) {
                 break;
