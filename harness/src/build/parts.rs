@@ -18,7 +18,7 @@ use glam::{DMat3, DVec3};
 use rayon::prelude::*;
 
 /// The largest pad a part keeps without being cut, in mean edge lengths of its triangles.
-pub const MAX_PAD_PER_EDGE: f64 = 0.0625;
+pub const MAX_PAD_PER_EDGE: f64 = 0.015625;
 
 /// The fewest triangles a part is cut down to.
 pub const MIN_TRIANGLES: usize = 32;
