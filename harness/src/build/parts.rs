@@ -9,16 +9,18 @@
 //! pads the part's rest-pose grid by that distance, so the hits are exactly the hits of the
 //! world-space grids. A part whose pad is large against its triangles is cut in two at the
 //! median of its longest axis, level by level (the candidates of a level fitted on all threads,
-//! decided in order), while it has enough triangles and the object
-//! enough parts left; a part no frame can hold stays in the world-space grids.
+//! decided in order), while it has enough triangles and the object enough parts left; a part no
+//! frame can hold stays in the world-space grids.
 
 use fuji_kernel::motion::{AffineKey, Frame, Members, Motion};
 use fuji_kernel::triangle::Triangle;
 use glam::{DMat3, DVec3};
 use rayon::prelude::*;
 
-/// The largest pad a part keeps without being cut, in mean edge lengths of its triangles.
-pub const MAX_PAD_PER_EDGE: f64 = 0.015625;
+/// The largest pad a part keeps without being cut, in mean edge lengths of its triangles: a
+/// wider pad lets more triangles past the prefilter, a narrower one makes more parts for a ray to
+/// meet (measured in `docs/performance.md`).
+pub const MAX_PAD_PER_EDGE: f64 = 1.0 / 64.0;
 
 /// The fewest triangles a part is cut down to.
 pub const MIN_TRIANGLES: usize = 32;

@@ -24,12 +24,12 @@
 //!
 //! Each is bounded with a margin (16 units in the last place where a handful suffice), and the
 //! pad is a few times the bound for rays from anywhere within the scene's reach (the keys'
-//! measured distance from the affine path only 1.25 times: it is measured, not estimated). A ray for which
-//! the bound does not hold (an origin much further away, a nearly singular `A(t)`) is tested
-//! against the object's triangles one by one, which is never wrong. An object whose
-//! affine keys turn out not to describe its triangles, or whose map is badly conditioned
-//! somewhere in the frame, gets no frame at all ([`Frame::measure`]) and stays in the world-space
-//! grids.
+//! measured distance from the affine path only 1.25 times: it is measured, not estimated). A
+//! ray for which the bound does not hold (an origin much further away, a nearly singular
+//! `A(t)`) is tested against the object's triangles one by one, which is never wrong. An object
+//! whose affine keys turn out not to describe its triangles, or whose map is badly conditioned
+//! somewhere in the frame, gets no frame at all ([`Frame::measure`]) and stays in the
+//! world-space grids.
 //!
 //! Nothing asks the keys to be affine images of the rest pose, only the pad to hold how far
 //! they are: a part of a deforming object, under the affine maps that fit it best, is a frame
@@ -696,10 +696,11 @@ impl Listing for FrameBoxes<'_> {
 }
 
 /// A frame's triangles as an [`Intersector`]: rest-pose triangle `r` is MB triangle `first +
-/// r` (or member `r`, when listed), tested by the world ray at the interval of the ray it is given. In a rest-pose walk
-/// (`near`: the rest triangles and the ray's bound, at most the pad) the ray it is given is the
-/// carried one, and a triangle whose rest pose the carried line passes further than the bound
-/// from cannot be hit (see the module's account): it is refused before the world test.
+/// r` (or member `r`, when listed), tested by the world ray at the interval of the ray it is
+/// given. In a rest-pose walk (`near`: the rest triangles and the ray's bound, at most the pad)
+/// the ray it is given is the carried one, and a triangle whose rest pose the carried line
+/// passes further than the bound from cannot be hit (see the module's account): it is refused
+/// before the world test.
 struct Mapped<'p, 'r, I: Intersector> {
     prims: &'p mut I,
     world: ShearedRay,
