@@ -633,10 +633,11 @@ impl Accels {
                 if others > 0 {
                     let what = format!("building the grid over {others} moving triangles");
                     let shutter = built.camera.shutter();
+                    let members = built.motion.listed()?;
                     let listed = Unframed {
                         inner: &motion,
                         hidden,
-                        listed: &built.motion.listed,
+                        listed: &members,
                     };
                     let slabs = built.time_slabs.unwrap_or_else(|| {
                         slabs_for_where(&motion, shutter, MAX_SLABS, |i| !listed.framed(i))

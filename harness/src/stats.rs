@@ -280,8 +280,7 @@ impl Memory {
                 + grid(&accels.frame_grid)
                 + std::mem::size_of_val(accels.frames.as_slice())
                 + std::mem::size_of_val(m.affine.as_slice())
-                + std::mem::size_of_val(m.members.as_slice())
-                + std::mem::size_of_val(m.listed.as_slice()),
+                + std::mem::size_of_val(m.members.as_slice()),
             photons: accels.photons.bytes(),
             frame: built.settings.width as usize * built.settings.height as usize * 12,
         }

@@ -652,11 +652,7 @@ fn parts_of_deforming_objects_equal_the_oracle() {
                             rays.set(rays.get() + 1);
                             carried.set(carried.get() + u64::from(f.carry(keys, &ray).is_some()));
                         }
-                        let expected = motion.brute_closest(&ray, 0);
-                        let mut stats = MotionStats::default();
-                        let mut q = MotionQuery::new(&motion, 0, Stages::ALL, &mut stats);
-                        prop_assert_eq!(accel.closest_with(&mut q, &ray, None), expected);
-                        prop_assert_eq!(accel.any_with(&mut q, &ray), expected.is_some());
+                        moving::equals_oracle(&accel, &motion, &ray)?;
                     }
                 }
                 Ok(())

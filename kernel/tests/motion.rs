@@ -455,11 +455,7 @@ fn slab_grids_equal_the_oracle() {
                     };
                     let time = shutter[0] + (shutter[1] - shutter[0]) * u;
                     let ray = Ray::new(p(0), p(3) - p(0)).at_time(time);
-                    let expected = motion.brute_closest(&ray, 0);
-                    let mut stats = MotionStats::default();
-                    let mut q = MotionQuery::new(&motion, 0, Stages::ALL, &mut stats);
-                    prop_assert_eq!(accel.closest_with(&mut q, &ray, None), expected);
-                    prop_assert_eq!(accel.any_with(&mut q, &ray), expected.is_some());
+                    moving::equals_oracle(&accel, &motion, &ray)?;
                 }
                 Ok(())
             },

@@ -44,8 +44,6 @@ pub struct MotionParts {
     /// The MB triangles of the parts of deforming objects walked in a rest pose, each part's
     /// consecutive ([`Frame::listed`]).
     pub members: Vec<u32>,
-    /// The same, ascending.
-    pub listed: Vec<u32>,
     /// The objects and parts walked in their rest pose ([`settle`](Self::settle)), in the order
     /// of their first MB triangles.
     pub frames: Vec<Frame>,
@@ -136,7 +134,6 @@ impl MotionParts {
             .saturating_add(memory::bytes_of::<Frame>(self.frames.capacity()))
             .saturating_add(memory::bytes_of::<(u32, u32)>(self.deforming.capacity()))
             .saturating_add(memory::bytes_of::<u32>(self.members.capacity()))
-            .saturating_add(memory::bytes_of::<u32>(self.listed.capacity()))
     }
 
     /// Appends one MB triangle of `keys` (at least two), with vertex normals per key (kept for a
@@ -325,10 +322,11 @@ impl MotionParts {
         };
         let framed: Vec<bool> = {
             let motion = self.motion()?;
+            let members = self.listed()?;
             let listed = Unframed {
                 inner: &motion,
                 hidden: &self.frames,
-                listed: &self.listed,
+                listed: &members,
             };
             (0u32..self.triangles.len() as u32)
                 .map(|i| listed.framed(i))
@@ -459,7 +457,6 @@ impl MotionParts {
         self.rest.truncate(rest);
         self.affine.truncate(affine);
         self.members.clear();
-        self.listed.clear();
     }
 
     /// Appends `parts`' rest triangles, keys and members, and their frames to `frames`.
@@ -468,7 +465,6 @@ impl MotionParts {
         let keys: usize = parts.iter().map(|p| p.keys.len()).sum();
         self.rest.try_reserve_exact(members).map_err(short)?;
         self.members.try_reserve_exact(members).map_err(short)?;
-        self.listed.try_reserve_exact(members).map_err(short)?;
         self.affine.try_reserve_exact(keys).map_err(short)?;
         frames.try_reserve(parts.len()).map_err(short)?;
         for p in parts {
@@ -479,13 +475,22 @@ impl MotionParts {
                 ..p.frame
             };
             self.members.extend_from_slice(&p.members);
-            self.listed.extend_from_slice(&p.members);
             self.rest.extend_from_slice(&p.rest);
             self.affine.extend_from_slice(&p.keys);
             frames.push(frame);
         }
-        self.listed.sort_unstable();
         Ok(())
+    }
+
+    /// The MB triangles of the parts walked in a rest pose, ascending (what [`Unframed`] reads).
+    pub fn listed(&self) -> Result<Vec<u32>> {
+        let mut listed = Vec::new();
+        listed
+            .try_reserve_exact(self.members.len())
+            .map_err(short)?;
+        listed.extend_from_slice(&self.members);
+        listed.sort_unstable();
+        Ok(listed)
     }
 
     fn rest_of(&self, o: &PosedObject) -> Option<&[Triangle]> {

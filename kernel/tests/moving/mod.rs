@@ -1,11 +1,16 @@
 //! Owned storage for moving triangles, shared by the motion tests.
 
+use fuji_kernel::accel::Accel;
 use fuji_kernel::grid::{Cell, GridLevel, GridSizes};
 use fuji_kernel::motion::{
-    Motion, MotionTriangle, STORED, Span, Sphere, bound_motion, posed_key, spans_for,
+    Motion, MotionStats, MotionTriangle, STORED, Span, Sphere, Stages, bound_motion, posed_key,
+    spans_for,
 };
+use fuji_kernel::primitives::MotionQuery;
+use fuji_kernel::ray::Ray;
 use fuji_kernel::transform::Transform;
 use fuji_kernel::triangle::Triangle;
+use proptest::prelude::*;
 
 /// Grids laid out one after another, as `GridParts` and `TimeSlabs` read them.
 #[derive(Debug, Default)]
@@ -121,4 +126,15 @@ impl Store {
         )
         .expect("valid")
     }
+}
+
+/// `accel` over `motion` gives the oracle's closest hit for `ray` (every triangle built at the
+/// ray's time) and its any-hit answer, with every sphere stage.
+pub fn equals_oracle(accel: &Accel, motion: &Motion, ray: &Ray) -> Result<(), TestCaseError> {
+    let expected = motion.brute_closest(ray, 0);
+    let mut stats = MotionStats::default();
+    let mut q = MotionQuery::new(motion, 0, Stages::ALL, &mut stats);
+    prop_assert_eq!(accel.closest_with(&mut q, ray, None), expected);
+    prop_assert_eq!(accel.any_with(&mut q, ray), expected.is_some());
+    Ok(())
 }
