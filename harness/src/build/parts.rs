@@ -46,6 +46,8 @@ pub struct Part {
     pub keys: Vec<AffineKey>,
     /// Its frame as measured.
     pub frame: Frame,
+    /// The mean edge of its rest triangles.
+    pub edge: f64,
 }
 
 /// A deforming object as the fit reads it: MB triangles `first..`, each one's triangle at the
@@ -148,7 +150,7 @@ pub fn parts_of<K: Fn(u32, usize) -> Option<Triangle>>(
 
 /// Whether `part`'s pad is small against its triangles.
 fn tight(part: &Part) -> bool {
-    f64::from(part.frame.pad) <= MAX_PAD_PER_EDGE * mean_edge(&part.rest)
+    f64::from(part.frame.pad) <= MAX_PAD_PER_EDGE * part.edge
 }
 
 /// A candidate part, measured, or its members given back: no frame holds them, or (when it may
@@ -194,6 +196,7 @@ fn fitted(motion: &Motion, object: &Object, members: Vec<u32>, cut: bool, reach:
             rest,
             keys: affine,
             frame,
+            edge,
         }),
         None => Fitted::Loose(members),
     }

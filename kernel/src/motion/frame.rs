@@ -495,12 +495,7 @@ impl<'a> Frames<'a> {
         mut best: Option<Hit>,
     ) -> Option<Hit> {
         if let Some(top) = &self.top {
-            let mut search = FrameSearch {
-                frames: self,
-                prims,
-                ray,
-                any: false,
-            };
+            let mut search = FrameSearch::new(self, prims, ray, false);
             return top.closest_with(&mut search, ray, best);
         }
         let inv = Vec3::ONE / ray.dir;
@@ -578,12 +573,7 @@ impl<'a> Frames<'a> {
     /// Whether `ray` hits any of the framed MB triangles behind `prims`.
     pub fn any_with<I: Intersector>(&self, prims: &mut I, ray: &Ray) -> bool {
         if let Some(top) = &self.top {
-            let mut search = FrameSearch {
-                frames: self,
-                prims,
-                ray,
-                any: true,
-            };
+            let mut search = FrameSearch::new(self, prims, ray, true);
             return top.any_with(&mut search, ray);
         }
         let inv = Vec3::ONE / ray.dir;
@@ -636,7 +626,21 @@ struct FrameSearch<'f, 'a, 'p, I: Intersector> {
     frames: &'f Frames<'a>,
     prims: &'p mut I,
     ray: &'f Ray,
+    /// `1 / ray.dir`, for the frames' boxes.
+    inv: Vec3,
     any: bool,
+}
+
+impl<'f, 'a, 'p, I: Intersector> FrameSearch<'f, 'a, 'p, I> {
+    fn new(frames: &'f Frames<'a>, prims: &'p mut I, ray: &'f Ray, any: bool) -> Self {
+        Self {
+            frames,
+            prims,
+            ray,
+            inv: Vec3::ONE / ray.dir,
+            any,
+        }
+    }
 }
 
 impl<I: Intersector> Intersector for FrameSearch<'_, '_, '_, I> {
@@ -648,7 +652,7 @@ impl<I: Intersector> Intersector for FrameSearch<'_, '_, '_, I> {
             ..*self.ray
         };
         // The top grid lists a frame in every cell its box meets, not only where the ray does.
-        frame.bounds.clip(&ray)?;
+        frame.bounds.clip_inv(&ray, self.inv)?;
         if self.any {
             // Only whether there is a hit is read.
             return self
