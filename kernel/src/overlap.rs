@@ -8,8 +8,98 @@
 //!
 //! The box is closed, so touching counts as overlap. Any NaN makes the test answer "overlap",
 //! which is the conservative answer for a spatial index.
+//!
+//! A grid build tests each triangle against several cells. [`Prepared`] computes the axes and
+//! the triangle's projections on them once, then tests a box with the same arithmetic on the
+//! ten that are not box normals, in lanes the compiler vectorizes. Its rounding differs from [`triangle_box`]'s,
+//! so it separates only by more than a bound on that rounding: it never calls a triangle and a
+//! box apart that meet, and calls them met at most a few millionths of their coordinates' size
+//! beyond the box.
 
 use glam::Vec3;
+
+/// The lanes of [`Prepared`]: the triangle's normal, its 9 edge axes and 2 that never separate.
+const LANES: usize = 12;
+
+/// The rounding bound [`Prepared`] separates by, per unit of an axis's 1-norm and of the
+/// coordinates' size: `2^-20`, over twice the rounding of three-term dot products (`3 * 2^-24`
+/// each for the triangle's projection, the box's centre and its radius) and the sums after them.
+const SLACK: f32 = 1.0 / 1_048_576.0;
+
+/// A triangle prepared for tests against many boxes: its bounds, its separating axes, its
+/// projections on them and each axis's rounding bound.
+#[derive(Clone, Copy, Debug)]
+pub struct Prepared {
+    /// The triangle's bounding box: the box normals' projections.
+    lo: Vec3,
+    hi: Vec3,
+    /// The axes' components.
+    axis: [[f32; LANES]; 3],
+    /// The least and largest projection of the triangle's vertices.
+    low: [f32; LANES],
+    high: [f32; LANES],
+    /// [`SLACK`] times the axis's 1-norm.
+    slack: [f32; LANES],
+    /// The largest vertex coordinate's magnitude.
+    size: f32,
+}
+
+impl Prepared {
+    /// The axes of triangle `v`.
+    #[inline]
+    pub fn new(v: &[Vec3; 3]) -> Self {
+        let [e0, e1, e2] = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
+        let n = e0.cross(e1);
+        // Lane 0 the normal, then box axis x, y, z cross each edge in turn: x cross e is
+        // (0, -e.z, e.y), y cross e (e.z, 0, -e.x), z cross e (-e.y, e.x, 0).
+        #[rustfmt::skip]
+        let axis = [
+            [n.x, 0.0, e0.z, -e0.y, 0.0, e1.z, -e1.y, 0.0, e2.z, -e2.y, 0.0, 0.0],
+            [n.y, -e0.z, 0.0, e0.x, -e1.z, 0.0, e1.x, -e2.z, 0.0, e2.x, 0.0, 0.0],
+            [n.z, e0.y, -e0.x, 0.0, e1.y, -e1.x, 0.0, e2.y, -e2.x, 0.0, 0.0, 0.0],
+        ];
+        let mut low = [0.0; LANES];
+        let mut high = [0.0; LANES];
+        let mut slack = [0.0; LANES];
+        for k in 0..LANES {
+            let a = [axis[0][k], axis[1][k], axis[2][k]];
+            let [d0, d1, d2] = v.map(|x| a[0] * x.x + a[1] * x.y + a[2] * x.z);
+            low[k] = d0.min(d1).min(d2);
+            high[k] = d0.max(d1).max(d2);
+            slack[k] = SLACK * (a[0].abs() + a[1].abs() + a[2].abs());
+        }
+        Self {
+            lo: v[0].min(v[1]).min(v[2]),
+            hi: v[0].max(v[1]).max(v[2]),
+            axis,
+            low,
+            high,
+            slack,
+            size: v[0].abs().max(v[1].abs()).max(v[2].abs()).max_element(),
+        }
+    }
+
+    /// Whether the triangle may meet the closed box of centre `centre` and half-extent `half`:
+    /// always when it does.
+    #[inline]
+    pub fn meets(&self, centre: Vec3, half: Vec3) -> bool {
+        let scale = self.size + centre.abs().max_element() + half.abs().max_element();
+        let grown = half + Vec3::splat(SLACK * scale);
+        if (self.lo - centre).cmpgt(grown).any() || (self.hi - centre).cmplt(-grown).any() {
+            return false;
+        }
+        let (c, h) = (centre.to_array(), half.to_array());
+        let mut apart = [false; LANES];
+        for (k, apart) in apart.iter_mut().enumerate() {
+            let a = [self.axis[0][k], self.axis[1][k], self.axis[2][k]];
+            let at = a[0] * c[0] + a[1] * c[1] + a[2] * c[2];
+            let radius =
+                a[0].abs() * h[0] + a[1].abs() * h[1] + a[2].abs() * h[2] + self.slack[k] * scale;
+            *apart = (self.low[k] > at + radius) | (self.high[k] < at - radius);
+        }
+        !apart.iter().fold(false, |a, &b| a | b)
+    }
+}
 
 /// Whether the triangle `v` meets the closed box of centre `centre` and half-extent `half`.
 pub fn triangle_box(v: &[Vec3; 3], centre: Vec3, half: Vec3) -> bool {
@@ -69,6 +159,17 @@ mod tests {
 
     fn tri(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> [Vec3; 3] {
         [Vec3::from(a), Vec3::from(b), Vec3::from(c)]
+    }
+
+    /// Both tests, which must agree away from ties.
+    fn triangle_box(v: &[Vec3; 3], centre: Vec3, half: Vec3) -> bool {
+        let exact = super::triangle_box(v, centre, half);
+        assert_eq!(
+            Prepared::new(v).meets(centre, half),
+            exact,
+            "{v:?} {centre} {half}"
+        );
+        exact
     }
 
     #[test]
@@ -138,7 +239,123 @@ mod tests {
         // A thin diagonal triangle whose bounding box covers the box corner region but which
         // passes beside the box: only an edge axis separates them.
         let t = tri([1.4, -0.2, 0.0], [-0.2, 1.4, 0.0], [1.3, 1.3, 0.0]);
-        assert!(!triangle_box(&t, Vec3::ZERO, Vec3::splat(0.5)));
-        assert!(triangle_box(&t, Vec3::ZERO, Vec3::splat(0.65)));
+        // Each of the nine edge axes is the only one that separates in one of these.
+        for turn in 0..3 {
+            for swap in 0..3 {
+                let t = [0, 1, 2].map(|k| {
+                    let p = t[(k + turn) % 3].to_array();
+                    Vec3::from([0, 1, 2].map(|a| p[(a + swap) % 3]))
+                });
+                assert!(!triangle_box(&t, Vec3::ZERO, Vec3::splat(0.5)));
+                assert!(triangle_box(&t, Vec3::ZERO, Vec3::splat(0.65)));
+            }
+        }
+    }
+
+    /// The separating-axis test in `f64` over the same 13 axes, of `v` against the box grown
+    /// by `grow`.
+    fn meets_f64(v: &[Vec3; 3], centre: Vec3, half: Vec3, grow: f64) -> bool {
+        let v = v.map(|p| p.as_dvec3());
+        let (c, h) = (
+            centre.as_dvec3(),
+            half.as_dvec3() + glam::DVec3::splat(grow),
+        );
+        let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
+        let units = [glam::DVec3::X, glam::DVec3::Y, glam::DVec3::Z];
+        let mut axes = [glam::DVec3::ZERO; 13];
+        axes[..3].copy_from_slice(&units);
+        axes[3] = e[0].cross(e[1]);
+        for (k, e) in e.iter().enumerate() {
+            for (j, b) in units.iter().enumerate() {
+                axes[4 + 3 * k + j] = b.cross(*e);
+            }
+        }
+        axes.iter().all(|a| {
+            let d = v.map(|p| a.dot(p));
+            let (lo, hi) = (d[0].min(d[1]).min(d[2]), d[0].max(d[1]).max(d[2]));
+            let (at, r) = (a.dot(c), a.abs().dot(h));
+            !(lo > at + r || hi < at - r)
+        })
+    }
+
+    /// A triangle at any scale and offset, some of them needles, slivers or points.
+    fn any_triangle() -> impl proptest::strategy::Strategy<Value = [Vec3; 3]> {
+        use proptest::prelude::*;
+        let point = || prop::array::uniform3(-1.0f32..1.0).prop_map(Vec3::from);
+        (
+            point(),
+            point(),
+            point(),
+            -20i32..20,
+            prop::array::uniform3(-1e6f32..1e6),
+            0..4u8,
+        )
+            .prop_map(|(a, b, c, e, shift, kind)| {
+                let s = 2f32.powi(e);
+                let c = match kind {
+                    // A needle: the third vertex on the line of the first two.
+                    0 => a + (b - a) * 0.37,
+                    // Two vertices the same.
+                    1 => b,
+                    _ => c,
+                };
+                let shift = Vec3::from(shift) * if kind == 3 { 1.0 } else { 0.0 };
+                [a * s + shift, b * s + shift, c * s + shift]
+            })
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config::with_cases(2048))]
+
+        /// A box around a point of the triangle (a vertex, a point of an edge or of its inside),
+        /// however small, even a single point, always meets it.
+        #[test]
+        fn prepared_meets_every_box_round_a_point_of_the_triangle(
+            v in any_triangle(),
+            (a, b) in (0.0f32..=1.0, 0.0f32..=1.0),
+            corner in 0..4usize,
+            half in proptest::array::uniform3(0.0f32..1.0),
+            place in proptest::array::uniform3(proptest::prop_oneof![
+                proptest::strategy::Just(-1.0f32),
+                proptest::strategy::Just(1.0f32),
+                -1.0f32..=1.0,
+            ]),
+            tiny in proptest::bool::ANY,
+        ) {
+            let (a, b) = match corner {
+                0 => (0.0, 0.0),
+                1 => (1.0, 0.0),
+                2 => (a, 0.0),
+                _ => (a, b * (1.0 - a)),
+            };
+            let p = v[0] + (v[1] - v[0]) * a + (v[2] - v[0]) * b;
+            let size = (v[1] - v[0]).abs().max((v[2] - v[0]).abs()).max_element().max(1e-30);
+            let half = Vec3::from(half) * if tiny { 0.0 } else { size };
+            let centre = p + half * Vec3::from(place);
+            proptest::prop_assert!(Prepared::new(&v).meets(centre, half), "{v:?} {centre} {half}");
+        }
+
+        /// It meets no box that a rounding bound's growth does not bring to the triangle.
+        #[test]
+        fn prepared_is_tight(
+            v in any_triangle(),
+            (a, b) in (0.0f32..=1.0, 0.0f32..=1.0),
+            off in proptest::array::uniform3(-1.0f32..1.0),
+            half in proptest::array::uniform3(0.0f32..0.5),
+        ) {
+            let size = v[0].abs().max(v[1].abs()).max(v[2].abs()).max_element();
+            let scale = (v[1] - v[0]).abs().max((v[2] - v[0]).abs()).max_element().max(1e-30);
+            // Near a point of the triangle, where every axis may be the one that separates.
+            let p = v[0] + (v[1] - v[0]) * a + (v[2] - v[0]) * (b * (1.0 - a));
+            let centre = p + Vec3::from(off) * scale;
+            let half = Vec3::from(half) * scale;
+            let bound = f64::from(size + centre.abs().max_element() + half.max_element()) * 1e-5;
+            if Prepared::new(&v).meets(centre, half) {
+                proptest::prop_assert!(meets_f64(&v, centre, half, bound), "{v:?} {centre} {half}");
+            }
+            if meets_f64(&v, centre, half, 0.0) {
+                proptest::prop_assert!(Prepared::new(&v).meets(centre, half), "{v:?} {centre} {half}");
+            }
+        }
     }
 }

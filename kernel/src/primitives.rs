@@ -8,6 +8,7 @@
 use crate::aabb::Aabb;
 use crate::motion::bound::SphereRay;
 use crate::motion::{Motion, MotionStats, Stages};
+use crate::overlap::Prepared;
 use crate::triangle::{Hit, ShearedRay, Triangle};
 use glam::Vec3;
 
@@ -38,6 +39,13 @@ pub trait Listing {
     /// Whether the primitive of `shape` may meet the closed box `centre ± half`; `true` must hold
     /// whenever it does.
     fn overlaps(&self, shape: &Self::Shape, centre: Vec3, half: Vec3) -> bool;
+    /// A test of the primitive of `shape` against many boxes, set up once when a level tests it
+    /// against more than one cell (a triangle's axes); like [`Listing::overlaps`], `true`
+    /// whenever it meets the box.
+    #[inline]
+    fn cell_test<'s>(&'s self, shape: &'s Self::Shape) -> impl Fn(Vec3, Vec3) -> bool + 's {
+        move |centre, half| self.overlaps(shape, centre, half)
+    }
 }
 
 /// The hit test a walk runs on the primitives it finds.
@@ -99,6 +107,12 @@ impl Listing for [Triangle] {
     #[inline]
     fn overlaps(&self, tri: &Triangle, centre: Vec3, half: Vec3) -> bool {
         crate::overlap::triangle_box(&tri.v, centre, half)
+    }
+
+    #[inline]
+    fn cell_test<'s>(&'s self, tri: &'s Triangle) -> impl Fn(Vec3, Vec3) -> bool + 's {
+        let prepared = Prepared::new(&tri.v);
+        move |centre, half| prepared.meets(centre, half)
     }
 }
 

@@ -533,6 +533,115 @@ fn parts_of_deforming_objects_equal_the_oracle() {
     let carried = std::cell::Cell::new(0u64);
     let rays = std::cell::Cell::new(0u64);
     let overflowing = std::cell::Cell::new(0u32);
+    let check = |(object, rates, split): (Object, Vec<f32>, u32)| -> Result<(), TestCaseError> {
+        let n = object.keys.len().min(rates.len());
+        let poses = &object.keys[..n];
+        let lists: Vec<Vec<Triangle>> = object
+            .rest
+            .iter()
+            .map(|t| {
+                poses
+                    .iter()
+                    .zip(&rates)
+                    .map(|(p, &rate)| Triangle {
+                        v: t.v.map(|v| p.point(twisted(v, rate))),
+                    })
+                    .collect()
+            })
+            .collect();
+        let store = Store::of(&lists);
+        let motion = store.motion();
+        let count = object.rest.len() as u32;
+        // Octants of the centroid, or the index modulo 40 (every part everywhere).
+        let part_of = |i: u32| {
+            let t = &object.rest[i as usize];
+            let c = t.v[0] + t.v[1] + t.v[2];
+            match split {
+                0 => u32::from(c.x > 0.0) | u32::from(c.y > 0.0) << 1 | u32::from(c.z > 0.0) << 2,
+                1 | 3 => i % 40,
+                _ => 0,
+            }
+        };
+        let affine: Vec<AffineKey> = poses.iter().map(Transform::affine).collect();
+        let size = store
+            .keys
+            .iter()
+            .flat_map(|t| t.v)
+            .map(|v| v.abs().max_element())
+            .fold(0.0f32, f32::max);
+        let (mut frames, mut keys, mut all_rest, mut members) = (vec![], vec![], vec![], vec![]);
+        let mut rests = vec![];
+        for p in 0..40 {
+            let list: Vec<u32> = (0..count).filter(|&i| part_of(i) == p).collect();
+            let rest: Vec<Triangle> = list.iter().map(|&i| object.rest[i as usize]).collect();
+            if list.is_empty() {
+                continue;
+            }
+            let at = members.len() as u32;
+            let (k, r) = (keys.len() as u32, all_rest.len() as u32);
+            let listed = Members::Listed { at, list: &list };
+            if let Some(f) = Frame::measure(&motion, listed, &rest, &affine, k, r, 6.0 * size) {
+                prop_assert_eq!(f.listed, Some(at));
+                frames.push(f);
+                keys.extend_from_slice(&affine);
+                all_rest.extend_from_slice(&rest);
+                members.extend_from_slice(&list);
+                rests.push(rest);
+            }
+        }
+        overflowing.set(overflowing.get() + u32::from(frames.len() > MET));
+        // Frames in the order of their first MB triangles, as `Unframed` reads them.
+        let mut order: Vec<usize> = (0..frames.len()).collect();
+        order.sort_by_key(|&j| frames[j].first);
+        let frames: Vec<Frame> = order.iter().map(|&j| frames[j]).collect();
+        let rests: Vec<&Vec<Triangle>> = order.iter().map(|&j| &rests[j]).collect();
+        let mut listed = members.clone();
+        listed.sort_unstable();
+        let mut laid = Laid::default();
+        for (f, rest) in frames.iter().zip(&rests) {
+            let (l, c, r) = grid_of(&Padded {
+                triangles: rest,
+                pad: f.pad,
+            });
+            laid.push(l, c, r);
+        }
+        let (levels, cells, refs, ends) = laid.into_parts();
+        let unframed = Unframed {
+            inner: &motion,
+            hidden: &frames,
+            listed: &listed,
+        };
+        for i in 0..count {
+            prop_assert_eq!(unframed.framed(i), listed.binary_search(&i).is_ok());
+        }
+        let (rl, rc, rr) = grid_of(&unframed);
+        let (tl, tc, tr) = grid_of(&FrameBoxes(&frames));
+        let plain = Frames::new(
+            &frames,
+            &keys,
+            &all_rest,
+            &members,
+            GridParts::new(&levels, &cells, &refs, &ends),
+        );
+        let topped = plain.with_top(Grid::new(&tl, &tc, &tr));
+        for (walk, walked) in [plain, topped].into_iter().enumerate() {
+            let accel = Accel::Framed(Framed {
+                frames: walked,
+                rest: Rest::Grid(Grid::new(&rl, &rc, &rr)),
+            });
+            for k in 0..150u32 {
+                let s = Stream::new(13, k, 0);
+                let ray = ray_for(&motion, &s, k, size);
+                for f in frames.iter().filter(|_| walk == 0) {
+                    let keys = &keys[f.first_key as usize..][..f.keys as usize];
+                    rays.set(rays.get() + 1);
+                    carried.set(carried.get() + u64::from(f.carry(keys, &ray).is_some()));
+                }
+                moving::equals_oracle(&accel, &motion, &ray)?;
+            }
+        }
+        Ok(())
+    };
     runner
         .run(
             &(
@@ -540,125 +649,20 @@ fn parts_of_deforming_objects_equal_the_oracle() {
                 prop::collection::vec(-0.03f32..0.03, 2..5),
                 0u32..4,
             ),
-            |(object, rates, split)| {
-                let n = object.keys.len().min(rates.len());
-                let poses = &object.keys[..n];
-                let lists: Vec<Vec<Triangle>> = object
-                    .rest
-                    .iter()
-                    .map(|t| {
-                        poses
-                            .iter()
-                            .zip(&rates)
-                            .map(|(p, &rate)| Triangle {
-                                v: t.v.map(|v| p.point(twisted(v, rate))),
-                            })
-                            .collect()
-                    })
-                    .collect();
-                let store = Store::of(&lists);
-                let motion = store.motion();
-                let count = object.rest.len() as u32;
-                // Octants of the centroid, or the index modulo 40 (every part everywhere).
-                let part_of = |i: u32| {
-                    let t = &object.rest[i as usize];
-                    let c = t.v[0] + t.v[1] + t.v[2];
-                    match split {
-                        0 => {
-                            u32::from(c.x > 0.0)
-                                | u32::from(c.y > 0.0) << 1
-                                | u32::from(c.z > 0.0) << 2
-                        }
-                        1 | 3 => i % 40,
-                        _ => 0,
-                    }
-                };
-                let affine: Vec<AffineKey> = poses.iter().map(Transform::affine).collect();
-                let size = store
-                    .keys
-                    .iter()
-                    .flat_map(|t| t.v)
-                    .map(|v| v.abs().max_element())
-                    .fold(0.0f32, f32::max);
-                let (mut frames, mut keys, mut all_rest, mut members) =
-                    (vec![], vec![], vec![], vec![]);
-                let mut rests = vec![];
-                for p in 0..40 {
-                    let list: Vec<u32> = (0..count).filter(|&i| part_of(i) == p).collect();
-                    let rest: Vec<Triangle> =
-                        list.iter().map(|&i| object.rest[i as usize]).collect();
-                    if list.is_empty() {
-                        continue;
-                    }
-                    let at = members.len() as u32;
-                    let (k, r) = (keys.len() as u32, all_rest.len() as u32);
-                    let listed = Members::Listed { at, list: &list };
-                    if let Some(f) =
-                        Frame::measure(&motion, listed, &rest, &affine, k, r, 6.0 * size)
-                    {
-                        prop_assert_eq!(f.listed, Some(at));
-                        frames.push(f);
-                        keys.extend_from_slice(&affine);
-                        all_rest.extend_from_slice(&rest);
-                        members.extend_from_slice(&list);
-                        rests.push(rest);
-                    }
-                }
-                overflowing.set(overflowing.get() + u32::from(frames.len() > MET));
-                // Frames in the order of their first MB triangles, as `Unframed` reads them.
-                let mut order: Vec<usize> = (0..frames.len()).collect();
-                order.sort_by_key(|&j| frames[j].first);
-                let frames: Vec<Frame> = order.iter().map(|&j| frames[j]).collect();
-                let rests: Vec<&Vec<Triangle>> = order.iter().map(|&j| &rests[j]).collect();
-                let mut listed = members.clone();
-                listed.sort_unstable();
-                let mut laid = Laid::default();
-                for (f, rest) in frames.iter().zip(&rests) {
-                    let (l, c, r) = grid_of(&Padded {
-                        triangles: rest,
-                        pad: f.pad,
-                    });
-                    laid.push(l, c, r);
-                }
-                let (levels, cells, refs, ends) = laid.into_parts();
-                let unframed = Unframed {
-                    inner: &motion,
-                    hidden: &frames,
-                    listed: &listed,
-                };
-                for i in 0..count {
-                    prop_assert_eq!(unframed.framed(i), listed.binary_search(&i).is_ok());
-                }
-                let (rl, rc, rr) = grid_of(&unframed);
-                let (tl, tc, tr) = grid_of(&FrameBoxes(&frames));
-                let plain = Frames::new(
-                    &frames,
-                    &keys,
-                    &all_rest,
-                    &members,
-                    GridParts::new(&levels, &cells, &refs, &ends),
-                );
-                let topped = plain.with_top(Grid::new(&tl, &tc, &tr));
-                for (walk, walked) in [plain, topped].into_iter().enumerate() {
-                    let accel = Accel::Framed(Framed {
-                        frames: walked,
-                        rest: Rest::Grid(Grid::new(&rl, &rc, &rr)),
-                    });
-                    for k in 0..150u32 {
-                        let s = Stream::new(13, k, 0);
-                        let ray = ray_for(&motion, &s, k, size);
-                        for f in frames.iter().filter(|_| walk == 0) {
-                            let keys = &keys[f.first_key as usize..][..f.keys as usize];
-                            rays.set(rays.get() + 1);
-                            carried.set(carried.get() + u64::from(f.carry(keys, &ray).is_some()));
-                        }
-                        moving::equals_oracle(&accel, &motion, &ray)?;
-                    }
-                }
-                Ok(())
-            },
+            check,
         )
         .unwrap();
+    // Whatever the cases drew: a gently twisted sphere in 40 interleaved parts.
+    let sphere = Object {
+        rest: (0..icosphere_len(2).unwrap())
+            .filter_map(|k| icosphere_triangle(2, k))
+            .collect(),
+        keys: vec![
+            Transform::from_srt(Vec3::ONE, Vec3::ZERO, Vec3::ZERO).unwrap(),
+            Transform::from_srt(Vec3::ONE, Vec3::new(0.0, 20.0, 0.0), Vec3::X * 0.3).unwrap(),
+        ],
+    };
+    check((sphere, vec![0.01, -0.01], 3)).unwrap();
     let (carried, rays) = (carried.get(), rays.get());
     assert!(rays > 10_000, "too few parts: {rays} rays met one");
     assert!(overflowing.get() > 0, "no object had more than {MET} parts");

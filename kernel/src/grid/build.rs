@@ -847,11 +847,7 @@ fn for_each_cell<P: Listing + ?Sized>(
         triangles.shape(t)
     };
     if let Some((b, shape)) = shape {
-        level.for_each_listed(
-            &b,
-            |centre, half| triangles.overlaps(&shape, centre, half),
-            f,
-        );
+        level.for_each_listed(&b, || triangles.cell_test(&shape), f);
     }
 }
 

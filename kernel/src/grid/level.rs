@@ -147,6 +147,7 @@ impl GridLevel {
     }
 
     /// The range of cells `[lo, hi]` (inclusive) that the box `b`, padded, reaches.
+    #[inline]
     pub fn box_range(&self, b: &Aabb) -> ([u32; 3], [u32; 3]) {
         let lo = b.min - Vec3::splat(self.pad);
         let hi = b.max + Vec3::splat(self.pad);
@@ -171,18 +172,23 @@ impl GridLevel {
         );
         self.for_each_listed(
             &bounds,
-            |centre, half| crate::overlap::triangle_box(&tri.v, centre, half),
+            || {
+                let prepared = crate::overlap::Prepared::new(&tri.v);
+                move |centre, half| prepared.meets(centre, half)
+            },
             f,
         );
     }
 
-    /// Calls `f` with every cell that lists a primitive of box `bounds` that `overlaps` a given
-    /// box (centre, half-extent), by the rule of [`GridLevel::for_each_listed_cell`].
+    /// Calls `f` with every cell that lists a primitive of box `bounds` that the test `prepare`
+    /// makes says meets a given box (centre, half-extent), by the rule of
+    /// [`GridLevel::for_each_listed_cell`]: `prepare` is called only for a range of more than
+    /// one cell.
     #[inline]
-    pub fn for_each_listed(
+    pub fn for_each_listed<T: Fn(Vec3, Vec3) -> bool>(
         &self,
         bounds: &Aabb,
-        overlaps: impl Fn(Vec3, Vec3) -> bool,
+        prepare: impl FnOnce() -> T,
         mut f: impl FnMut([u32; 3]),
     ) {
         let (lo, hi) = self.box_range(bounds);
@@ -190,6 +196,7 @@ impl GridLevel {
             f(lo);
             return;
         }
+        let overlaps = prepare();
         let pad = Vec3::splat(self.pad);
         for z in lo[2]..=hi[2] {
             let (z0, z1) = (self.boundary(2, z), self.boundary(2, z + 1));

@@ -793,6 +793,12 @@ impl Listing for Padded<'_> {
         // A point within `pad` of the box `centre ± half` lies in the box grown by `pad`.
         crate::overlap::triangle_box(&tri.v, centre, half + Vec3::splat(self.pad))
     }
+
+    #[inline]
+    fn cell_test<'s>(&'s self, tri: &'s Triangle) -> impl Fn(Vec3, Vec3) -> bool + 's {
+        let (prepared, pad) = (crate::overlap::Prepared::new(&tri.v), Vec3::splat(self.pad));
+        move |centre, half| prepared.meets(centre, half + pad)
+    }
 }
 
 /// Primitives of `inner` outside the frames `hidden` (sorted by first triangle): what the
@@ -844,5 +850,10 @@ impl<L: Listing + ?Sized> Listing for Unframed<'_, L> {
 
     fn overlaps(&self, shape: &L::Shape, centre: Vec3, half: Vec3) -> bool {
         self.inner.overlaps(shape, centre, half)
+    }
+
+    #[inline]
+    fn cell_test<'s>(&'s self, shape: &'s L::Shape) -> impl Fn(Vec3, Vec3) -> bool + 's {
+        self.inner.cell_test(shape)
     }
 }
