@@ -200,17 +200,18 @@ impl BuiltGrid {
             .map(|(p, (plan, scratch_len))| {
                 let mut scratch = memory::zeroed::<u32>(scratch_len, &counting)?;
                 let root = plan.count_root(*p, &mut scratch).map_err(fail)?;
-                let nests = plan
+                // Each nest's bound on its listing is taken while the triangles its level was
+                // fitted to are still in the cache.
+                let (nests, bounds): (Vec<_>, Vec<usize>) = plan
                     .counted_nests(*p, &scratch)
+                    .map(|n| n.map(|n| (n, plan.nest_listing_len(*p, &n))))
                     .collect::<Result<Vec<_>, _>>()
-                    .map_err(fail)?;
+                    .map_err(fail)?
+                    .into_iter()
+                    .unzip();
                 // The nested levels' listings are kept for the fill, which then tests no cell
                 // again, when they fit in the budget as if every part's were as long as this
                 // one's; otherwise the fill lists them again.
-                let bounds: Vec<usize> = nests
-                    .par_iter()
-                    .map(|n| plan.nest_listing_len(*p, n))
-                    .collect();
                 let listing = bounds.iter().fold(0u64, |sum, &b| {
                     sum.saturating_add(memory::bytes_of::<u32>(b))
                 });

@@ -67,6 +67,11 @@ pub struct GridPlan {
     triangles: u32,
 }
 
+/// The top bit of a root triangle's word in the counting scratch: set when the bits below say
+/// at which places of its cell range ([`GridLevel::for_each_listed_at`]) it is listed; clear
+/// for a triangle listed past the 31st place, or nowhere, which the scatter lists again.
+const PLACED: u32 = 1 << 31;
+
 /// The deepest nesting below the root: nested grids are leaves (a two-level grid).
 ///
 /// The counting pass finds a nested level's candidates in the root's runs, which it lays out in
@@ -129,9 +134,10 @@ impl GridPlan {
         &self.root
     }
 
-    /// The length of the scratch slice [`GridPlan::count`] needs: the root's counters and room
-    /// for the root's references, bounded by the cells each triangle's padded box reaches (the
-    /// overlap test only removes cells from those). One sweep over the triangles, no storage.
+    /// The length of the scratch slice [`GridPlan::count`] needs: the root's counters, room for
+    /// the root's references, bounded by the cells each triangle's padded box reaches (the
+    /// overlap test only removes cells from those), and a word per triangle. One sweep over the
+    /// triangles, no storage.
     pub fn count_scratch_len<P: Listing + ?Sized>(&self, triangles: &P) -> usize {
         let mut root_refs = 0usize;
         for b in (0..self.triangles).filter_map(|i| triangles.bounds(i)) {
@@ -139,7 +145,9 @@ impl GridPlan {
             let span = |a: usize| (hi[a] - lo[a] + 1) as usize;
             root_refs = root_refs.saturating_add(span(0) * span(1) * span(2));
         }
-        (self.root.cell_count() as usize).saturating_add(root_refs)
+        (self.root.cell_count() as usize)
+            .saturating_add(self.triangles as usize)
+            .saturating_add(root_refs)
     }
 
     fn nested_level(
@@ -200,14 +208,36 @@ impl GridPlan {
         let (ends, rest) = scratch
             .split_at_mut_checked(n_cells)
             .ok_or(GridError::StorageTooSmall)?;
+        let (rest, places) = rest
+            .len()
+            .checked_sub(self.triangles as usize)
+            .map(|at| rest.split_at_mut(at))
+            .ok_or(GridError::StorageTooSmall)?;
         // Counts, then exclusive prefix sums, then the scatter turns each entry into its run's end.
+        // The count notes where in its cell range each triangle is listed, so that the scatter
+        // tests no cell again.
         ends.fill(0);
-        for t in 0..self.triangles {
-            for_each_cell(root, triangles, t, false, |i| {
-                if let Some(e) = ends.get_mut(local_index(root, i)) {
-                    *e += 1;
-                }
-            });
+        for (t, placed) in (0..self.triangles).zip(places.iter_mut()) {
+            let mut bits = PLACED;
+            let Some((b, shape)) = triangles.shape(t) else {
+                *placed = 0;
+                continue;
+            };
+            root.for_each_listed_at(
+                &b,
+                || triangles.cell_test(&shape),
+                |i, at| {
+                    if let Some(e) = ends.get_mut(local_index(root, i)) {
+                        *e += 1;
+                    }
+                    bits = if at < PLACED.trailing_zeros() {
+                        bits | 1 << at
+                    } else {
+                        0
+                    };
+                },
+            );
+            *placed = bits;
         }
         let mut total = 0u64;
         let mut listing = 0usize;
@@ -226,15 +256,21 @@ impl GridPlan {
         let runs = rest
             .get_mut(..root_refs)
             .ok_or(GridError::StorageTooSmall)?;
-        for t in 0..self.triangles {
-            for_each_cell(root, triangles, t, false, |i| {
+        for (t, &placed) in (0..self.triangles).zip(places.iter()) {
+            let scatter = |i| {
                 if let Some(e) = ends.get_mut(local_index(root, i)) {
                     if let Some(slot) = runs.get_mut(*e as usize) {
                         *slot = t;
                     }
                     *e += 1;
                 }
-            });
+            };
+            match triangles.listed_bounds(t) {
+                Some(b) if placed & PLACED != 0 => {
+                    root.for_each_placed(&b, placed & !PLACED, scatter)
+                }
+                _ => for_each_cell(root, triangles, t, false, scatter),
+            }
         }
         Ok(GridSizes {
             levels: 1,

@@ -191,13 +191,25 @@ impl GridLevel {
         prepare: impl FnOnce() -> T,
         mut f: impl FnMut([u32; 3]),
     ) {
+        self.for_each_listed_at(bounds, prepare, |i, _| f(i));
+    }
+
+    /// [`GridLevel::for_each_listed`], with each cell's place in the range (row-major, from 0).
+    #[inline]
+    pub fn for_each_listed_at<T: Fn(Vec3, Vec3) -> bool>(
+        &self,
+        bounds: &Aabb,
+        prepare: impl FnOnce() -> T,
+        mut f: impl FnMut([u32; 3], u32),
+    ) {
         let (lo, hi) = self.box_range(bounds);
         if lo == hi {
-            f(lo);
+            f(lo, 0);
             return;
         }
         let overlaps = prepare();
         let pad = Vec3::splat(self.pad);
+        let mut at = 0u32;
         for z in lo[2]..=hi[2] {
             let (z0, z1) = (self.boundary(2, z), self.boundary(2, z + 1));
             for y in lo[1]..=hi[1] {
@@ -207,8 +219,30 @@ impl GridLevel {
                     let centre = Vec3::new(x0 + x1, y0 + y1, z0 + z1) * 0.5;
                     let half = Vec3::new(x1 - x0, y1 - y0, z1 - z0) * 0.5 + pad;
                     if overlaps(centre, half) {
+                        f([x, y, z], at);
+                    }
+                    at = at.wrapping_add(1);
+                }
+            }
+        }
+    }
+
+    /// Calls `f` with the cells of the range of box `bounds` whose places in it
+    /// ([`GridLevel::for_each_listed_at`]) are the set bits of `places`, in row-major order.
+    #[inline]
+    pub fn for_each_placed(&self, bounds: &Aabb, places: u32, mut f: impl FnMut([u32; 3])) {
+        let (lo, hi) = self.box_range(bounds);
+        let mut at = 0u32;
+        for z in lo[2]..=hi[2] {
+            for y in lo[1]..=hi[1] {
+                for x in lo[0]..=hi[0] {
+                    if at >= u32::BITS || places >> at == 0 {
+                        return;
+                    }
+                    if places >> at & 1 == 1 {
                         f([x, y, z]);
                     }
+                    at += 1;
                 }
             }
         }

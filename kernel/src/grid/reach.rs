@@ -93,6 +93,14 @@ pub fn word_index(cell: &Cell) -> Option<usize> {
     (cell.first as usize).checked_sub(1)
 }
 
+/// Writes reach `r` into `word` for `octant`: its code, and `r` itself in the bits above the
+/// codes, for the neighbours later in the pass.
+#[inline]
+fn record(word: &mut u32, octant: usize, r: u32) {
+    let codes = *word & ((1 << CODE_BITS) - 1);
+    *word = codes | code(r) << (3 * octant) | r << CODE_BITS;
+}
+
 /// Whether every triangle of `inner` is in `outer` (both ascending, as runs are).
 fn within(inner: &[u32], outer: &[u32]) -> bool {
     let mut rest = outer.iter();
@@ -143,14 +151,33 @@ pub fn mark(cells: &mut [Cell], res: [u32; 3], mut words: Option<&mut [u32]>) {
                 .map(|a| if down[a] { -stride[a] } else { stride[a] })
                 .sum()
         });
+        let inner = |a: usize, p: usize| if down[a] { p > 0 } else { p + 1 < dims[a] };
         for kz in 0..rz {
             let z = order(2, kz);
             for ky in 0..ry {
                 let y = order(1, ky);
+                let inner_row = inner(1, y) && inner(2, z);
                 for kx in 0..rx {
                     let x = order(0, kx);
                     let k = x + rx * (y + ry * z);
                     let cell = cells[k];
+                    // An empty cell with all its neighbours inside the level, the most common.
+                    if cell.count == 0 && inner_row && inner(0, x) {
+                        let mut r = MAX_REACH;
+                        for off in offsets {
+                            let Some(n) = k.checked_add_signed(off).and_then(|n| cells.get(n))
+                            else {
+                                continue;
+                            };
+                            if n.count != 0 {
+                                r = 0;
+                                break;
+                            }
+                            r = r.min((n.first >> CODE_BITS) + 1);
+                        }
+                        record(&mut cells[k].first, octant, r);
+                        continue;
+                    }
                     // What the cell lists, and where its reaches go; `None` records none.
                     let own = if cell.count == 0 {
                         Some(None)
@@ -216,17 +243,13 @@ pub fn mark(cells: &mut [Cell], res: [u32; 3], mut words: Option<&mut [u32]>) {
                             }
                         }
                     }
-                    let set = |word: &mut u32| {
-                        let codes = *word & ((1 << CODE_BITS) - 1);
-                        *word = codes | code(r) << (3 * octant) | r << CODE_BITS;
-                    };
                     match own {
-                        None => set(&mut cells[k].first),
+                        None => record(&mut cells[k].first, octant, r),
                         Some(_) => {
                             if let Some(slot) = word_of(&cell)
                                 .and_then(|w| words.as_deref_mut().and_then(|refs| refs.get_mut(w)))
                             {
-                                set(slot);
+                                record(slot, octant, r);
                             }
                         }
                     }
