@@ -6,6 +6,8 @@
 //! - `cargo run --release -p fuji-harness --example grid_study -- params`: the density and
 //!   nesting threshold, swept on the bunny and on a teapot in a stadium.
 //! - `... -- profile`: a steady build-and-walk load on the bunny, for `perf record`.
+//! - `... -- build [MESH] [N]`: the best of `N` (8) builds of a mesh of `assets/models` (the
+//!   bunny), with its grid's size: the build alone, for comparing two builds of the program.
 //!
 //! One thread throughout. Throughput is closest-hit over incoherent chords through the scene's
 //! box and coherent camera rays at it, on a grid padded for the farthest of their origins.
@@ -186,6 +188,30 @@ fn profile() {
     println!("{:.2} Mrays/s", total / 10.0);
 }
 
+/// The best of `n` builds of `name`'s grid, and the grid's size.
+fn build(name: &str, n: usize) {
+    let tris = model(name);
+    let mut best = f64::INFINITY;
+    let mut grid = None;
+    for _ in 0..n.max(1) {
+        let start = Instant::now();
+        let built = BuiltGrid::build(&tris, &GridParams::DEFAULT).expect("grid");
+        best = best.min(start.elapsed().as_secs_f64());
+        grid = Some(built);
+    }
+    if let Some(grid) = grid {
+        let stats = grid.stats(tris.len());
+        println!(
+            "{name}: {} triangles, best of {n} builds {:.1} ms ({:.2} Mtri/s), {} levels, {} references",
+            tris.len(),
+            best * 1e3,
+            tris.len() as f64 / best / 1e6,
+            stats.levels,
+            stats.refs
+        );
+    }
+}
+
 fn main() {
     // The harness builds nested levels on all threads; the study measures one core.
     if let Err(e) = rayon::ThreadPoolBuilder::new()
@@ -199,6 +225,13 @@ fn main() {
         Some("scaling") => scaling(),
         Some("params") => params(),
         Some("profile") => profile(),
-        _ => eprintln!("usage: grid_study scaling|params|profile"),
+        Some("build") => {
+            let mut args = std::env::args().skip(2);
+            let name = args
+                .next()
+                .unwrap_or_else(|| "stanford-bunny.obj".to_string());
+            build(&name, args.next().and_then(|n| n.parse().ok()).unwrap_or(8));
+        }
+        _ => eprintln!("usage: grid_study scaling|params|profile|build [MESH] [N]"),
     }
 }
