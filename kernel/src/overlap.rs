@@ -46,7 +46,6 @@ pub struct Prepared {
 
 impl Prepared {
     /// The axes of triangle `v`.
-    #[inline]
     pub fn new(v: &[Vec3; 3]) -> Self {
         let [e0, e1, e2] = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
         let n = e0.cross(e1);
@@ -80,8 +79,10 @@ impl Prepared {
     }
 
     /// Whether the triangle may meet the closed box of centre `centre` and half-extent `half`:
-    /// always when it does.
-    #[inline]
+    /// always when it does. Inlined where the lanes are vector registers; a firmware keeps
+    /// one copy of its unrolled scalar lanes.
+    #[cfg_attr(not(target_os = "none"), inline)]
+    #[cfg_attr(target_os = "none", inline(never))]
     pub fn meets(&self, centre: Vec3, half: Vec3) -> bool {
         let scale = self.size + centre.abs().max_element() + half.abs().max_element();
         let grown = half + Vec3::splat(SLACK * scale);
