@@ -199,7 +199,17 @@ impl BuiltGrid {
             .zip(plans)
             .map(|(p, (plan, scratch_len))| {
                 let mut scratch = memory::zeroed::<u32>(scratch_len, &counting)?;
-                let root = plan.count_root(*p, &mut scratch).map_err(fail)?;
+                // The root's cell tests on all threads, each on its share of the triangles; the
+                // count and the scatter that read them take the same order on any number.
+                let places = plan.root_places(&mut scratch).map_err(fail)?;
+                places
+                    .par_chunks_mut(PLACED_AT_ONCE)
+                    .enumerate()
+                    .for_each(|(k, share)| {
+                        let first = u32::try_from(k * PLACED_AT_ONCE).unwrap_or(u32::MAX);
+                        plan.place_root(*p, first, share);
+                    });
+                let root = plan.count_root_placed(*p, &mut scratch).map_err(fail)?;
                 // Each nest's bound on its listing is taken while the triangles its level was
                 // fitted to are still in the cache.
                 let (nests, bounds): (Vec<_>, Vec<usize>) = plan
@@ -548,6 +558,9 @@ fn storage_bytes(levels: usize, cells: usize, refs: usize) -> u64 {
         .saturating_add(memory::bytes_of::<u32>(refs))
 }
 
+/// Triangles a thread places in the root's cells at a time ([`GridPlan::place_root`]).
+const PLACED_AT_ONCE: usize = 4096;
+
 /// The fewest frames that get a grid over their boxes: fewer are clipped one by one.
 pub const TOP_FRAMES: usize = 4;
 
@@ -730,10 +743,14 @@ mod tests {
     use fuji_kernel::shapes::icosphere_triangle;
 
     /// Listing the nested levels again in the fill writes the bytes that filling them from the
-    /// counting pass's listings writes, on one thread and on three.
+    /// counting pass's listings writes, on one thread and on three, and the bytes of the
+    /// kernel's own build in one sweep; the root's triangles placed in several shares.
     #[test]
     fn listings_kept_or_not_fill_the_same_grid() {
-        let tris: Vec<Triangle> = (0..1280).filter_map(|k| icosphere_triangle(3, k)).collect();
+        let tris: Vec<Triangle> = (0..20_480)
+            .filter_map(|k| icosphere_triangle(5, k))
+            .collect();
+        assert!(tris.len() > 3 * PLACED_AT_ONCE);
         let build = |keep: Keep, threads: usize| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -753,6 +770,14 @@ mod tests {
         };
         let kept = build(Keep::IfTheyFit, 1);
         assert!(kept.levels.len() > 1);
+        let params = GridParams::scaled(4.0);
+        let (plan, sizes) = GridPlan::sized(&tris[..], &params, |n| vec![0u32; n]).unwrap();
+        let mut levels = vec![GridLevel::EMPTY; sizes.levels];
+        let mut cells = vec![Cell::default(); sizes.cells];
+        let mut refs = vec![0u32; sizes.refs];
+        plan.fill(&tris[..], &mut levels, &mut cells, &mut refs)
+            .unwrap();
+        assert!(levels == kept.levels && cells == kept.cells && refs == kept.refs);
         for (keep, threads) in [(Keep::Never, 1), (Keep::Never, 3), (Keep::IfTheyFit, 3)] {
             let other = build(keep, threads);
             assert!(other.levels == kept.levels, "{keep:?} {threads}");

@@ -164,6 +164,14 @@ proptest! {
             }
             let _ = plan.finish_root(&mut c, &mut r);
         }
+        // Places of any contents, or written from any first index, count without a panic.
+        let len = plan.count_scratch_len(&tris[..]);
+        let mut any: Vec<u32> = (0..len)
+            .map(|k| scratch.get(k % scratch.len().max(1)).copied().unwrap_or(0) ^ (k as u32).wrapping_mul(0x9E37_79B9))
+            .collect();
+        let _ = plan.count_root_placed(&tris[..], &mut any);
+        plan.place_root(&tris[..], u32::MAX - 2, &mut any);
+        let _ = plan.count_root_placed(&tris[..], &mut any);
     }
 }
 

@@ -195,7 +195,52 @@ impl GridPlan {
 
     /// The root's part of the counting pass: its storage lengths, the root's runs laid out in
     /// `scratch` (of [`GridPlan::count_scratch_len`] values) for [`GridPlan::counted_nests`].
+    /// It is [`GridPlan::place_root`] over every triangle, then
+    /// [`GridPlan::count_root_placed`]; a caller may place the triangles on several threads.
     pub fn count_root<P: Listing + ?Sized>(
+        &self,
+        triangles: &P,
+        scratch: &mut [u32],
+    ) -> Result<GridSizes, GridError> {
+        self.place_root(triangles, 0, self.root_places(scratch)?);
+        self.count_root_placed(triangles, scratch)
+    }
+
+    /// The words of `scratch` (of [`GridPlan::count_scratch_len`] values) that say where in its
+    /// root cell range each triangle is listed: the last, one per triangle.
+    pub fn root_places<'s>(&self, scratch: &'s mut [u32]) -> Result<&'s mut [u32], GridError> {
+        let at = scratch
+            .len()
+            .checked_sub(self.triangles as usize)
+            .filter(|&at| at >= self.root.cell_count() as usize)
+            .ok_or(GridError::StorageTooSmall)?;
+        Ok(&mut scratch[at..])
+    }
+
+    /// Tests triangles `first..first + places.len()` against the root cells their boxes reach
+    /// and writes, for each, where in that range it is listed: the top bit and a bit per place,
+    /// or 0 for a triangle listed past the 31st place (or nowhere), which the count lists again.
+    pub fn place_root<P: Listing + ?Sized>(&self, triangles: &P, first: u32, places: &mut [u32]) {
+        for (t, placed) in (first..=u32::MAX).zip(places.iter_mut()) {
+            let mut bits = PLACED;
+            if let Some((b, shape)) = triangles.shape(t) {
+                let last = PLACED.trailing_zeros();
+                self.root.for_each_listed_at(
+                    &b,
+                    || triangles.cell_test(&shape),
+                    |_, at| bits = if at < last { bits | 1 << at } else { 0 },
+                );
+            } else {
+                bits = 0;
+            }
+            *placed = bits;
+        }
+    }
+
+    /// [`GridPlan::count_root`] once [`GridPlan::place_root`] has placed every triangle in
+    /// [`GridPlan::root_places`]: no cell is tested again but those of the triangles it could
+    /// not place.
+    pub fn count_root_placed<P: Listing + ?Sized>(
         &self,
         triangles: &P,
         scratch: &mut [u32],
@@ -214,30 +259,13 @@ impl GridPlan {
             .map(|at| rest.split_at_mut(at))
             .ok_or(GridError::StorageTooSmall)?;
         // Counts, then exclusive prefix sums, then the scatter turns each entry into its run's end.
-        // The count notes where in its cell range each triangle is listed, so that the scatter
-        // tests no cell again.
         ends.fill(0);
-        for (t, placed) in (0..self.triangles).zip(places.iter_mut()) {
-            let mut bits = PLACED;
-            let Some((b, shape)) = triangles.shape(t) else {
-                *placed = 0;
-                continue;
-            };
-            root.for_each_listed_at(
-                &b,
-                || triangles.cell_test(&shape),
-                |i, at| {
-                    if let Some(e) = ends.get_mut(local_index(root, i)) {
-                        *e += 1;
-                    }
-                    bits = if at < PLACED.trailing_zeros() {
-                        bits | 1 << at
-                    } else {
-                        0
-                    };
-                },
-            );
-            *placed = bits;
+        for (t, &placed) in (0..self.triangles).zip(places.iter()) {
+            for_each_placed(root, triangles, t, placed, |i| {
+                if let Some(e) = ends.get_mut(local_index(root, i)) {
+                    *e += 1;
+                }
+            });
         }
         let mut total = 0u64;
         let mut listing = 0usize;
@@ -257,20 +285,14 @@ impl GridPlan {
             .get_mut(..root_refs)
             .ok_or(GridError::StorageTooSmall)?;
         for (t, &placed) in (0..self.triangles).zip(places.iter()) {
-            let scatter = |i| {
+            for_each_placed(root, triangles, t, placed, |i| {
                 if let Some(e) = ends.get_mut(local_index(root, i)) {
                     if let Some(slot) = runs.get_mut(*e as usize) {
                         *slot = t;
                     }
                     *e += 1;
                 }
-            };
-            match triangles.listed_bounds(t) {
-                Some(b) if placed & PLACED != 0 => {
-                    root.for_each_placed(&b, placed & !PLACED, scatter)
-                }
-                _ => for_each_cell(root, triangles, t, false, scatter),
-            }
+            });
         }
         Ok(GridSizes {
             levels: 1,
@@ -884,6 +906,22 @@ fn for_each_cell<P: Listing + ?Sized>(
     };
     if let Some((b, shape)) = shape {
         level.for_each_listed(&b, || triangles.cell_test(&shape), f);
+    }
+}
+
+/// [`for_each_cell`] of the root for triangle `t`, from where [`GridPlan::place_root`] placed
+/// it (`placed`): without a cell test, unless it could not be placed.
+#[inline]
+fn for_each_placed<P: Listing + ?Sized>(
+    root: &GridLevel,
+    triangles: &P,
+    t: u32,
+    placed: u32,
+    f: impl FnMut([u32; 3]),
+) {
+    match triangles.listed_bounds(t) {
+        Some(b) if placed & PLACED != 0 => root.for_each_placed(&b, placed & !PLACED, f),
+        _ => for_each_cell(root, triangles, t, false, f),
     }
 }
 
