@@ -180,8 +180,8 @@ impl GridLevel {
         );
     }
 
-    /// Calls `f` with every cell that lists a primitive of box `bounds` that the test `prepare`
-    /// makes says meets a given box (centre, half-extent), by the rule of
+    /// Calls `f` with every cell that lists a primitive of box `bounds` which the test that
+    /// `prepare` makes says meets a given box (centre, half-extent), by the rule of
     /// [`GridLevel::for_each_listed_cell`]: `prepare` is called only for a range of more than
     /// one cell.
     #[inline]
