@@ -11,10 +11,11 @@
 //!
 //! A grid build tests each triangle against several cells. [`Prepared`] computes the axes and
 //! the triangle's projections on them once, then tests a box with the same arithmetic on the
-//! ten that are not box normals, in lanes the compiler vectorizes. Its rounding differs from [`triangle_box`]'s,
-//! so it separates only by more than a bound on that rounding: it never calls a triangle and a
-//! box apart that meet, and calls them met at most a few millionths of their coordinates' size
-//! beyond the box.
+//! ten that are not box normals, in lanes the compiler vectorizes. Its rounding differs from
+//! [`triangle_box`]'s, so it separates only by more than a bound on that rounding (relative, and
+//! absolute among subnormals): it never calls a triangle and a box apart that meet, and calls
+//! them met at most a few millionths of their coordinates' size beyond the box. Past `2^40`,
+//! where its products could overflow, only the box normals separate.
 
 use glam::Vec3;
 
@@ -25,6 +26,15 @@ const LANES: usize = 12;
 /// coordinates' size: `2^-20`, over twice the rounding of three-term dot products (`3 * 2^-24`
 /// each for the triangle's projection, the box's centre and its radius) and the sums after them.
 const SLACK: f32 = 1.0 / 1_048_576.0;
+
+/// The largest coordinate magnitude, `2^40`, below which no product in the lanes overflows: a
+/// normal's components are at most `8 size^2`, its projections `24 size^3 < 2^125`. Coordinates
+/// beyond it are tested by the box normals alone, which only lists more.
+const BOUNDED: f32 = (1u64 << 40) as f32;
+
+/// The rounding bound's floor, `2^-140`: among subnormals rounding is absolute, at most `2^-150`
+/// an operation, and [`SLACK`] times their size rounds to nothing.
+const TINY: f32 = 1.0 / (1u128 << 70) as f32 / (1u128 << 70) as f32;
 
 /// A triangle prepared for tests against many boxes: its bounds, its separating axes, its
 /// projections on them and each axis's rounding bound.
@@ -85,17 +95,23 @@ impl Prepared {
     #[cfg_attr(target_os = "none", inline(never))]
     pub fn meets(&self, centre: Vec3, half: Vec3) -> bool {
         let scale = self.size + centre.abs().max_element() + half.abs().max_element();
-        let grown = half + Vec3::splat(SLACK * scale);
+        let grown = half + Vec3::splat(SLACK * scale + TINY);
         if (self.lo - centre).cmpgt(grown).any() || (self.hi - centre).cmplt(-grown).any() {
             return false;
+        }
+        // Beyond it the lanes' products could overflow, and only the box normals decide.
+        if !(scale < BOUNDED) {
+            return true;
         }
         let (c, h) = (centre.to_array(), half.to_array());
         let mut apart = [false; LANES];
         for (k, apart) in apart.iter_mut().enumerate() {
             let a = [self.axis[0][k], self.axis[1][k], self.axis[2][k]];
             let at = a[0] * c[0] + a[1] * c[1] + a[2] * c[2];
-            let radius =
-                a[0].abs() * h[0] + a[1].abs() * h[1] + a[2].abs() * h[2] + self.slack[k] * scale;
+            let radius = a[0].abs() * h[0]
+                + a[1].abs() * h[1]
+                + a[2].abs() * h[2]
+                + (self.slack[k] * scale + TINY);
             *apart = (self.low[k] > at + radius) | (self.high[k] < at - radius);
         }
         !apart.iter().fold(false, |a, &b| a | b)
@@ -253,6 +269,26 @@ mod tests {
         }
     }
 
+    /// Coordinates whose products overflow, or are subnormal, never make it miss a box at a
+    /// vertex or at the centroid: an overflowed axis separates nothing.
+    #[test]
+    fn prepared_meets_at_the_extremes() {
+        for s in [3e38f32, 1e30, 1e20, 1e-20, 1e-38, 1e-44] {
+            let v = tri([s, 0.0, 0.0], [-s, s, 0.5 * s], [0.0, -s, s]);
+            let p = Prepared::new(&v);
+            let centroid = (v[0] + v[1] + v[2]) / 3.0;
+            for c in v.iter().copied().chain([centroid]) {
+                assert!(p.meets(c, Vec3::ZERO), "{s} {c}");
+                assert!(p.meets(c, Vec3::splat(s)), "{s} {c}");
+            }
+            // Far off the triangle, by many times its size: apart unless the arithmetic overflowed.
+            let far = Vec3::splat(4.0 * s);
+            if far.is_finite() && (far * far).is_finite() && s > 1e-30 {
+                assert!(!p.meets(far * 2.0, Vec3::splat(0.1 * s)), "{s}");
+            }
+        }
+    }
+
     /// The separating-axis test in `f64` over the same 13 axes, of `v` against the box grown
     /// by `grow`.
     fn meets_f64(v: &[Vec3; 3], centre: Vec3, half: Vec3, grow: f64) -> bool {
@@ -280,14 +316,16 @@ mod tests {
     }
 
     /// A triangle at any scale and offset, some of them needles, slivers or points.
-    fn any_triangle() -> impl proptest::strategy::Strategy<Value = [Vec3; 3]> {
+    fn any_triangle(
+        scales: core::ops::Range<i32>,
+    ) -> impl proptest::strategy::Strategy<Value = [Vec3; 3]> {
         use proptest::prelude::*;
         let point = || prop::array::uniform3(-1.0f32..1.0).prop_map(Vec3::from);
         (
             point(),
             point(),
             point(),
-            -20i32..20,
+            scales,
             prop::array::uniform3(-1e6f32..1e6),
             0..4u8,
         )
@@ -312,7 +350,7 @@ mod tests {
         /// however small, even a single point, always meets it.
         #[test]
         fn prepared_meets_every_box_round_a_point_of_the_triangle(
-            v in any_triangle(),
+            v in any_triangle(-140..100),
             (a, b) in (0.0f32..=1.0, 0.0f32..=1.0),
             corner in 0..4usize,
             half in proptest::array::uniform3(0.0f32..1.0),
@@ -339,7 +377,7 @@ mod tests {
         /// It meets no box that a rounding bound's growth does not bring to the triangle.
         #[test]
         fn prepared_is_tight(
-            v in any_triangle(),
+            v in any_triangle(-40..36),
             (a, b) in (0.0f32..=1.0, 0.0f32..=1.0),
             off in proptest::array::uniform3(-1.0f32..1.0),
             half in proptest::array::uniform3(0.0f32..0.5),
