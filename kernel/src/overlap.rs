@@ -330,7 +330,7 @@ mod tests {
             0..4u8,
         )
             .prop_map(|(a, b, c, e, shift, kind)| {
-                let s = 2f32.powi(e);
+                let s = libm::scalbnf(1.0, e);
                 let c = match kind {
                     // A needle: the third vertex on the line of the first two.
                     0 => a + (b - a) * 0.37,
