@@ -81,7 +81,8 @@ impl Built {
     pub fn without_rest_poses(&self) -> Result<Built> {
         let mut out = self.clone();
         out.rest_poses = false;
-        out.motion.settle(false, 0.0)?;
+        out.motion
+            .settle(false, 0.0, crate::memory::Budget::new(self.max_build_bytes))?;
         Ok(out)
     }
 

@@ -281,7 +281,8 @@ pub fn build_within(
         },
     };
     let reach = built.reach()?;
-    built.motion.settle(built.rest_poses, reach)?;
+    let budget = memory::Budget::new(built.max_build_bytes).with(built.bytes_held());
+    built.motion.settle(built.rest_poses, reach, budget)?;
     Ok(built)
 }
 

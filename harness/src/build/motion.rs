@@ -6,7 +6,7 @@
 //! Its spans wait for [`MotionParts::settle`]: a triangle whose object is walked in its rest
 //! pose needs none, the others get theirs then.
 
-use super::parts::{Part, parts_of};
+use super::parts::{self, Part, parts_of};
 use crate::error::{Error, Result};
 use crate::memory;
 use fuji_kernel::Vec3;
@@ -308,12 +308,12 @@ impl MotionParts {
     /// Measures the frames of the posed objects and the parts of the deforming ones (when
     /// `rest_poses`, for rays from within `reach`), drops the spans of the MB triangles inside
     /// them, and gives every MB triangle outside them the spans it waited for.
-    pub fn settle(&mut self, rest_poses: bool, reach: f32) -> Result<()> {
+    pub fn settle(&mut self, rest_poses: bool, reach: f32, budget: memory::Budget) -> Result<()> {
         self.forget_parts();
         self.frames = if rest_poses {
             let motion = self.motion()?;
             let mut frames = self.measure(&motion, reach);
-            let parts = self.parts(&motion, reach);
+            let parts = self.parts(&motion, reach, budget);
             self.append_parts(parts, &mut frames)?;
             frames.sort_by_key(|f| f.first);
             frames
@@ -431,8 +431,9 @@ impl MotionParts {
     }
 
     /// The parts of the deforming objects that can be walked in a rest pose
-    /// ([`parts::parts_of`]).
-    fn parts(&self, motion: &Motion, reach: f32) -> Vec<Part> {
+    /// ([`parts::parts_of`]). An object whose fitting would not fit in `budget` gets none: its
+    /// triangles stay in the world-space grids, which give the same image.
+    fn parts(&self, motion: &Motion, reach: f32, budget: memory::Budget) -> Vec<Part> {
         self.deforming
             .iter()
             .flat_map(|&(first, count)| {
@@ -440,6 +441,13 @@ impl MotionParts {
                     .triangles
                     .get(first as usize)
                     .map_or(0, |m| m.keys as usize);
+                let fitting = "fitting the parts of a deforming object";
+                if budget
+                    .check(fitting, parts::fitting_bytes(count, keys))
+                    .is_err()
+                {
+                    return Vec::new();
+                }
                 let key = |i: u32, k: usize| self.keys_of(i as usize).nth(k);
                 parts_of(motion, key, (first, count), keys, reach)
             })

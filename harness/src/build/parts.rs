@@ -12,6 +12,7 @@
 //! decided in order), while it has enough triangles and the object enough parts left; a part no
 //! frame can hold stays in the world-space grids.
 
+use crate::memory;
 use fuji_kernel::motion::{AffineKey, Frame, Members, Motion};
 use fuji_kernel::triangle::Triangle;
 use glam::{DMat3, DVec3};
@@ -93,6 +94,17 @@ impl Object {
     fn local(&self, i: u32) -> usize {
         i.wrapping_sub(self.first) as usize
     }
+}
+
+/// At most the bytes [`parts_of`] holds while it fits an object of `count` MB triangles with
+/// `keys` keys each: the object's mid-frame triangles, keyed triangles and centroids, two lists
+/// of its members (a level of candidates and the next) and its parts' rest triangles and
+/// members.
+pub fn fitting_bytes(count: u32, keys: usize) -> u64 {
+    let per_triangle = memory::bytes_of::<Triangle>(keys.saturating_add(2))
+        .saturating_add(memory::bytes_of::<DVec3>(1))
+        .saturating_add(memory::bytes_of::<u32>(3));
+    per_triangle.saturating_mul(u64::from(count))
 }
 
 /// The parts of the deforming object of MB triangles `first..first + count` of `motion`, whose
@@ -310,6 +322,41 @@ fn mean_edge(triangles: &[Triangle]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A deforming object whose fitting would pass the build's limit is left whole in the
+    /// world-space grids, and settles without an error; with room for the fitting it gets the
+    /// parts it gets without a limit.
+    #[test]
+    fn fitting_within_the_budget_or_not_at_all() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../golden/motion_deform.toml");
+        let src = crate::build::Source::read(&path).unwrap();
+        let overrides = crate::build::Overrides::default();
+        let roomy = src.build_within(&overrides, u64::MAX).unwrap();
+        assert!(!roomy.motion.framed().is_empty());
+        let whole = roomy.without_rest_poses().unwrap();
+        let held = whole.bytes_held();
+        let fitting: u64 = roomy
+            .motion
+            .deforming
+            .iter()
+            .map(|&(first, count)| {
+                let keys = roomy.motion.triangles[first as usize].keys as usize;
+                fitting_bytes(count, keys)
+            })
+            .sum();
+        assert!(fitting > 0);
+        let reach = roomy.reach().unwrap();
+        let settled = |limit: u64| {
+            let mut motion = whole.motion.clone();
+            let budget = memory::Budget::new(limit).with(held);
+            motion.settle(true, reach, budget).unwrap();
+            motion
+        };
+        assert!(settled(held + fitting / 2).framed().is_empty());
+        let ample = settled(held + 2 * fitting);
+        assert!(ample.framed() == roomy.motion.framed());
+    }
 
     /// The fit of points under an affine map is that map; flat points (a plane) fit too.
     #[test]
