@@ -179,8 +179,12 @@ impl Answers {
             name: &str,
             values: impl ExactSizeIterator<Item = T>,
         ) -> std::io::Result<()> {
+            // The zip's own clock would stamp each entry with the time of writing: a fixed
+            // time keeps the archive a function of the answers.
+            let options = npyz::zip::write::FileOptions::default()
+                .last_modified_time(npyz::zip::DateTime::default());
             let mut w = npz
-                .array::<T>(name, Default::default())?
+                .array::<T>(name, options)?
                 .default_dtype()
                 .shape(&[values.len() as u64])
                 .begin_nd()?;
@@ -318,4 +322,34 @@ pub fn run(
         build_ms,
         trace_s,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The archive holds no time of writing: every entry carries the zip format's fixed
+    /// earliest time, so two runs write the same bytes whenever they run.
+    #[test]
+    fn archives_carry_no_clock() {
+        for answers in [
+            Answers::Closest(vec![None]),
+            Answers::Any(vec![true, false]),
+        ] {
+            let bytes = answers.to_npz().unwrap();
+            let mut zip = npyz::zip::ZipArchive::new(Cursor::new(bytes)).unwrap();
+            assert!(!zip.is_empty());
+            for k in 0..zip.len() {
+                let entry = zip.by_index(k).unwrap();
+                assert_eq!(
+                    entry.last_modified().datepart(),
+                    npyz::zip::DateTime::default().datepart()
+                );
+                assert_eq!(
+                    entry.last_modified().timepart(),
+                    npyz::zip::DateTime::default().timepart()
+                );
+            }
+        }
+    }
 }
