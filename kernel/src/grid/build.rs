@@ -209,12 +209,25 @@ impl GridPlan {
     /// The words of `scratch` (of [`GridPlan::count_scratch_len`] values) that say where in its
     /// root cell range each triangle is listed: the last, one per triangle.
     pub fn root_places<'s>(&self, scratch: &'s mut [u32]) -> Result<&'s mut [u32], GridError> {
-        let at = scratch
+        self.split_scratch(scratch).map(|(_, _, places)| places)
+    }
+
+    /// The counting scratch cut into the root's counters, the room for its runs and the
+    /// triangles' places.
+    #[allow(clippy::type_complexity)]
+    fn split_scratch<'s>(
+        &self,
+        scratch: &'s mut [u32],
+    ) -> Result<(&'s mut [u32], &'s mut [u32], &'s mut [u32]), GridError> {
+        let (ends, rest) = scratch
+            .split_at_mut_checked(self.root.cell_count() as usize)
+            .ok_or(GridError::StorageTooSmall)?;
+        let (runs, places) = rest
             .len()
             .checked_sub(self.triangles as usize)
-            .filter(|&at| at >= self.root.cell_count() as usize)
+            .map(|at| rest.split_at_mut(at))
             .ok_or(GridError::StorageTooSmall)?;
-        Ok(&mut scratch[at..])
+        Ok((ends, runs, places))
     }
 
     /// Tests triangles `first..first + places.len()` against the root cells their boxes reach
@@ -250,14 +263,7 @@ impl GridPlan {
         }
         let root = &self.root;
         let n_cells = root.cell_count() as usize;
-        let (ends, rest) = scratch
-            .split_at_mut_checked(n_cells)
-            .ok_or(GridError::StorageTooSmall)?;
-        let (rest, places) = rest
-            .len()
-            .checked_sub(self.triangles as usize)
-            .map(|at| rest.split_at_mut(at))
-            .ok_or(GridError::StorageTooSmall)?;
+        let (ends, rest, places) = self.split_scratch(scratch)?;
         // Counts, then exclusive prefix sums, then the scatter turns each entry into its run's end.
         ends.fill(0);
         for (t, &placed) in (0..self.triangles).zip(places.iter()) {
