@@ -243,8 +243,8 @@ pub struct Memory {
     pub shading: usize,
     /// Materials and lights.
     pub materials_and_lights: usize,
-    /// MB triangles, keys, key normals, spans, and the poses and rest triangles of posed ones
-    /// (0 without motion).
+    /// MB triangles, keys, key normals, spans, the poses and rest triangles of posed ones, and
+    /// the corners and vertex keys of indexed ones (0 without motion).
     pub motion: usize,
     /// The grid over the static triangles.
     pub grid: usize,
@@ -273,7 +273,10 @@ impl Memory {
                 + std::mem::size_of_val(m.normals.as_slice())
                 + std::mem::size_of_val(m.spans.as_slice())
                 + std::mem::size_of_val(m.poses.as_slice())
-                + std::mem::size_of_val(m.rest.as_slice()),
+                + std::mem::size_of_val(m.rest.as_slice())
+                + std::mem::size_of_val(m.corners.as_slice())
+                + std::mem::size_of_val(m.vertices.as_slice())
+                + std::mem::size_of_val(m.vertex_normals.as_slice()),
             grid: grid(&accels.static_grid),
             motion_grid: grid(&accels.motion_grid),
             rest_pose_grids: grid(&accels.rest_pose_grids)

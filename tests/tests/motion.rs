@@ -332,6 +332,99 @@ fn posed_objects_store_no_keys() {
     }
 }
 
+/// A deforming mesh stores each vertex's keys once, shared by the corners that are that vertex
+/// bit for bit, and renders as the same meshes with their keys stored per triangle, with and
+/// without rest poses, in fewer bytes: a smooth OBJ mesh, then a flat cube whose vertices hold
+/// no normals, then a smooth icosphere whose normals come after the cube's vertices.
+#[test]
+fn deforming_meshes_share_their_vertex_keys() {
+    use fuji_kernel::motion::{INDEXED, STORED};
+    use fuji_kernel::scene::Shading;
+    use fuji_kernel::triangle::Triangle;
+    let more = "\n[[objects]]\nshape = \"cube\"\ntransform = { scale = 0.3, translate = [1.5, -1.0, -4.0] }\n\
+                motion = { twist = [0.0, 30.0, 90.0] }\n\n[[objects]]\nshape = \"icosphere\"\n\
+                subdivisions = 2\ntransform = { scale = 0.3, translate = [3.2, -1.2, -4.3] }\n\
+                motion = { twist = [-20.0, 0.0, 40.0] }\n";
+    for rest_poses in [true, false] {
+        let src = golden("motion_deform");
+        let text = format!("[grid]\nrest_poses = {rest_poses}\n\n{}{more}", src.text);
+        let welded = build(&with_text(&src, text)).unwrap();
+        let m = &welded.motion;
+        let n = m.triangles[0].keys as usize;
+        assert!(m.keys.is_empty() && m.normals.is_empty());
+        assert!(
+            m.triangles
+                .iter()
+                .all(|t| t.rest == INDEXED && t.keys as usize == n)
+        );
+        assert_eq!(m.corners.len(), m.triangles.len());
+        assert_eq!(m.deforming.len(), 3);
+        // Suzanne's 968 triangles share at most its 507 vertices.
+        let (first, count) = m.deforming[0];
+        assert_eq!((first, count), (0, 968));
+        let most = m.corners[..968].iter().flatten().max().unwrap();
+        assert!(*most as usize <= 506 * n, "{most}");
+        assert_eq!(m.vertex_normals.len(), m.vertices.len());
+        let motion = m.motion().unwrap();
+        for i in 0..m.triangles.len() {
+            let keys: Vec<Triangle> = m.keys_of(i).collect();
+            assert_eq!(keys.len(), n);
+            for (k, key) in keys.iter().enumerate() {
+                assert_eq!(Some(*key), motion.key(i as u32, k));
+            }
+        }
+        // The same keys and normals, per triangle, object by object.
+        let mut parts = MotionParts::default();
+        for &(first, count) in &m.deforming {
+            let ids = first as usize..(first + count) as usize;
+            let soup: Vec<(Vec<Triangle>, Vec<Shading>)> = (0..n)
+                .map(|k| {
+                    ids.clone()
+                        .map(|i| {
+                            let (t, c) = (m.triangles[i], m.corners[i]);
+                            let at = |all: &[Vec3], v: usize| all[c[v] as usize + k];
+                            let tri = Triangle {
+                                v: [0, 1, 2].map(|v| at(&m.vertices, v)),
+                            };
+                            let normals = [0, 1, 2].map(|v| at(&m.vertex_normals, v));
+                            let shading = Shading {
+                                normals: if t.smooth { normals } else { [Vec3::ZERO; 3] },
+                                smooth: t.smooth,
+                                material: t.material,
+                            };
+                            (tri, shading)
+                        })
+                        .unzip()
+                })
+                .collect();
+            let keys: Vec<(&[Triangle], &[Shading])> = soup
+                .iter()
+                .map(|(t, s)| (t.as_slice(), s.as_slice()))
+                .collect();
+            let spans: Vec<u32> = ids
+                .map(|i| spans_for(&m.keys_of(i).collect::<Vec<_>>()))
+                .collect();
+            parts.push_object(&keys, &spans, None, false).unwrap();
+        }
+        assert!(parts.triangles.iter().all(|t| t.rest == STORED));
+        let reach = welded.reach().unwrap();
+        let budget = fuji_harness::memory::Budget::new(welded.max_build_bytes);
+        parts.settle(rest_poses, reach, budget).unwrap();
+        assert_eq!(parts.frames.is_empty(), !rest_poses);
+        assert!(parts.bytes_held() > m.bytes_held());
+        let stored_keys = size_of_val(&parts.keys[..]) + size_of_val(&parts.normals[..]);
+        let shared_keys = size_of_val(&m.corners[..])
+            + size_of_val(&m.vertices[..])
+            + size_of_val(&m.vertex_normals[..]);
+        assert!(stored_keys > 3 * shared_keys, "{stored_keys} {shared_keys}");
+        let stored = Built {
+            motion: parts,
+            ..welded.clone()
+        };
+        assert!(bits(&render_built(&stored, Some(2))) == bits(&render_built(&welded, Some(2))));
+    }
+}
+
 #[test]
 fn static_scenes_pay_nothing_for_motion() {
     let built = build(&golden("shadows")).unwrap();

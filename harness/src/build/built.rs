@@ -111,15 +111,8 @@ impl Built {
         )
         .and_then(|s| {
             let m = &self.motion;
-            let motion = Motion::with_poses(
-                &m.triangles,
-                &m.keys,
-                &m.normals,
-                &m.spans,
-                &m.poses,
-                &m.rest,
-            )
-            .map_err(|_| fuji_kernel::scene::SceneError::TooManyMoving)?;
+            let motion = Motion::from_slices(m.slices())
+                .map_err(|_| fuji_kernel::scene::SceneError::TooManyMoving)?;
             s.with_motion(motion, motion_accel)
         })
         .map_err(fail)

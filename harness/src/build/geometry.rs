@@ -1,6 +1,7 @@
 //! The objects of a scene file turned into triangles: primitives and meshes, posed by their
 //! transforms, static or moving (a pose per key), counted against the triangle limit first.
 
+use super::welded;
 use super::{DEFAULT_SUBDIVISIONS, MAX_COORDINATE, MAX_TRIANGLES, vec3};
 use super::{MotionParts, Source};
 use crate::error::{Error, Result};
@@ -379,11 +380,25 @@ impl Geometry {
             at_least(bytes.saturating_add(rest))?;
             spans.push(per);
         }
+        // Welding is left out, never refused, when its transient bytes do not fit.
+        let smooth = keys[0].shading.iter().any(|s| s.smooth);
+        let weld = held
+            .with(bytes)
+            .check(
+                "welding the moving triangles' vertices",
+                welded::transient_bytes(count).saturating_add(welded::bytes(
+                    count,
+                    count.saturating_mul(3),
+                    keys.len(),
+                    smooth,
+                )),
+            )
+            .is_ok();
         let keys: Vec<(&[Triangle], &[Shading])> = keys
             .iter()
             .map(|k| (k.triangles.as_slice(), k.shading.as_slice()))
             .collect();
-        self.motion.push_object(&keys, &spans, posed)
+        self.motion.push_object(&keys, &spans, posed, weld)
     }
 
     fn add_pose(

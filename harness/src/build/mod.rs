@@ -16,6 +16,7 @@ mod motion;
 mod overrides;
 mod parts;
 mod source;
+mod welded;
 
 pub use built::Built;
 pub use motion::{MotionParts, PosedObject};

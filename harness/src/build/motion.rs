@@ -7,13 +7,14 @@
 //! pose needs none, the others get theirs then.
 
 use super::parts::{self, Part, parts_of};
+use super::welded;
 use crate::error::{Error, Result};
 use crate::memory;
 use fuji_kernel::Vec3;
 use fuji_kernel::motion::frame::Unframed;
 use fuji_kernel::motion::{
-    AffineKey, Frame, Members, Motion, MotionTriangle, STORED, Span, Sphere, bound_motion,
-    posed_key, spans_for,
+    AffineKey, Frame, INDEXED, Members, Motion, MotionTriangle, STORED, Slices, Span, Sphere,
+    bound_motion, posed_key, spans_for,
 };
 use fuji_kernel::scene::Shading;
 use fuji_kernel::transform::Transform;
@@ -49,6 +50,15 @@ pub struct MotionParts {
     pub frames: Vec<Frame>,
     /// The keys of the posed MB triangles, all told (none of them stored).
     pub posed_keys: usize,
+    /// The corners of the indexed MB triangles ([`INDEXED`]): where each vertex's keys start
+    /// in `vertices`.
+    pub corners: Vec<[u32; 3]>,
+    /// The vertex keys of indexed MB triangles, each vertex's consecutive.
+    pub vertices: Vec<Vec3>,
+    /// Their key normals, at the same indices.
+    pub vertex_normals: Vec<Vec3>,
+    /// The keys of the indexed MB triangles, all told.
+    pub indexed_keys: usize,
 }
 
 /// A moving object keyed by whole transforms: its MB triangles `first..first + count` are its
@@ -85,7 +95,10 @@ fn same_bits(a: &Triangle, b: &Triangle) -> bool {
 impl MotionParts {
     /// The key triangles of every MB triangle, stored or posed.
     pub fn key_triangles(&self) -> usize {
-        self.keys.len().saturating_add(self.posed_keys)
+        self.keys
+            .len()
+            .saturating_add(self.posed_keys)
+            .saturating_add(self.indexed_keys)
     }
 
     /// The keys of MB triangle `i`, stored or posed (none past the end).
@@ -97,8 +110,22 @@ impl MotionParts {
             .filter(|m| m.rest == STORED)
             .and_then(|_| self.keys.get(first..first.checked_add(n)?))
             .unwrap_or(&[]);
+        let corners = m
+            .filter(|m| m.rest == INDEXED)
+            .and_then(|_| self.corners.get(first))
+            .copied();
+        let vertex = move |c: u32, k: usize| self.vertices.get(c as usize + k).copied();
+        let indexed = corners.into_iter().flat_map(move |c| {
+            (0..n).map_while(move |k| {
+                Some(Triangle::new(
+                    vertex(c[0], k)?,
+                    vertex(c[1], k)?,
+                    vertex(c[2], k)?,
+                ))
+            })
+        });
         let rest = m
-            .filter(|m| m.rest != STORED)
+            .filter(|m| m.rest != STORED && m.rest != INDEXED)
             .and_then(|m| self.rest.get(m.rest as usize));
         let poses = self
             .poses
@@ -107,7 +134,7 @@ impl MotionParts {
         let posed = rest
             .into_iter()
             .flat_map(move |r| poses.iter().map(move |p| posed_key(p, r)));
-        stored.iter().copied().chain(posed)
+        stored.iter().copied().chain(posed).chain(indexed)
     }
 
     /// The most bytes one MB triangle of `keys` keys and `spans` spans per segment takes.
@@ -134,6 +161,9 @@ impl MotionParts {
             .saturating_add(memory::bytes_of::<Frame>(self.frames.capacity()))
             .saturating_add(memory::bytes_of::<(u32, u32)>(self.deforming.capacity()))
             .saturating_add(memory::bytes_of::<u32>(self.members.capacity()))
+            .saturating_add(memory::bytes_of::<[u32; 3]>(self.corners.capacity()))
+            .saturating_add(memory::bytes_of::<Vec3>(self.vertices.capacity()))
+            .saturating_add(memory::bytes_of::<Vec3>(self.vertex_normals.capacity()))
     }
 
     /// Appends one MB triangle of `keys` (at least two), with vertex normals per key (kept for a
@@ -148,7 +178,6 @@ impl MotionParts {
         smooth: bool,
     ) -> Result<()> {
         let first_key = u32::try_from(self.keys.len()).map_err(too_many)?;
-        let first_span = u32::try_from(self.spans.len()).map_err(too_many)?;
         let n = keys.len();
         if n < 2 || normals.len() != n {
             return Err(Error::Render(format!(
@@ -157,10 +186,7 @@ impl MotionParts {
         }
         let first_normal = self.push_normals(normals, smooth)?;
         self.keys.extend_from_slice(keys);
-        self.spans
-            .resize(self.spans.len() + (n - 1) * per as usize, Span::ZERO);
-        let bound = bound_motion(keys, per, &mut self.spans[first_span as usize..])
-            .ok_or_else(|| Error::Render("cannot bound a moving triangle".to_string()))?;
+        let (first_span, bound) = self.push_spans(keys, per)?;
         self.triangles.push(MotionTriangle {
             first_key,
             keys: n as u32,
@@ -173,6 +199,54 @@ impl MotionParts {
             smooth,
         });
         Ok(())
+    }
+
+    /// Appends one MB triangle whose keys (`keys`, at least two) are at its `corners` of
+    /// [`Self::vertices`], bounding its motion with `per` spans per segment.
+    fn push_indexed(
+        &mut self,
+        keys: &[Triangle],
+        corners: [u32; 3],
+        per: u32,
+        material: u32,
+        smooth: bool,
+    ) -> Result<()> {
+        let first_key = u32::try_from(self.corners.len()).map_err(too_many)?;
+        let n = keys.len();
+        if n < 2 {
+            return Err(Error::Render(format!(
+                "a moving triangle needs 2 or more keys, has {n}"
+            )));
+        }
+        let (first_span, bound) = self.push_spans(keys, per)?;
+        self.corners.push(corners);
+        self.indexed_keys = self.indexed_keys.saturating_add(n);
+        self.triangles.push(MotionTriangle {
+            first_key,
+            keys: n as u32,
+            rest: INDEXED,
+            first_normal: 0,
+            first_span,
+            spans: per,
+            bound,
+            material,
+            smooth,
+        });
+        Ok(())
+    }
+
+    /// Appends `per` spans per segment of `keys` and gives their first index and the sphere
+    /// that holds the triangle at every time.
+    fn push_spans(&mut self, keys: &[Triangle], per: u32) -> Result<(u32, Sphere)> {
+        let first_span = u32::try_from(self.spans.len()).map_err(too_many)?;
+        let n = keys.len();
+        self.spans.resize(
+            self.spans.len() + n.saturating_sub(1) * per as usize,
+            Span::ZERO,
+        );
+        let bound = bound_motion(keys, per, &mut self.spans[first_span as usize..])
+            .ok_or_else(|| Error::Render("cannot bound a moving triangle".to_string()))?;
+        Ok((first_span, bound))
     }
 
     /// The index of `normals`, appended when `smooth`.
@@ -188,12 +262,14 @@ impl MotionParts {
     /// shading at key `k`, `spans[j]` triangle `j`'s spans per segment ([`spans_for`]). An
     /// object moved by whole transforms also gives its triangles `rest` under the key transforms
     /// `poses` (with their `affine` maps): if they make its keys bit for bit, its MB triangles
-    /// are posed, else its keys are stored.
+    /// are posed, else its keys are stored: per vertex when `weld` and its corners share enough
+    /// vertices to take fewer bytes so ([`fuji_kernel::motion::INDEXED`]), else per triangle.
     pub fn push_object(
         &mut self,
         keys: &[(&[Triangle], &[Shading])],
         spans: &[u32],
         posed: Option<(&[Transform], &[AffineKey], &[Triangle])>,
+        weld: bool,
     ) -> Result<()> {
         let Some(&(first_keys, shading)) = keys.first() else {
             return Ok(());
@@ -224,12 +300,45 @@ impl MotionParts {
             spans.iter().map(|&per| per as usize * (n - 1)).sum()
         };
         let smooth = shading.iter().filter(|s| s.smooth).count();
+        let stored_bytes = memory::bytes_of::<Triangle>(count.saturating_mul(n))
+            .saturating_add(memory::bytes_of::<[Vec3; 3]>(smooth.saturating_mul(n)));
+        let welded = (weld && !exact)
+            .then(|| welded::weld(keys))
+            .flatten()
+            .filter(|w| w.bytes() < stored_bytes);
+        let base = u32::try_from(self.vertices.len()).map_err(too_many)?;
+        let stored = if exact || welded.is_some() { 0 } else { count };
         self.triangles.try_reserve_exact(count).map_err(short)?;
         self.keys
-            .try_reserve_exact(if exact { 0 } else { count * n })
+            .try_reserve_exact(stored.saturating_mul(n))
             .map_err(short)?;
-        self.normals.try_reserve_exact(smooth * n).map_err(short)?;
+        self.normals
+            .try_reserve_exact(if welded.is_some() { 0 } else { smooth * n })
+            .map_err(short)?;
         self.spans.try_reserve_exact(stored_spans).map_err(short)?;
+        if let Some(w) = &welded {
+            if u32::try_from(self.vertices.len().saturating_add(w.vertices.len())).is_err() {
+                return Err(too_many(()));
+            }
+            self.corners.try_reserve_exact(count).map_err(short)?;
+            self.vertices
+                .try_reserve_exact(w.vertices.len())
+                .map_err(short)?;
+            // Normals are read at their vertex's index: those of earlier flat objects are
+            // filled in before a smooth object's.
+            if !w.normals.is_empty() {
+                let pad = self
+                    .vertices
+                    .len()
+                    .saturating_sub(self.vertex_normals.len());
+                self.vertex_normals
+                    .try_reserve_exact(pad.saturating_add(w.normals.len()))
+                    .map_err(short)?;
+                self.vertex_normals.resize(self.vertices.len(), Vec3::ZERO);
+            }
+            self.vertices.extend_from_slice(&w.vertices);
+            self.vertex_normals.extend_from_slice(&w.normals);
+        }
         let first = self.triangles.len();
         let first_pose = u32::try_from(self.poses.len()).map_err(too_many)?;
         let first_rest = u32::try_from(self.rest.len()).map_err(too_many)?;
@@ -242,6 +351,12 @@ impl MotionParts {
             tri_normals.clear();
             tri_normals.extend(keys.iter().map(|(_, s)| s[j].normals));
             let per = spans.get(j).copied().unwrap_or(1);
+            if let Some(w) = &welded {
+                let corners = w.corners.get(j).ok_or_else(|| too_many(()))?;
+                let corners = corners.map(|c| c.saturating_add(base));
+                self.push_indexed(&tri_keys, corners, per, sh.material, sh.smooth)?;
+                continue;
+            }
             if !exact {
                 self.push(&tri_keys, &tri_normals, per, sh.material, sh.smooth)?;
                 continue;
@@ -518,16 +633,23 @@ impl MotionParts {
             .collect()
     }
 
+    /// The slices the kernel's view reads.
+    pub fn slices(&self) -> Slices<'_> {
+        Slices {
+            triangles: &self.triangles,
+            keys: &self.keys,
+            normals: &self.normals,
+            spans: &self.spans,
+            poses: &self.poses,
+            rest: &self.rest,
+            corners: &self.corners,
+            vertices: &self.vertices,
+            vertex_normals: &self.vertex_normals,
+        }
+    }
+
     /// The kernel's view.
     pub fn motion(&self) -> Result<Motion<'_>> {
-        Motion::with_poses(
-            &self.triangles,
-            &self.keys,
-            &self.normals,
-            &self.spans,
-            &self.poses,
-            &self.rest,
-        )
-        .map_err(|e| Error::Render(format!("{e}")))
+        Motion::from_slices(self.slices()).map_err(|e| Error::Render(format!("{e}")))
     }
 }

@@ -21,6 +21,10 @@
 //! segment of the `K - 1`: the interpolated spheres and the prisms' pads). A segment's inner
 //! Bézier control points are not stored: the triangle at a time computes them from the keys
 //! around its segment ([`spline::controls`]), the same expression the bounds are measured from.
+//! A deforming mesh need not store a key per corner either: an [`INDEXED`] MB triangle names
+//! three vertices whose keys (and key normals) its neighbours share, the same `f32` values the
+//! stored keys would hold: for a closed mesh, about a sixth of the keys' bytes, plus three
+//! indices per triangle.
 //!
 //! An object moved by whole transforms need not store its keys either: a *posed* MB triangle
 //! names its rest triangle and its object's key [`Transform`]s, and its key `k` is
@@ -64,6 +68,12 @@ pub const MAX_KEYS: u32 = 256;
 /// [`MotionTriangle::rest`] of an MB triangle whose keys are stored.
 pub const STORED: u32 = u32::MAX;
 
+/// [`MotionTriangle::rest`] of an MB triangle whose keys are its corners' vertex keys: its
+/// `first_key` indexes [`Slices::corners`], and each corner names the first of its vertex's
+/// keys in [`Slices::vertices`] (and, when smooth, of its key normals in
+/// [`Slices::vertex_normals`]).
+pub const INDEXED: u32 = u32::MAX - 1;
+
 /// Key `k` of a posed MB triangle: its rest triangle under the object's key transform `k`.
 #[inline]
 pub fn posed_key(pose: &Transform, rest: &Triangle) -> Triangle {
@@ -80,9 +90,11 @@ pub struct MotionTriangle {
     pub first_key: u32,
     /// Its number of keys, at least 2.
     pub keys: u32,
-    /// [`STORED`], or the index of its rest triangle: its keys are then [`posed_key`]s.
+    /// [`STORED`], [`INDEXED`], or the index of its rest triangle: its keys are then
+    /// [`posed_key`]s.
     pub rest: u32,
-    /// The index of its first key normal (it has one per key when `smooth`).
+    /// The index of its first key normal (it has one per key when `smooth`; unused when
+    /// [`INDEXED`]).
     pub first_normal: u32,
     /// The index of its first span; it has `spans` per segment.
     pub first_span: u32,
@@ -204,6 +216,30 @@ impl core::ops::Add for MotionStats {
     }
 }
 
+/// The caller-owned slices moving geometry is read from, as [`Motion::from_slices`] takes them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Slices<'a> {
+    /// One per MB triangle.
+    pub triangles: &'a [MotionTriangle],
+    /// Stored keys, each MB triangle's consecutive.
+    pub keys: &'a [Triangle],
+    /// Key normals of stored and posed smooth MB triangles, each one's consecutive.
+    pub normals: &'a [[Vec3; 3]],
+    /// Span bounds, each MB triangle's consecutive.
+    pub spans: &'a [Span],
+    /// Key transforms of posed MB triangles.
+    pub poses: &'a [Transform],
+    /// Rest triangles of posed MB triangles.
+    pub rest: &'a [Triangle],
+    /// The three corners of each [`INDEXED`] MB triangle: where each vertex's keys start.
+    pub corners: &'a [[u32; 3]],
+    /// Vertex keys of indexed MB triangles, each vertex's consecutive: corners that share a
+    /// vertex share its keys.
+    pub vertices: &'a [Vec3],
+    /// Their key normals, at the same indices.
+    pub vertex_normals: &'a [Vec3],
+}
+
 /// Validated moving geometry over caller-owned slices.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Motion<'a> {
@@ -213,6 +249,9 @@ pub struct Motion<'a> {
     spans: &'a [Span],
     poses: &'a [Transform],
     rest: &'a [Triangle],
+    corners: &'a [[u32; 3]],
+    vertices: &'a [Vec3],
+    vertex_normals: &'a [Vec3],
 }
 
 /// Where one MB triangle's keys come from.
@@ -222,6 +261,8 @@ pub(crate) enum Keys<'a> {
     Stored(&'a [Triangle]),
     /// Its rest triangle under one transform per key ([`posed_key`]).
     Posed(&'a Triangle, &'a [Transform]),
+    /// Each vertex's keys, all of one length.
+    Indexed([&'a [Vec3]; 3]),
 }
 
 impl Keys<'_> {
@@ -231,6 +272,7 @@ impl Keys<'_> {
         match self {
             Self::Stored(keys) => keys.len(),
             Self::Posed(_, poses) => poses.len(),
+            Self::Indexed([a, _, _]) => a.len(),
         }
     }
 
@@ -240,6 +282,9 @@ impl Keys<'_> {
         match self {
             Self::Stored(keys) => keys.get(k).copied(),
             Self::Posed(rest, poses) => poses.get(k).map(|p| posed_key(p, rest)),
+            Self::Indexed([a, b, c]) => Some(Triangle {
+                v: [*a.get(k)?, *b.get(k)?, *c.get(k)?],
+            }),
         }
     }
 
@@ -250,6 +295,10 @@ impl Keys<'_> {
         if let Self::Stored(keys) = self {
             let vertex = |i| bound::vertex_controls(keys, s, i);
             return Some([vertex(0)?, vertex(1)?, vertex(2)?]);
+        }
+        if let Self::Indexed([a, b, c]) = self {
+            let vertex = |v: &[Vec3]| spline::controls(v.len(), s, |k| v[k]);
+            return Some([vertex(a)?, vertex(b)?, vertex(c)?]);
         }
         // A posed segment's controls read the keys from `s - 1` to `s + 2` (those there are):
         // built once each.
@@ -267,6 +316,41 @@ impl Keys<'_> {
         let vertex =
             |i: usize| spline::controls(n, s, |k| near[k.saturating_sub(first).min(3)].v[i]);
         Some([vertex(0)?, vertex(1)?, vertex(2)?])
+    }
+}
+
+/// Where one smooth MB triangle's key normals come from.
+#[derive(Clone, Copy)]
+enum KeyNormals<'a> {
+    /// Stored, one triple per key.
+    Stored(&'a [[Vec3; 3]]),
+    /// Each vertex's, all of one length.
+    Indexed([&'a [Vec3]; 3]),
+}
+
+impl KeyNormals<'_> {
+    /// The number of keys.
+    fn len(&self) -> usize {
+        match self {
+            Self::Stored(n) => n.len(),
+            Self::Indexed([a, _, _]) => a.len(),
+        }
+    }
+
+    /// Vertex `v`'s normal at key `k` (zero outside).
+    fn get(&self, k: usize, v: usize) -> Vec3 {
+        let n = match self {
+            Self::Stored(n) => n.get(k).and_then(|t| t.get(v)),
+            Self::Indexed(n) => n.get(v).and_then(|keys| keys.get(k)),
+        };
+        n.copied().unwrap_or(Vec3::ZERO)
+    }
+
+    fn all_finite(&self) -> bool {
+        match self {
+            Self::Stored(n) => n.iter().flatten().all(|v| v.is_finite()),
+            Self::Indexed(n) => n.iter().copied().flatten().all(|v| v.is_finite()),
+        }
     }
 }
 
@@ -315,6 +399,9 @@ impl<'a> Motion<'a> {
         spans: &[],
         poses: &[],
         rest: &[],
+        corners: &[],
+        vertices: &[],
+        vertex_normals: &[],
     };
 
     /// Checks every range and number once, so that queries never index out of range: MB
@@ -339,6 +426,31 @@ impl<'a> Motion<'a> {
         poses: &'a [Transform],
         rest: &'a [Triangle],
     ) -> Result<Self, MotionError> {
+        Self::from_slices(Slices {
+            triangles,
+            keys,
+            normals,
+            spans,
+            poses,
+            rest,
+            ..Slices::default()
+        })
+    }
+
+    /// Checks every range and number of `slices` once, so that queries never index out of
+    /// range: MB triangles stored, posed and [`INDEXED`] alike.
+    pub fn from_slices(slices: Slices<'a>) -> Result<Self, MotionError> {
+        let Slices {
+            triangles,
+            keys,
+            normals,
+            spans,
+            poses,
+            rest,
+            corners,
+            vertices,
+            vertex_normals,
+        } = slices;
         if !cfg!(feature = "motion") && !triangles.is_empty() {
             return Err(MotionError::Disabled);
         }
@@ -352,6 +464,9 @@ impl<'a> Motion<'a> {
             spans,
             poses,
             rest,
+            corners,
+            vertices,
+            vertex_normals,
         };
         for (m, i) in triangles.iter().zip(0u32..) {
             let n = m.keys as usize;
@@ -363,17 +478,16 @@ impl<'a> Motion<'a> {
             let Some(parts) = motion.parts(i).filter(|_| in_range) else {
                 return Err(MotionError::Range(i));
             };
-            let k = m.first_normal as usize;
             let key_normals = if m.smooth {
-                match k.checked_add(n).and_then(|e| normals.get(k..e)) {
+                match motion.key_normals(m) {
                     Some(ns) => ns,
                     None => return Err(MotionError::Normals(i)),
                 }
             } else {
-                &[]
+                KeyNormals::Stored(&[])
             };
             let finite = (0..n).all(|k| parts.keys.get(k).is_some_and(|t| t.is_finite()))
-                && key_normals.iter().flatten().all(|v| v.is_finite())
+                && key_normals.all_finite()
                 && parts.spans.iter().all(|b| {
                     b.centre.iter().all(|c| c.is_finite())
                         && b.radius.iter().all(|r| r.is_finite() && *r >= 0.0)
@@ -405,8 +519,8 @@ impl<'a> Motion<'a> {
         !cfg!(feature = "motion") || self.triangles.is_empty()
     }
 
-    /// Bytes of storage: MB triangles, keys, key normals, span bounds, poses and rest
-    /// triangles.
+    /// Bytes of storage: MB triangles, keys, key normals, span bounds, poses, rest triangles,
+    /// corners and vertex keys.
     pub fn bytes(&self) -> usize {
         core::mem::size_of_val(self.triangles)
             + core::mem::size_of_val(self.keys)
@@ -414,6 +528,31 @@ impl<'a> Motion<'a> {
             + core::mem::size_of_val(self.spans)
             + core::mem::size_of_val(self.poses)
             + core::mem::size_of_val(self.rest)
+            + core::mem::size_of_val(self.corners)
+            + core::mem::size_of_val(self.vertices)
+            + core::mem::size_of_val(self.vertex_normals)
+    }
+
+    /// The `n` consecutive entries of `all` from each of `corners`.
+    fn at_corners<T>(all: &'a [T], corners: &[u32; 3], n: usize) -> Option<[&'a [T]; 3]> {
+        let run = |c: u32| all.get(c as usize..(c as usize).checked_add(n)?);
+        Some([run(corners[0])?, run(corners[1])?, run(corners[2])?])
+    }
+
+    /// The key normals of MB triangle `m` (`None` outside their slices).
+    #[inline]
+    fn key_normals(&self, m: &MotionTriangle) -> Option<KeyNormals<'a>> {
+        let n = m.keys as usize;
+        if m.rest == INDEXED {
+            let corners = self.corners.get(m.first_key as usize)?;
+            return Some(KeyNormals::Indexed(Self::at_corners(
+                self.vertex_normals,
+                corners,
+                n,
+            )?));
+        }
+        let k = m.first_normal as usize;
+        Some(KeyNormals::Stored(self.normals.get(k..k.checked_add(n)?)?))
     }
 
     #[inline]
@@ -425,6 +564,12 @@ impl<'a> Motion<'a> {
         let end = k.checked_add(n + 1)?;
         let keys = if m.rest == STORED {
             Keys::Stored(self.keys.get(k..end)?)
+        } else if m.rest == INDEXED {
+            Keys::Indexed(Self::at_corners(
+                self.vertices,
+                self.corners.get(k)?,
+                n + 1,
+            )?)
         } else {
             Keys::Posed(self.rest.get(m.rest as usize)?, self.poses.get(k..end)?)
         };
@@ -487,17 +632,17 @@ impl<'a> Motion<'a> {
         if !m.smooth {
             return None;
         }
-        let k = m.first_normal as usize;
-        let normals = self.normals.get(k..k.checked_add(m.keys as usize)?)?;
+        let normals = self.key_normals(m)?;
         let (s, w) = spline::segment_at(time, m.keys);
         let s = s as usize;
-        if normals.len() <= 2 {
-            let (a, b) = (normals.first()?, normals.last()?);
-            return Some([0, 1, 2].map(|v| spline::lerp(a[v], b[v], w)));
+        let n = normals.len();
+        let at = |k: usize, v: usize| normals.get(k, v);
+        if n <= 2 {
+            let last = n.checked_sub(1)?;
+            return Some([0, 1, 2].map(|v| spline::lerp(at(0, v), at(last, v), w)));
         }
         Some([0, 1, 2].map(|v| {
-            spline::controls(normals.len(), s, |k| normals[k][v])
-                .map_or(normals[s][v], |c| spline::bezier(&c, w))
+            spline::controls(n, s, |k| at(k, v)).map_or(at(s, v), |c| spline::bezier(&c, w))
         }))
     }
 
