@@ -154,7 +154,9 @@ fn controls(m: &Motion, i: u32) -> Vec<[u32; 3]> {
 
 proptest! {
     #![proptest_config(ProptestConfig {
-        failure_persistence: None,
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(concat!(env!("CARGO_TARGET_TMPDIR"), "/proptest-regressions/kernel-indexed.txt")),
+        )),
         ..ProptestConfig::with_cases(256)
     })]
 

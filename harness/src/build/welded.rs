@@ -12,7 +12,7 @@ use crate::memory;
 use fuji_kernel::Vec3;
 use fuji_kernel::scene::Shading;
 use fuji_kernel::triangle::Triangle;
-use rustc_hash::{FxHashMap, FxHasher};
+use rustc_hash::FxHasher;
 use std::hash::Hasher;
 
 /// An object's corners as shared vertices.
@@ -36,11 +36,10 @@ impl Welded {
     }
 }
 
-/// At most the bytes [`weld`] holds besides its result for `count` triangles: its lookup from
-/// corner hashes to vertices.
+/// At most the bytes [`weld`] holds besides its result for `count` triangles: per corner its
+/// hash and index, the first corner equal to it and its vertex.
 pub fn transient_bytes(count: usize) -> u64 {
-    // A hash, an index and the table's control byte and spare room.
-    memory::bytes_of::<[u8; 24]>(count.saturating_mul(3))
+    memory::bytes_of::<(u64, u32, u32, u32)>(count.saturating_mul(3))
 }
 
 /// The bytes of a welded object with `vertices` vertices, `keys` keys per vertex and `count`
@@ -54,8 +53,18 @@ pub fn bytes(count: usize, vertices: usize, keys: usize, smooth: bool) -> u64 {
 
 /// The corners of `keys` (triangle `j` at key `k` is `keys[k].0[j]`, its shading `keys[k].1[j]`)
 /// welded into vertices, or `None` if the keys differ in length or there would be more key
-/// vertices than 32-bit indices reach. The vertices are numbered in the order their first corners come.
+/// vertices than 32-bit indices reach. The vertices are numbered in the order their first corners
+/// come.
 pub fn weld(keys: &[(&[Triangle], &[Shading])]) -> Option<Welded> {
+    weld_by(keys, |bits| {
+        let mut h = FxHasher::default();
+        bits.iter().for_each(|&x| h.write_u32(x));
+        h.finish()
+    })
+}
+
+/// [`weld`], with `hash` of a corner's bits.
+fn weld_by(keys: &[(&[Triangle], &[Shading])], hash: impl Fn(&[u32]) -> u64) -> Option<Welded> {
     let count = keys.first().map_or(0, |(t, _)| t.len());
     let n = keys.len();
     if keys
@@ -67,71 +76,73 @@ pub fn weld(keys: &[(&[Triangle], &[Shading])]) -> Option<Welded> {
     let smooth = keys
         .first()
         .is_some_and(|(_, s)| s.iter().any(|s| s.smooth));
+    let corner_count = count.checked_mul(3)?;
+    let corner_smooth = |c: usize| keys[0].1[c / 3].smooth;
+    let position = |c: usize, k: usize| keys[k].0[c / 3].v[c % 3];
+    let normal = |c: usize, k: usize| {
+        if corner_smooth(c) {
+            keys[k].1[c / 3].normals[c % 3]
+        } else {
+            Vec3::ZERO
+        }
+    };
+    let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+    // Corners sorted by the hash of their bits, ties in their order: equal corners are
+    // neighbours, and the first of them comes first.
+    let mut words = Vec::with_capacity(1 + 6 * n);
+    let mut by_hash: Vec<(u64, u32)> = (0..corner_count)
+        .map(|c| {
+            words.clear();
+            words.push(u32::from(corner_smooth(c)));
+            for k in 0..n {
+                words.extend(bits(position(c, k)));
+                words.extend(bits(normal(c, k)));
+            }
+            Some((hash(&words), u32::try_from(c).ok()?))
+        })
+        .collect::<Option<_>>()?;
+    by_hash.sort_unstable();
+    // The first corner of the same hash, whose vertex each takes if their bits agree.
+    let mut first: Vec<u32> = (0..corner_count as u32).collect();
+    for group in by_hash.chunk_by(|a, b| a.0 == b.0) {
+        for &(_, c) in group {
+            first[c as usize] = group[0].1;
+        }
+    }
+    drop(by_hash);
     let mut out = Welded {
         corners: Vec::with_capacity(count),
         ..Welded::default()
     };
-    // A closed mesh has about half as many vertices as triangles.
-    let mut seen: FxHashMap<u64, u32> =
-        FxHashMap::with_capacity_and_hasher(count / 2, Default::default());
-    out.vertices.reserve(count / 2 * n);
-    out.normals.reserve(if smooth { count / 2 * n } else { 0 });
-    for j in 0..count {
-        let corner_smooth = keys[0].1.get(j).is_some_and(|s| s.smooth);
-        let mut corners = [0u32; 3];
-        for (v, corner) in corners.iter_mut().enumerate() {
-            let position = |k: usize| keys[k].0[j].v[v];
-            let normal = |k: usize| {
-                if corner_smooth {
-                    keys[k].1[j].normals[v]
-                } else {
-                    Vec3::ZERO
-                }
-            };
-            let mut h = FxHasher::default();
-            h.write_u8(u8::from(corner_smooth));
-            for k in 0..n {
-                for x in position(k).to_array() {
-                    h.write_u32(x.to_bits());
-                }
-                if corner_smooth {
-                    for x in normal(k).to_array() {
-                        h.write_u32(x.to_bits());
-                    }
-                }
-            }
-            let hash = h.finish();
-            let same = |first: u32| {
-                let at = first as usize;
-                let bits = |a: Vec3, b: Vec3| {
-                    a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits)
-                };
-                (0..n).all(|k| {
-                    out.vertices
-                        .get(at + k)
-                        .is_some_and(|&p| bits(p, position(k)))
-                        && (!smooth || out.normals.get(at + k).is_some_and(|&q| bits(q, normal(k))))
+    let mut vertex = vec![0u32; corner_count];
+    for c in 0..corner_count {
+        let f = first[c] as usize;
+        // The bits are compared with the vertex's, read back from where they were stored; a
+        // corner whose hash collides with another's makes a vertex of its own.
+        let shared = (f != c).then(|| vertex[f]).filter(|&v| {
+            let at = v as usize;
+            corner_smooth(c) == corner_smooth(f)
+                && (0..n).all(|k| {
+                    out.vertices.get(at + k).map(|&p| bits(p)) == Some(bits(position(c, k)))
+                        && (!smooth
+                            || out.normals.get(at + k).map(|&q| bits(q))
+                                == Some(bits(normal(c, k))))
                 })
-            };
-            // A shared hash whose vertex differs (a collision) makes a vertex of its own.
-            *corner = match seen.get(&hash) {
-                Some(&first) if same(first) => first,
-                known => {
-                    let first = u32::try_from(out.vertices.len()).ok()?;
-                    u32::try_from(out.vertices.len().checked_add(n)?).ok()?;
-                    out.vertices.extend((0..n).map(position));
-                    if smooth {
-                        out.normals.extend((0..n).map(normal));
-                    }
-                    if known.is_none() {
-                        seen.insert(hash, first);
-                    }
-                    first
-                }
-            };
-        }
-        out.corners.push(corners);
+        });
+        vertex[c] = if let Some(v) = shared {
+            v
+        } else {
+            let at = u32::try_from(out.vertices.len()).ok()?;
+            u32::try_from(out.vertices.len().checked_add(n)?).ok()?;
+            out.vertices.extend((0..n).map(|k| position(c, k)));
+            if smooth {
+                out.normals.extend((0..n).map(|k| normal(c, k)));
+            }
+            at
+        };
     }
+    out.corners
+        .extend(vertex.chunks_exact(3).map(|c| [c[0], c[1], c[2]]));
     Some(out)
 }
 
@@ -178,6 +189,37 @@ mod tests {
                         p.to_array().map(f32::to_bits),
                         t.v[v].to_array().map(f32::to_bits)
                     );
+                }
+            }
+        }
+    }
+
+    /// Corners whose hashes collide are still told apart by their bits: with every hash the
+    /// same, every corner still reads back its own keys (in vertices of their own).
+    #[test]
+    fn colliding_hashes_are_told_apart() {
+        let shift = |t: &Triangle, d: Vec3| Triangle {
+            v: t.v.map(|p| p + d),
+        };
+        let k0: Vec<Triangle> = (0..6)
+            .map(|i| {
+                let x = (i / 2) as f32;
+                tri([x, 0.0, 0.0], [x + 1.0, 0.0, 0.0], [x, 1.0, (i % 2) as f32])
+            })
+            .collect();
+        let k1: Vec<Triangle> = k0.iter().map(|t| shift(t, Vec3::Y)).collect();
+        let shading = [Shading::flat(0); 6];
+        let keys: [(&[Triangle], &[Shading]); 2] = [(&k0, &shading), (&k1, &shading)];
+        let real = weld(&keys).expect("weld");
+        let colliding = weld_by(&keys, |_| 7).expect("weld");
+        assert!(real.vertices.len() < 6 * 3 * 2);
+        assert!(colliding.vertices.len() >= real.vertices.len());
+        for w in [&real, &colliding] {
+            for (k, key) in [&k0, &k1].into_iter().enumerate() {
+                for (j, t) in key.iter().enumerate() {
+                    for v in 0..3 {
+                        assert_eq!(w.vertices[w.corners[j][v] as usize + k], t.v[v]);
+                    }
                 }
             }
         }

@@ -120,10 +120,11 @@ pub fn affine_at(keys: &[AffineKey], time: f32) -> Option<AffineKey> {
     let lerp = |a: [f64; 12], b: [f64; 12], w: f64| -> [f64; 12] {
         core::array::from_fn(|i| a[i] + (b[i] - a[i]) * w)
     };
-    let [p0, c1, c2, p1] = controls(keys, s)?;
     if n == 2 {
+        let (p0, p1) = (keys.get(s)?.to_array(), keys.get(s + 1)?.to_array());
         return Some(AffineKey::from_array(lerp(p0, p1, w)));
     }
+    let [p0, c1, c2, p1] = controls(keys, s)?;
     let (a, b, d) = (lerp(p0, c1, w), lerp(c1, c2, w), lerp(c2, p1, w));
     let (e, f) = (lerp(a, b, w), lerp(b, d, w));
     Some(AffineKey::from_array(lerp(e, f, w)))
