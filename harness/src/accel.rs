@@ -11,11 +11,12 @@ use fuji_kernel::grid::MAX_SLABS;
 use fuji_kernel::grid::{
     Cell, Grid, GridLevel, GridParams, GridParts, GridPlan, GridSizes, TimeSlabs,
 };
-use fuji_kernel::motion::frame::{FrameBoxes, Padded, Unframed};
-use fuji_kernel::motion::{Frame, Frames, Motion, Window, slabs_for_where};
+use fuji_kernel::motion::frame::{FrameBoxes, Padded, Unframed, fill_controls};
+use fuji_kernel::motion::{AffineKey, Frame, Frames, Motion, Window, slabs_for_where};
 use fuji_kernel::primitives::Listing;
 use fuji_kernel::scene::Scene;
 use fuji_kernel::triangle::Triangle;
+use glam::{DMat3, DVec3};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -578,6 +579,9 @@ pub struct Accels {
     pub motion_grid: Option<BuiltGrid>,
     /// The moving objects walked in their rest pose.
     pub frames: Vec<Frame>,
+    /// The inner control points of their splines' segments, at their first keys' indices
+    /// ([`fuji_kernel::motion::frame::fill_controls`]).
+    pub frame_controls: Vec<[AffineKey; 2]>,
     /// Their rest poses' grids, one per frame.
     pub rest_pose_grids: Option<BuiltGrid>,
     /// The grid over the frames' boxes, when there are [`TOP_FRAMES`] or more.
@@ -626,6 +630,21 @@ impl Accels {
                     budget = budget.with(grids.bytes_held());
                     accels.rest_pose_grids = Some(grids);
                     accels.frames = frames.iter().map(|(f, _)| *f).collect();
+                    let affine = &built.motion.affine;
+                    budget
+                        .check(
+                            "the rest poses' control points",
+                            memory::bytes_of::<[AffineKey; 2]>(affine.len()),
+                        )
+                        .map_err(Error::Render)?;
+                    let zero = AffineKey {
+                        linear: DMat3::ZERO,
+                        shift: DVec3::ZERO,
+                    };
+                    accels.frame_controls = vec![[zero; 2]; affine.len()];
+                    fill_controls(&accels.frames, affine, &mut accels.frame_controls)
+                        .ok_or_else(|| Error::Render("a rest pose's keys are missing".into()))?;
+                    budget = budget.with(memory::bytes_of::<[AffineKey; 2]>(affine.len()));
                     if accels.frames.len() >= TOP_FRAMES {
                         let top = BuiltGrid::build_within(
                             &FrameBoxes(&accels.frames),
@@ -711,7 +730,8 @@ impl Accels {
                         &built.motion.rest,
                         &built.motion.members,
                         grids.parts(),
-                    );
+                    )
+                    .with_controls(&self.frame_controls);
                     match &self.frame_grid {
                         Some(top) => frames.with_top(top.grid()),
                         None => frames,

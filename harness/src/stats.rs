@@ -282,6 +282,7 @@ impl Memory {
             rest_pose_grids: grid(&accels.rest_pose_grids)
                 + grid(&accels.frame_grid)
                 + std::mem::size_of_val(accels.frames.as_slice())
+                + std::mem::size_of_val(accels.frame_controls.as_slice())
                 + std::mem::size_of_val(m.affine.as_slice())
                 + std::mem::size_of_val(m.members.as_slice()),
             photons: accels.photons.bytes(),

@@ -4,7 +4,7 @@
 use fuji_kernel::accel::{Accel, Framed, Rest};
 use fuji_kernel::grid::Grid;
 use fuji_kernel::grid::{Cell, GridLevel, GridParams, GridParts, GridPlan, GridSizes};
-use fuji_kernel::motion::frame::{FrameBoxes, MET, Padded, Unframed, affine_at};
+use fuji_kernel::motion::frame::{FrameBoxes, MET, Padded, Unframed, affine_at, fill_controls};
 use fuji_kernel::motion::{AffineKey, Frame, Frames, Members, Motion, MotionStats, Stages};
 use fuji_kernel::primitives::{Listing, MotionQuery};
 use fuji_kernel::ray::Ray;
@@ -624,7 +624,23 @@ fn parts_of_deforming_objects_equal_the_oracle() {
             GridParts::new(&levels, &cells, &refs, &ends),
         );
         let topped = plain.with_top(Grid::new(&tl, &tc, &tr));
-        for (walk, walked) in [plain, topped].into_iter().enumerate() {
+        // The segments' control points precomputed: the same maps, so the same hits.
+        let zero = AffineKey {
+            linear: glam::DMat3::ZERO,
+            shift: DVec3::ZERO,
+        };
+        let mut inner = vec![[zero; 2]; keys.len()];
+        prop_assert!(fill_controls(&frames, &keys, &mut inner).is_some());
+        if let Some(short) = inner.len().checked_sub(1) {
+            prop_assert!(fill_controls(&frames, &keys, &mut inner.clone()[..short]).is_none());
+        }
+        let walks = [
+            plain,
+            topped,
+            plain.with_controls(&inner),
+            topped.with_controls(&inner),
+        ];
+        for (walk, walked) in walks.into_iter().enumerate() {
             let accel = Accel::Framed(Framed {
                 frames: walked,
                 rest: Rest::Grid(Grid::new(&rl, &rc, &rr)),

@@ -111,6 +111,17 @@ impl AffineKey {
 /// real-number value of the very spline the kernel evaluates for vertices ([`spline`]), at the
 /// same `f32` parameter, with the same coefficients (the `f32` third included).
 pub fn affine_at(keys: &[AffineKey], time: f32) -> Option<AffineKey> {
+    affine_at_with(keys, None, time)
+}
+
+/// [`affine_at`], with the inner control points of each segment of `keys` taken from `inner`
+/// ([`fill_controls`]) when it has them: the same values, not computed again.
+#[inline]
+fn affine_at_with(
+    keys: &[AffineKey],
+    inner: Option<&[[AffineKey; 2]]>,
+    time: f32,
+) -> Option<AffineKey> {
     let n = keys.len();
     if n < 2 {
         return None;
@@ -124,10 +135,43 @@ pub fn affine_at(keys: &[AffineKey], time: f32) -> Option<AffineKey> {
         let (p0, p1) = (keys.get(s)?.to_array(), keys.get(s + 1)?.to_array());
         return Some(AffineKey::from_array(lerp(p0, p1, w)));
     }
-    let [p0, c1, c2, p1] = controls(keys, s)?;
+    let [p0, c1, c2, p1] = match inner.and_then(|c| c.get(s)) {
+        Some([c1, c2]) => [
+            keys.get(s)?.to_array(),
+            c1.to_array(),
+            c2.to_array(),
+            keys.get(s + 1)?.to_array(),
+        ],
+        None => controls(keys, s)?,
+    };
     let (a, b, d) = (lerp(p0, c1, w), lerp(c1, c2, w), lerp(c2, p1, w));
     let (e, f) = (lerp(a, b, w), lerp(b, d, w));
     Some(AffineKey::from_array(lerp(e, f, w)))
+}
+
+/// Writes the inner control points of every segment of every frame's keys (`keys[first_key..]`)
+/// at the index of the segment's first key in `out` (as long as `keys`), for
+/// [`Frames::with_controls`]; frames of two keys have none. `None` if a frame's keys lie
+/// outside `keys` or `out` is shorter.
+pub fn fill_controls(
+    frames: &[Frame],
+    keys: &[AffineKey],
+    out: &mut [[AffineKey; 2]],
+) -> Option<()> {
+    for f in frames {
+        let k = f.first_key as usize;
+        let end = k.checked_add(f.keys as usize)?;
+        let run = keys.get(k..end)?;
+        let slots = out.get_mut(k..end)?;
+        if run.len() <= 2 {
+            continue;
+        }
+        for (s, slot) in slots.iter_mut().enumerate().take(run.len() - 1) {
+            let [_, c1, c2, _] = controls(run, s)?;
+            *slot = [AffineKey::from_array(c1), AffineKey::from_array(c2)];
+        }
+    }
+    Some(())
 }
 
 /// The Bézier control points of segment `s` of the spline through `keys`, as [`spline::controls`]
@@ -402,16 +446,39 @@ impl Frame {
     /// [`carry`](Self::carry), with the ray's own bound (rounded up, at most the pad): how far
     /// from a hit triangle's rest pose the carried ray can pass.
     pub fn carry_within(&self, keys: &[AffineKey], ray: &Ray) -> Option<(Ray, f32)> {
-        self.carry_bounded(keys, ray).and_then(|(local, bound)| {
-            (bound <= f64::from(self.pad)).then(|| (local, up(bound).min(self.pad)))
-        })
+        self.carry_within_with(keys, None, ray)
+    }
+
+    /// [`carry_within`](Self::carry_within), with the segments' inner control points from
+    /// `inner` when it has them.
+    #[inline]
+    fn carry_within_with(
+        &self,
+        keys: &[AffineKey],
+        inner: Option<&[[AffineKey; 2]]>,
+        ray: &Ray,
+    ) -> Option<(Ray, f32)> {
+        self.carry_bounded_with(keys, inner, ray)
+            .and_then(|(local, bound)| {
+                (bound <= f64::from(self.pad)).then(|| (local, up(bound).min(self.pad)))
+            })
     }
 
     /// `ray` carried into the rest pose at its time through `keys`, and a bound on how far,
     /// at the parameter of any hit the ray has on this object, the carried ray's point lies
     /// from the hit triangle's rest pose; `None` for a map that cannot be inverted safely.
     pub fn carry_bounded(&self, keys: &[AffineKey], ray: &Ray) -> Option<(Ray, f64)> {
-        let a = affine_at(keys, ray.time)?;
+        self.carry_bounded_with(keys, None, ray)
+    }
+
+    #[inline]
+    fn carry_bounded_with(
+        &self,
+        keys: &[AffineKey],
+        inner: Option<&[[AffineKey; 2]]>,
+        ray: &Ray,
+    ) -> Option<(Ray, f64)> {
+        let a = affine_at_with(keys, inner, ray.time)?;
         let inv = a.linear.inverse();
         let (n, n_inv) = (norm(&a.linear), norm(&inv));
         if !(n * n_inv <= MAX_CONDITION) {
@@ -447,6 +514,7 @@ impl Frame {
 pub struct Frames<'a> {
     frames: &'a [Frame],
     keys: &'a [AffineKey],
+    inner: &'a [[AffineKey; 2]],
     rest: &'a [Triangle],
     members: &'a [u32],
     grids: crate::grid::GridParts<'a>,
@@ -466,11 +534,19 @@ impl<'a> Frames<'a> {
         Self {
             frames,
             keys,
+            inner: &[],
             rest,
             members,
             grids,
             top: None,
         }
+    }
+
+    /// The same frames carrying rays with their segments' inner control points taken from
+    /// `inner` ([`fill_controls`], as long as the keys), not computed for each ray: the same
+    /// maps, bit for bit. A slice of another length is not read.
+    pub fn with_controls(self, inner: &'a [[AffineKey; 2]]) -> Self {
+        Self { inner, ..self }
     }
 
     /// The same frames met through `top`, a grid over their boxes ([`FrameBoxes`]): a ray then
@@ -556,7 +632,7 @@ impl<'a> Frames<'a> {
         let Some((keys, rest, members)) = self.parts_of(frame) else {
             return best;
         };
-        match frame.carry_within(keys, ray) {
+        match frame.carry_within_with(keys, self.inner_of(frame), ray) {
             Some((local, bound)) => {
                 let mut mapped = Mapped::new(prims, frame, members, ray, Some((rest, bound)));
                 self.grids
@@ -589,13 +665,22 @@ impl<'a> Frames<'a> {
         let Some((keys, rest, members)) = self.parts_of(frame) else {
             return false;
         };
-        match frame.carry_within(keys, ray) {
+        match frame.carry_within_with(keys, self.inner_of(frame), ray) {
             Some((local, bound)) => {
                 let mut mapped = Mapped::new(prims, frame, members, ray, Some((rest, bound)));
                 self.grids.grid(j as usize).any_with(&mut mapped, &local)
             }
             None => crate::brute::any_with(&mut Mapped::new(prims, frame, members, ray, None), ray),
         }
+    }
+
+    /// The inner control points of `frame`'s segments, when they were given.
+    #[inline]
+    fn inner_of(&self, frame: &Frame) -> Option<&'a [[AffineKey; 2]]> {
+        let k = frame.first_key as usize;
+        (self.inner.len() == self.keys.len())
+            .then(|| self.inner.get(k..k.checked_add(frame.keys as usize)?))
+            .flatten()
     }
 
     /// The keys, rest triangles and (when listed) MB triangles of `frame`.
