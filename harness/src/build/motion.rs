@@ -178,26 +178,23 @@ impl MotionParts {
         smooth: bool,
     ) -> Result<()> {
         let first_key = u32::try_from(self.keys.len()).map_err(too_many)?;
-        let n = keys.len();
-        if n < 2 || normals.len() != n {
+        if normals.len() != keys.len() {
             return Err(Error::Render(format!(
-                "a moving triangle needs 2 or more keys, has {n}"
+                "a moving triangle needs a normal per key, has {} for {}",
+                normals.len(),
+                keys.len()
             )));
         }
-        let first_normal = self.push_normals(normals, smooth)?;
-        self.keys.extend_from_slice(keys);
-        let (first_span, bound) = self.push_spans(keys, per)?;
-        self.triangles.push(MotionTriangle {
-            first_key,
-            keys: n as u32,
-            rest: STORED,
-            first_normal,
-            first_span,
-            spans: per,
-            bound,
+        let first_normal = u32::try_from(self.normals.len()).map_err(too_many)?;
+        self.push_bounded(
+            keys,
+            per,
+            (first_key, STORED, first_normal),
             material,
             smooth,
-        });
+        )?;
+        self.push_normals(normals, smooth)?;
+        self.keys.extend_from_slice(keys);
         Ok(())
     }
 
@@ -212,20 +209,38 @@ impl MotionParts {
         smooth: bool,
     ) -> Result<()> {
         let first_key = u32::try_from(self.corners.len()).map_err(too_many)?;
+        self.push_bounded(keys, per, (first_key, INDEXED, 0), material, smooth)?;
+        self.corners.push(corners);
+        self.indexed_keys = self.indexed_keys.saturating_add(keys.len());
+        Ok(())
+    }
+
+    /// Appends the MB triangle of `keys` (at least two) with the given first key, rest and first
+    /// normal, `per` spans per segment and the sphere that holds it at every time.
+    fn push_bounded(
+        &mut self,
+        keys: &[Triangle],
+        per: u32,
+        (first_key, rest, first_normal): (u32, u32, u32),
+        material: u32,
+        smooth: bool,
+    ) -> Result<()> {
         let n = keys.len();
         if n < 2 {
             return Err(Error::Render(format!(
                 "a moving triangle needs 2 or more keys, has {n}"
             )));
         }
-        let (first_span, bound) = self.push_spans(keys, per)?;
-        self.corners.push(corners);
-        self.indexed_keys = self.indexed_keys.saturating_add(n);
+        let first_span = u32::try_from(self.spans.len()).map_err(too_many)?;
+        self.spans
+            .resize(self.spans.len() + (n - 1) * per as usize, Span::ZERO);
+        let bound = bound_motion(keys, per, &mut self.spans[first_span as usize..])
+            .ok_or_else(|| Error::Render("cannot bound a moving triangle".to_string()))?;
         self.triangles.push(MotionTriangle {
             first_key,
             keys: n as u32,
-            rest: INDEXED,
-            first_normal: 0,
+            rest,
+            first_normal,
             first_span,
             spans: per,
             bound,
@@ -233,20 +248,6 @@ impl MotionParts {
             smooth,
         });
         Ok(())
-    }
-
-    /// Appends `per` spans per segment of `keys` and gives their first index and the sphere
-    /// that holds the triangle at every time.
-    fn push_spans(&mut self, keys: &[Triangle], per: u32) -> Result<(u32, Sphere)> {
-        let first_span = u32::try_from(self.spans.len()).map_err(too_many)?;
-        let n = keys.len();
-        self.spans.resize(
-            self.spans.len() + n.saturating_sub(1) * per as usize,
-            Span::ZERO,
-        );
-        let bound = bound_motion(keys, per, &mut self.spans[first_span as usize..])
-            .ok_or_else(|| Error::Render("cannot bound a moving triangle".to_string()))?;
-        Ok((first_span, bound))
     }
 
     /// The index of `normals`, appended when `smooth`.
