@@ -46,6 +46,17 @@ fn mesh() -> impl Strategy<Value = Mesh> {
     })
 }
 
+impl Mesh {
+    /// Face `f`'s triangle at each key.
+    fn face_keys(&self, f: [usize; 3]) -> Vec<Triangle> {
+        (0..self.keys)
+            .map(|k| Triangle {
+                v: f.map(|v| self.positions[v][k]),
+            })
+            .collect()
+    }
+}
+
 /// Owned slices of one way of storing a [`Mesh`].
 #[derive(Default)]
 struct Store {
@@ -86,11 +97,7 @@ impl Store {
     fn stored(mesh: &Mesh) -> Self {
         let mut s = Store::default();
         for &(f, smooth) in &mesh.faces {
-            let keys: Vec<Triangle> = (0..mesh.keys)
-                .map(|k| Triangle {
-                    v: f.map(|v| mesh.positions[v][k]),
-                })
-                .collect();
+            let keys = mesh.face_keys(f);
             let (first_span, spans, bound) = s.bound(&keys);
             s.triangles.push(MotionTriangle {
                 first_key: s.keys.len() as u32,
@@ -119,11 +126,7 @@ impl Store {
             s.vertex_normals.extend(&mesh.normals[v]);
         }
         for &(f, smooth) in &mesh.faces {
-            let keys: Vec<Triangle> = (0..mesh.keys)
-                .map(|k| Triangle {
-                    v: f.map(|v| mesh.positions[v][k]),
-                })
-                .collect();
+            let keys = mesh.face_keys(f);
             let (first_span, spans, bound) = s.bound(&keys);
             s.triangles.push(MotionTriangle {
                 first_key: s.corners.len() as u32,
