@@ -8,7 +8,8 @@
 //! `cargo bench -p fuji-harness --bench accel`; results and ratios in `docs/performance.md`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use fuji_harness::accel::BuiltGrid;
+use fuji_harness::memory::Budget;
+use fuji_harness::ordered::BuiltOrdered;
 use fuji_harness::study::{bounds, camera_rays, chords, model};
 use fuji_kernel::Vec3;
 use fuji_kernel::brute;
@@ -59,8 +60,13 @@ fn bvh_any(bvh: &CwBvh, tris: &[Triangle], r: &Ray) -> bool {
 fn throughput(c: &mut Criterion) {
     let tris = model("stanford-bunny.obj").expect("the bunny loads");
     let b = bounds(&tris);
-    let grid = BuiltGrid::build(&tris, &GridParams::DEFAULT).expect("grid");
-    let g = grid.grid();
+    // The grid the harness traces: over a copy of the triangles in the walk's order.
+    let build = |tris: &[Triangle]| {
+        BuiltOrdered::build_within(tris, &GridParams::DEFAULT, "the grid", Budget::from_env())
+            .expect("grid")
+    };
+    let grid = build(&tris);
+    let g = grid.accel();
     let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
         &to_obvhs(&tris),
         obvhs::BvhBuildParams::medium_build(),
@@ -122,12 +128,10 @@ fn throughput(c: &mut Criterion) {
         .build()
         .expect("a thread pool");
     group.bench_function("grid", |bench| {
-        bench.iter(|| {
-            one.install(|| BuiltGrid::build(black_box(&tris), &GridParams::DEFAULT).expect("grid"))
-        })
+        bench.iter(|| one.install(|| build(black_box(&tris))))
     });
     group.bench_function("grid-all-threads", |bench| {
-        bench.iter(|| BuiltGrid::build(black_box(&tris), &GridParams::DEFAULT).expect("grid"))
+        bench.iter(|| build(black_box(&tris)))
     });
     let otris = to_obvhs(&tris);
     group.bench_function("obvhs-cwbvh", |bench| {

@@ -5,6 +5,7 @@ use crate::build::Built;
 use crate::busy;
 use crate::error::{Error, Result};
 use crate::memory::{self, Budget};
+use crate::ordered::BuiltOrdered;
 use crate::photons::BuiltPhotons;
 use fuji_kernel::accel::{Accel, Framed, Rest};
 use fuji_kernel::grid::MAX_SLABS;
@@ -573,8 +574,8 @@ pub const TOP_DENSITY: f32 = 16.0;
 /// when nothing moves); `None` means brute force.
 #[derive(Clone, Debug, Default)]
 pub struct Accels {
-    /// The grid over the static triangles.
-    pub static_grid: Option<BuiltGrid>,
+    /// The grid over the static triangles, built over a copy of them in the walk's order.
+    pub static_grid: Option<BuiltOrdered>,
     /// The grid over the MB triangles (those outside the frames, when there are frames).
     pub motion_grid: Option<BuiltGrid>,
     /// The moving objects walked in their rest pose.
@@ -611,7 +612,7 @@ impl Accels {
                 ..built.grid
             };
             let static_grid = busy::step(show, &what, || {
-                BuiltGrid::build_within(built.triangles.as_slice(), &params, "the grid", budget)
+                BuiltOrdered::build_within(built.triangles.as_slice(), &params, "the grid", budget)
             })?;
             let budget = budget.with(static_grid.bytes_held());
             accels.static_grid = Some(static_grid);
@@ -713,7 +714,9 @@ impl Accels {
             ),
         };
         (
-            self.static_grid.as_ref().map_or(0.0, grid_ms),
+            self.static_grid
+                .as_ref()
+                .map_or(0.0, BuiltOrdered::build_ms),
             moving,
             self.photons.trace_ms + self.photons.build_ms + self.photons.irradiance_ms,
         )
@@ -745,7 +748,11 @@ impl Accels {
             }),
             None => of(&self.motion_grid),
         };
-        built.scene_with(of(&self.static_grid), moving)
+        let fixed = self
+            .static_grid
+            .as_ref()
+            .map_or(Accel::Brute, BuiltOrdered::accel);
+        built.scene_with(fixed, moving)
     }
 
     /// The kernel's scene of `built` traced with these accelerators and lit also by the photon

@@ -43,6 +43,7 @@ pub mod knobs;
 pub mod memory;
 pub mod merge;
 pub mod mesh;
+pub mod ordered;
 pub mod outputs;
 pub mod pareto;
 pub mod part;

@@ -9,11 +9,13 @@
 //! the hit's parameter and the barycentrics of its second and third vertices, NaN for a miss);
 //! with `--any`, `hit` (`uint8`, 1 when anything is hit) alone.
 
-use crate::accel::BuiltGrid;
 use crate::error::{Error, Result};
+use crate::memory::Budget;
+use crate::ordered::BuiltOrdered;
 use crate::{build, mesh};
 use fuji_kernel::Vec3;
-use fuji_kernel::grid::{Grid, GridParams};
+use fuji_kernel::accel::Accel;
+use fuji_kernel::grid::GridParams;
 use fuji_kernel::ray::Ray;
 use fuji_kernel::triangle::{Hit, Triangle};
 use npyz::WriterBuilder;
@@ -211,10 +213,10 @@ impl Answers {
     }
 }
 
-/// Traces `rays` through `grid` over `triangles` on `threads` threads: closest hits, or with
+/// Traces `rays` through `accel` over `triangles` on `threads` threads: closest hits, or with
 /// `any` whether anything is hit. Untraceable rays miss.
 pub fn trace(
-    grid: &Grid,
+    accel: &Accel,
     triangles: &[Triangle],
     rays: &[Ray],
     any: bool,
@@ -231,7 +233,7 @@ pub fn trace(
                 .zip(rays.par_chunks(CHUNK))
                 .for_each(|(o, r)| {
                     for (o, r) in o.iter_mut().zip(r) {
-                        *o = traceable(r) && grid.any_hit(triangles, r);
+                        *o = traceable(r) && accel.any_hit(triangles, r);
                     }
                 });
             Answers::Any(out)
@@ -242,7 +244,7 @@ pub fn trace(
                 .for_each(|(o, r)| {
                     for (o, r) in o.iter_mut().zip(r) {
                         *o = if traceable(r) {
-                            grid.closest_hit(triangles, r)
+                            accel.closest_hit(triangles, r)
                         } else {
                             None
                         };
@@ -302,10 +304,10 @@ pub fn run(
         reach,
         ..GridParams::DEFAULT
     };
-    let grid = BuiltGrid::build(&triangles, &params)?;
+    let grid = BuiltOrdered::build_within(&triangles, &params, "the grid", Budget::from_env())?;
     let build_ms = start.elapsed().as_secs_f64() * 1e3;
     let start = Instant::now();
-    let answers = trace(&grid.grid(), &triangles, &set.rays, any, threads)?;
+    let answers = trace(&grid.accel(), &triangles, &set.rays, any, threads)?;
     let trace_s = start.elapsed().as_secs_f64();
     if let Some(out) = out {
         let bytes = answers.to_npz().map_err(|e| Error::Write {

@@ -1,6 +1,7 @@
 //! The `--stats` report: what a render did and how long each phase took, as JSON.
 
 use crate::accel::{Accels, BuiltGrid, GridStats};
+use crate::ordered::BuiltOrdered;
 use fuji_kernel::motion::{Motion, MotionStats};
 use fuji_kernel::photon_tracing::PhotonStats;
 use fuji_kernel::stats::RayStats;
@@ -248,6 +249,8 @@ pub struct Memory {
     pub motion: usize,
     /// The grid over the static triangles.
     pub grid: usize,
+    /// The copy of the static triangles in the grid's order, and their indices in the scene.
+    pub ordered_triangles: usize,
     /// The grid over the MB triangles (0 without motion).
     pub motion_grid: usize,
     /// The grids of moving objects' rest poses and what carries rays into them (0 without).
@@ -277,7 +280,11 @@ impl Memory {
                 + std::mem::size_of_val(m.corners.as_slice())
                 + std::mem::size_of_val(m.vertices.as_slice())
                 + std::mem::size_of_val(m.vertex_normals.as_slice()),
-            grid: grid(&accels.static_grid),
+            grid: accels.static_grid.as_ref().map_or(0, |g| g.grid.bytes()),
+            ordered_triangles: accels
+                .static_grid
+                .as_ref()
+                .map_or(0, BuiltOrdered::copy_bytes),
             motion_grid: grid(&accels.motion_grid),
             rest_pose_grids: grid(&accels.rest_pose_grids)
                 + grid(&accels.frame_grid)

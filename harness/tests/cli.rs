@@ -1041,8 +1041,9 @@ fn the_triangle_limit_is_checked_before_primitives_are_generated() {
 
 /// The build's byte limit (made small for the test) refuses, before allocating them, static
 /// primitives at their shape, moving triangles at their keys (the check that stopped a fuzzed
-/// scene whose 1.3 M-triangle icosphere moved along three keys past 2 GB), and a grid that does
-/// not fit beside the scene; within the limit the same scene renders.
+/// scene whose 1.3 M-triangle icosphere moved along three keys past 2 GB), and the grid's copy
+/// of the triangles or the grid itself when it does not fit beside the scene; within the limit
+/// the same scene renders.
 #[test]
 fn the_build_limit_is_checked_before_geometry_and_grids_are_allocated() {
     let run = |body: &str, limit: &str| {
@@ -1068,6 +1069,12 @@ fn the_build_limit_is_checked_before_geometry_and_grids_are_allocated() {
     );
     assert!(err.contains("FUJI_MAX_BUILD_BYTES"), "{err}");
     let (code, err) = run(&sphere, "7000000");
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("the grid's copy of the triangles would need"),
+        "{err}"
+    );
+    let (code, err) = run(&sphere, "10500000");
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("the grid's counting pass would need"), "{err}");
     let (code, err) = run(&sphere, "100000000");

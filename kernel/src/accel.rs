@@ -4,7 +4,7 @@
 //! return exactly what [`brute`] returns.
 
 use crate::brute;
-use crate::grid::{Grid, TimeSlabs};
+use crate::grid::{Grid, OrderedGrid, TimeSlabs};
 use crate::motion::Frames;
 use crate::primitives::{Intersector, Triangles};
 use crate::ray::Ray;
@@ -19,6 +19,10 @@ pub enum Accel<'a> {
     Brute,
     /// Walk the Fuji grid built over the same triangles.
     Grid(Grid<'a>),
+    /// Walk the Fuji grid built over a copy of the triangles in the order a walk meets them
+    /// ([`crate::grid::order`]). It serves [`Accel::closest_hit`] and [`Accel::any_hit`] of the
+    /// triangles it copies; other primitives are tested one by one.
+    Ordered(OrderedGrid<'a>),
     /// Walk the grid of the ray's slab of time, each built over the same moving triangles seen
     /// through its slab.
     Slabs(TimeSlabs<'a>),
@@ -65,6 +69,7 @@ impl<'a> Accel<'a> {
         match self {
             Accel::Brute => Walk::Brute,
             Accel::Grid(grid) => Walk::Grid(*grid),
+            Accel::Ordered(_) => Walk::Brute,
             Accel::Slabs(slabs) => slabs.at(time).map_or(Walk::Brute, Walk::Grid),
             Accel::Framed(_) if !Self::framed::<I>() => Walk::Brute,
             Accel::Framed(framed) => match framed.rest {
@@ -91,14 +96,21 @@ impl<'a> Accel<'a> {
         }
     }
 
-    /// The closest hit of `ray` among `triangles`.
+    /// The closest hit of `ray` among `triangles`. An ordered grid answers from its own copy of them.
     pub fn closest_hit(&self, triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
-        self.closest_with(&mut Triangles(triangles), ray, None)
+        match self {
+            Accel::Ordered(ordered) => ordered.closest_hit(ray),
+            _ => self.closest_with(&mut Triangles(triangles), ray, None),
+        }
     }
 
-    /// Whether `ray` hits anything among `triangles`.
+    /// Whether `ray` hits anything among `triangles`. An ordered grid answers from its own copy
+    /// of them.
     pub fn any_hit(&self, triangles: &[Triangle], ray: &Ray) -> bool {
-        self.any_with(&mut Triangles(triangles), ray)
+        match self {
+            Accel::Ordered(ordered) => ordered.any_hit(ray),
+            _ => self.any_with(&mut Triangles(triangles), ray),
+        }
     }
 
     /// The closest hit of `ray` among the primitives behind `prims` (those the accelerator was

@@ -11,7 +11,7 @@ use crate::light::{DiscSampling, Light};
 use crate::material::Material;
 use crate::motion::{Motion, MotionStats, Stages};
 use crate::photon::PhotonMaps;
-use crate::primitives::{MotionQuery, Triangles};
+use crate::primitives::MotionQuery;
 use crate::ray::Ray;
 use crate::triangle::{Hit, Triangle};
 use glam::Vec3;
@@ -595,7 +595,7 @@ impl<'a> Scene<'a> {
     /// Whether `ray` hits anything, static or moving; `stats` counts the MB triangle tests.
     #[inline]
     pub fn occluded(&self, ray: &Ray, stats: &mut MotionStats) -> bool {
-        if self.accel.any_with(&mut Triangles(self.triangles), ray) {
+        if self.accel.any_hit(self.triangles, ray) {
             return true;
         }
         !self.motion.is_empty()

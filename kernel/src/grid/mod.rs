@@ -15,6 +15,8 @@
 //! - [`reach`]: how far a walk may jump from an empty cell, per octant of directions.
 //! - [`slabs`]: one grid per slab of the frame's time, for moving geometry that travels far.
 //! - [`parts`]: several grids laid out one after another in one set of storage.
+//! - [`order`]: a copy of the triangles in the order a walk meets them, answering in the
+//!   scene's indices.
 //!
 //! ## Exactness
 //! Cells are filled by the exact triangle–box test ([`overlap`](crate::overlap)) against cells
@@ -33,6 +35,7 @@
 
 pub mod build;
 pub mod level;
+pub mod order;
 pub mod parts;
 pub mod reach;
 pub mod slabs;
@@ -40,6 +43,7 @@ pub mod traverse;
 
 pub use build::{GridError, GridPlan, GridSizes, GridStorage};
 pub use level::GridLevel;
+pub use order::OrderedGrid;
 pub use parts::GridParts;
 pub use slabs::{MAX_SLABS, TimeSlabs};
 
