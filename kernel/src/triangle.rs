@@ -163,6 +163,12 @@ impl ShearedRay {
     /// The intersection of the prepared ray with `tri`, tagged with `index`.
     #[inline(always)]
     pub fn intersect(&self, tri: &Triangle, index: u32) -> Option<Hit> {
+        // A culling ray misses a triangle it would meet from behind whatever the rest says, and
+        // this is the cheaper half of the test (every other outcome is a miss too, so the order
+        // of the two changes no answer); shadow rays leaving a surface meet mostly such sides.
+        if self.cull_back && !(tri.normal().dot(self.dir) < 0.0) {
+            return None;
+        }
         // Vertices relative to the origin, their axes permuted to (kx, ky, kz).
         let a = self.axes.permute(tri.v[0] - self.origin);
         let b = self.axes.permute(tri.v[1] - self.origin);

@@ -91,6 +91,23 @@ proptest! {
         prop_assert_eq!(a, by_hand);
     }
 
+    /// A culling ray finds exactly the front-side hits of the same ray without culling (the
+    /// test rejects a back side before it runs the edge functions), for rays aimed at a point
+    /// of the triangle, its vertices and edges included, and at random.
+    #[test]
+    fn culling_keeps_exactly_the_front_hits(tri in triangle(), o in v3(), w in (0.0f32..1.0, 0.0f32..1.0), aim in 0u8..4, tmax in prop_oneof![Just(f32::INFINITY), 0.0f32..2.0]) {
+        let (a, b) = w;
+        let target = match aim {
+            0 => tri.v[usize::from(a < 0.5) + usize::from(b < 0.5)],
+            1 => tri.v[0].lerp(tri.v[1], a),
+            2 => tri.point([a * (1.0 - b), (1.0 - a) * (1.0 - b), b]),
+            _ => o + Vec3::new(a, b, 1.0 - a),
+        };
+        let ray = Ray::new(o, target - o).with_interval(0.0, tmax);
+        let front = intersect(&ray, &tri, 3).filter(|h| h.facing == Facing::Front);
+        prop_assert_eq!(intersect(&ray.culling(true), &tri, 3), front);
+    }
+
     /// Non-finite input never produces a hit.
     #[test]
     fn non_finite_input_misses(tri in triangle(), ray in ray(), which in 0usize..4) {
