@@ -58,10 +58,10 @@ pub fn incoming(
     let stream = sampler.stream();
     let key =
         (stream.bits(PixelSampler::bounce_dim(at.depth, BOUNCE_GATHER_DIRECTION)) >> 32) as u32;
-    let pattern = Cmj::new(n);
+    let pattern = Cmj::new(n).scrambled(key);
     let mut sum = Vec3::ZERO;
     for j in 0..n {
-        let [u, v] = pattern.point(j, key);
+        let [u, v] = pattern.point(j);
         let dir = cosine_around(at.ns, u, v);
         if !(dir.dot(at.ng) > 0.0) {
             continue;

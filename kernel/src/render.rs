@@ -7,7 +7,7 @@
 use crate::integrator::Integrator;
 use crate::raster::RasterError;
 use crate::ray::Ray;
-use crate::sampler::{Cmj, DIM_LENS, DIM_PIXEL, DIM_TIME, PixelSampler};
+use crate::sampler::{Cmj, DIM_LENS, DIM_PIXEL, DIM_TIME, PixelSampler, ScrambledCmj};
 use crate::scene::Scene;
 use crate::shade::{radiance, radiance_from};
 use crate::stats::RayStats;
@@ -96,8 +96,7 @@ struct CameraSamples {
     pixel: u32,
     lens: u32,
     time: u32,
-    subpixel: Cmj,
-    subpixel_key: u32,
+    subpixel: ScrambledCmj,
 }
 
 impl CameraSamples {
@@ -112,15 +111,14 @@ impl CameraSamples {
             pixel,
             lens,
             time,
-            subpixel: Cmj::new(settings.spp),
-            subpixel_key,
+            subpixel: Cmj::new(settings.spp).scrambled(subpixel_key),
         }
     }
 
     /// [`camera_sample`] `s` of this pixel.
     fn sample(&self, scene: &Scene, s: u32) -> (Ray, PixelSampler) {
         let (l, t) = (self.lens, self.time);
-        let offset = self.subpixel.point(s / (l * t), self.subpixel_key);
+        let offset = self.subpixel.point(s / (l * t));
         self.sample_at(scene, s, offset)
     }
 

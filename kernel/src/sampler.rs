@@ -125,42 +125,84 @@ pub const KEY_SPACES: [KeySpace; 3] = [
 
 /// Kensler's hashed permutation of `[0, len)`: `permute(i, len, key)` for `i` in `[0, len)` visits
 /// every element of `[0, len)` once. Returns 0 for `len == 0`.
-pub const fn permute(mut i: u32, len: u32, key: u32) -> u32 {
-    if len <= 1 {
-        return 0;
-    }
-    let mut w = len - 1;
-    w |= w >> 1;
-    w |= w >> 2;
-    w |= w >> 4;
-    w |= w >> 8;
-    w |= w >> 16;
-    // Cycle-walking over the power-of-two domain `[0, w]`, on which each round is a bijection;
-    // it ends because the walk started inside `[0, len)`.
-    loop {
-        i ^= key;
-        i = i.wrapping_mul(0xE170_893D);
-        i ^= key >> 16;
-        i ^= (i & w) >> 4;
-        i ^= key >> 8;
-        i = i.wrapping_mul(0x0929_EB3F);
-        i ^= key >> 23;
-        i ^= (i & w) >> 1;
-        i = i.wrapping_mul(1 | key >> 27);
-        i = i.wrapping_mul(0x6935_FA69);
-        i ^= (i & w) >> 11;
-        i = i.wrapping_mul(0x74DC_B303);
-        i ^= (i & w) >> 2;
-        i = i.wrapping_mul(0x9E50_1CC3);
-        i ^= (i & w) >> 2;
-        i = i.wrapping_mul(0xC860_A3DF);
-        i &= w;
-        i ^= i >> 5;
-        if i < len {
-            break;
+pub const fn permute(i: u32, len: u32, key: u32) -> u32 {
+    Permutation::new(len, key).of(i)
+}
+
+/// [`permute`] of one length under one key, with what does not depend on the index (the
+/// walk's mask, the key's remainder) worked out once.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Permutation {
+    len: u32,
+    key: u32,
+    w: u32,
+    /// `key % len`: the final rotation `(i + key) % len` of an `i < len` is `i + key % len`,
+    /// less `len` once it reaches `len`.
+    offset: u32,
+}
+
+impl Permutation {
+    /// The permutation of `[0, len)` under `key`.
+    pub const fn new(len: u32, key: u32) -> Self {
+        let mut w = len.saturating_sub(1);
+        w |= w >> 1;
+        w |= w >> 2;
+        w |= w >> 4;
+        w |= w >> 8;
+        w |= w >> 16;
+        let offset = if len > 1 { key % len } else { 0 };
+        Self {
+            len,
+            key,
+            w,
+            offset,
         }
     }
-    ((i as u64 + key as u64) % len as u64) as u32
+
+    /// Where the permutation takes `i` ([`permute`]`(i, len, key)`).
+    #[inline]
+    pub const fn of(&self, mut i: u32) -> u32 {
+        let Self {
+            len,
+            key,
+            w,
+            offset,
+        } = *self;
+        if len <= 1 {
+            return 0;
+        }
+        // Cycle-walking over the power-of-two domain `[0, w]`, on which each round is a
+        // bijection; it ends because the walk started inside `[0, len)`.
+        loop {
+            i ^= key;
+            i = i.wrapping_mul(0xE170_893D);
+            i ^= key >> 16;
+            i ^= (i & w) >> 4;
+            i ^= key >> 8;
+            i = i.wrapping_mul(0x0929_EB3F);
+            i ^= key >> 23;
+            i ^= (i & w) >> 1;
+            i = i.wrapping_mul(1 | key >> 27);
+            i = i.wrapping_mul(0x6935_FA69);
+            i ^= (i & w) >> 11;
+            i = i.wrapping_mul(0x74DC_B303);
+            i ^= (i & w) >> 2;
+            i = i.wrapping_mul(0x9E50_1CC3);
+            i ^= (i & w) >> 2;
+            i = i.wrapping_mul(0xC860_A3DF);
+            i &= w;
+            i ^= i >> 5;
+            if i < len {
+                break;
+            }
+        }
+        let j = i.wrapping_add(offset);
+        if j >= len || j < i {
+            j.wrapping_sub(len)
+        } else {
+            j
+        }
+    }
 }
 
 /// Kensler's hashed jitter in `[0, 1)` for index `i` under `key`.
@@ -218,13 +260,47 @@ impl Cmj {
     /// Point `s` of the pattern scrambled by `key`, in `[0, 1)^2`. Indices past the count wrap
     /// around.
     pub fn point(&self, s: u32, key: u32) -> [f32; 2] {
+        self.scrambled(key).point(s)
+    }
+
+    /// The pattern scrambled by `key`, its permutations set up once for all its points.
+    pub const fn scrambled(&self, key: u32) -> ScrambledCmj {
         let Self { count, m, n } = *self;
-        let s = s % count;
-        let s = permute(s, count, key.wrapping_mul(0x5163_3E2D));
-        let sx = permute(s % m, m, key.wrapping_mul(0x68BC_21EB));
-        let sy = permute(s / m, n, key.wrapping_mul(0x02E5_BE93));
-        let jx = jitter(s, key.wrapping_mul(0x967A_889B));
-        let jy = jitter(s, key.wrapping_mul(0x368C_C8B7));
+        ScrambledCmj {
+            count,
+            m,
+            n,
+            order: Permutation::new(count, key.wrapping_mul(0x5163_3E2D)),
+            column: Permutation::new(m, key.wrapping_mul(0x68BC_21EB)),
+            row: Permutation::new(n, key.wrapping_mul(0x02E5_BE93)),
+            jitter_x: key.wrapping_mul(0x967A_889B),
+            jitter_y: key.wrapping_mul(0x368C_C8B7),
+        }
+    }
+}
+
+/// A [`Cmj`] pattern under one scramble ([`Cmj::scrambled`]): a pixel's subpixel positions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ScrambledCmj {
+    count: u32,
+    m: u32,
+    n: u32,
+    order: Permutation,
+    column: Permutation,
+    row: Permutation,
+    jitter_x: u32,
+    jitter_y: u32,
+}
+
+impl ScrambledCmj {
+    /// Point `s`, in `[0, 1)^2` ([`Cmj::point`] under this scramble's key).
+    pub fn point(&self, s: u32) -> [f32; 2] {
+        let Self { count, m, n, .. } = *self;
+        let s = self.order.of(s % count);
+        let sx = self.column.of(s % m);
+        let sy = self.row.of(s / m);
+        let jx = jitter(s, self.jitter_x);
+        let jy = jitter(s, self.jitter_y);
         let x = (sx as f32 + (sy as f32 + jx) / n as f32) / m as f32;
         let y = (s as f32 + jy) / count as f32;
         [
@@ -349,6 +425,62 @@ impl PixelSampler {
 mod tests {
     extern crate std;
     use super::*;
+
+    /// Kensler's permutation as it is written in his paper, the final rotation a remainder of
+    /// the 64-bit sum.
+    fn permute_by_remainder(mut i: u32, len: u32, key: u32) -> u32 {
+        if len <= 1 {
+            return 0;
+        }
+        let w = u32::MAX >> (len - 1).leading_zeros();
+        loop {
+            i ^= key;
+            i = i.wrapping_mul(0xE170_893D);
+            i ^= key >> 16;
+            i ^= (i & w) >> 4;
+            i ^= key >> 8;
+            i = i.wrapping_mul(0x0929_EB3F);
+            i ^= key >> 23;
+            i ^= (i & w) >> 1;
+            i = i.wrapping_mul(1 | key >> 27);
+            i = i.wrapping_mul(0x6935_FA69);
+            i ^= (i & w) >> 11;
+            i = i.wrapping_mul(0x74DC_B303);
+            i ^= (i & w) >> 2;
+            i = i.wrapping_mul(0x9E50_1CC3);
+            i ^= (i & w) >> 2;
+            i = i.wrapping_mul(0xC860_A3DF);
+            i &= w;
+            i ^= i >> 5;
+            if i < len {
+                break;
+            }
+        }
+        ((u64::from(i) + u64::from(key)) % u64::from(len)) as u32
+    }
+
+    /// The rotation by the key's remainder worked out once is the remainder of the sum, for
+    /// lengths from 0 to `u32::MAX` (where the sum passes 32 bits) and keys of every size.
+    #[test]
+    fn prepared_permutations_are_kenslers() {
+        let lens = [0, 1, 2, 3, 5, 16, 17, 1000, 1 << 31, u32::MAX - 1, u32::MAX];
+        for (k, &len) in lens.iter().enumerate() {
+            for j in 0..200u32 {
+                let key = j.wrapping_mul(0x9E37_79B9) ^ (k as u32).wrapping_mul(0x85EB_CA6B);
+                let key = if j % 7 == 0 { u32::MAX - j } else { key };
+                let i = if len > 0 {
+                    (j.wrapping_mul(0x2545_F491)) % len
+                } else {
+                    0
+                };
+                assert_eq!(
+                    permute(i, len, key),
+                    permute_by_remainder(i, len, key),
+                    "{i} {len} {key}"
+                );
+            }
+        }
+    }
 
     /// Space and time are sampled jointly: per pixel, the times of its samples fill the strata
     /// of the shutter one each, like its subpixel and lens samples fill theirs; across pixels,

@@ -277,8 +277,9 @@ pub fn sample_positions(
         for x in tile.x..tile.x + tile.width {
             let pixel = y.wrapping_mul(s.width).wrapping_add(x);
             let key = PixelSampler::new(s.seed, pixel, 0, 1).pattern_key(DIM_PIXEL);
+            let pattern = pattern.scrambled(key);
             for i in 0..s.spp {
-                let [jx, jy] = pattern.point(i, key);
+                let [jx, jy] = pattern.point(i);
                 if let Some(slot) = samples.get_mut(k) {
                     *slot = [
                         snap(f64::from(x as f32 + jx)),
