@@ -53,6 +53,9 @@ pub trait Intersector {
     /// Whether these primitives may be walked in rest poses ([`Frames`](crate::motion::Frames)):
     /// moving triangles. A framed accelerator tests every primitive of any other kind.
     const FRAMED: bool = false;
+    /// Whether testing a primitive again costs less than remembering which were tested: an
+    /// any-hit walk then tests each in every cell that lists it.
+    const RETESTS_CHEAP: bool = false;
     /// The hit of the prepared ray with primitive `i`.
     fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit>;
     /// [`Intersector::intersect`] of a primitive already known to pass near the ray at its
@@ -121,6 +124,8 @@ impl Listing for [Triangle] {
 pub struct Triangles<'a>(pub &'a [Triangle]);
 
 impl Intersector for Triangles<'_> {
+    const RETESTS_CHEAP: bool = true;
+
     #[inline(always)]
     fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit> {
         ray.intersect(self.0.get(i as usize)?, i)

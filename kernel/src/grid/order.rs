@@ -160,6 +160,8 @@ struct Reordered<'a> {
 }
 
 impl Intersector for Reordered<'_> {
+    const RETESTS_CHEAP: bool = true;
+
     #[inline(always)]
     fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit> {
         let hit = ray.intersect(self.triangles.get(i as usize)?, i)?;

@@ -106,16 +106,19 @@ impl Grid<'_> {
     }
 
     /// Whether `ray` hits any of the primitives the grid was built over, tested by `prims`.
+    /// Primitives whose test is cheaper than the mailbox's bookkeeping
+    /// ([`Intersector::RETESTS_CHEAP`], static triangles) are tested again in each cell that
+    /// lists them: without a hit to improve, a second test can only repeat a miss.
     pub fn any_with<I: Intersector>(&self, prims: &mut I, ray: &Ray) -> bool {
         let sheared = ShearedRay::new(ray);
         let mut found = false;
         let mut mailbox = Mailbox::new();
         let inv = Vec3::ONE / ray.dir;
         self.walk(0, ray, inv, 0, &mut |grid, cell, _| {
-            found = grid
-                .run(cell)
-                .iter()
-                .any(|&r| mailbox.first_visit(r) && prims.intersect(&sheared, r).is_some());
+            found = grid.run(cell).iter().any(|&r| {
+                (I::RETESTS_CHEAP || mailbox.first_visit(r))
+                    && prims.intersect(&sheared, r).is_some()
+            });
             if found { Flow::Stop } else { Flow::Continue }
         });
         found
