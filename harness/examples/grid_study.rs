@@ -9,10 +9,13 @@
 //! - `... -- build [MESH] [N]`: the best of `N` (8) builds of a mesh of `assets/models` (the
 //!   bunny), with its grid's size: the build alone, for comparing two builds of the program.
 //!
-//! One thread throughout. Throughput is closest-hit over incoherent chords through the scene's
-//! box and coherent camera rays at it, on a grid padded for the farthest of their origins.
+//! One thread throughout, on the grid the harness traces (over a copy of the triangles in the
+//! walk's order, the copy's making counted in the build). Throughput is closest-hit over
+//! incoherent chords through the scene's box and coherent camera rays at it, on a grid padded
+//! for the farthest of their origins.
 
-use fuji_harness::accel::BuiltGrid;
+use fuji_harness::memory::Budget;
+use fuji_harness::ordered::BuiltOrdered;
 use fuji_harness::study::{bounds, camera_rays, chords, model as load_model};
 use fuji_kernel::Vec3;
 use fuji_kernel::grid::GridParams;
@@ -34,8 +37,13 @@ struct Measure {
     camera: f64,
 }
 
-fn mrays(tris: &[Triangle], grid: &BuiltGrid, rays: &[Ray]) -> f64 {
-    let g = grid.grid();
+/// The grid the harness traces: over a copy of the triangles in the walk's order.
+fn grid_of(tris: &[Triangle], params: &GridParams) -> BuiltOrdered {
+    BuiltOrdered::build_within(tris, params, "the grid", Budget::from_env()).expect("grid")
+}
+
+fn mrays(tris: &[Triangle], grid: &BuiltOrdered, rays: &[Ray]) -> f64 {
+    let g = grid.accel();
     // Best of three, to shed the noise of a shared machine.
     (0..3)
         .map(|_| {
@@ -61,13 +69,13 @@ fn measure(tris: &[Triangle], params: &GridParams) -> Measure {
         .fold(0.0f32, f32::max);
     let params = GridParams { reach, ..*params };
     let start = Instant::now();
-    let grid = BuiltGrid::build(tris, &params).expect("grid");
+    let grid = grid_of(tris, &params);
     let build_ms = start.elapsed().as_secs_f64() * 1e3;
     let stats = grid.stats(tris.len());
     Measure {
         build_ms,
         refs_per_tri: stats.refs_per_triangle,
-        mib: stats.bytes as f64 / (1 << 20) as f64,
+        mib: (stats.bytes + grid.copy_bytes()) as f64 / (1 << 20) as f64,
         levels: stats.levels,
         chords: mrays(tris, &grid, &chords),
         camera: mrays(tris, &grid, &camera),
@@ -179,9 +187,9 @@ fn params() {
 /// A steady load for a profiler: the bunny's grid, built ten times, then walked by chords.
 fn profile() {
     let tris = model("stanford-bunny.obj");
-    let mut grid = BuiltGrid::build(&tris, &GridParams::DEFAULT).expect("grid");
+    let mut grid = grid_of(&tris, &GridParams::DEFAULT);
     for _ in 0..9 {
-        grid = BuiltGrid::build(&tris, &GridParams::DEFAULT).expect("grid");
+        grid = grid_of(&tris, &GridParams::DEFAULT);
     }
     let rays = chords(&bounds(&tris), 20_000);
     let total: f64 = (0..10).map(|_| mrays(&tris, &grid, &rays)).sum();
@@ -195,7 +203,7 @@ fn build(name: &str, n: usize) {
     let mut grid = None;
     for _ in 0..n.max(1) {
         let start = Instant::now();
-        let built = BuiltGrid::build(&tris, &GridParams::DEFAULT).expect("grid");
+        let built = grid_of(&tris, &GridParams::DEFAULT);
         best = best.min(start.elapsed().as_secs_f64());
         grid = Some(built);
     }
