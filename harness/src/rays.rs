@@ -14,8 +14,7 @@ use crate::memory::Budget;
 use crate::ordered::BuiltOrdered;
 use crate::{build, mesh};
 use fuji_kernel::Vec3;
-use fuji_kernel::accel::Accel;
-use fuji_kernel::grid::GridParams;
+use fuji_kernel::grid::{GridParams, OrderedGrid};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::triangle::{Hit, Triangle};
 use npyz::WriterBuilder;
@@ -213,15 +212,9 @@ impl Answers {
     }
 }
 
-/// Traces `rays` through `accel` over `triangles` on `threads` threads: closest hits, or with
-/// `any` whether anything is hit. Untraceable rays miss.
-pub fn trace(
-    accel: &Accel,
-    triangles: &[Triangle],
-    rays: &[Ray],
-    any: bool,
-    threads: usize,
-) -> Result<Answers> {
+/// Traces `rays` through `grid` on `threads` threads: closest hits, or with `any` whether
+/// anything is hit. Untraceable rays miss.
+pub fn trace(grid: &OrderedGrid, rays: &[Ray], any: bool, threads: usize) -> Result<Answers> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
@@ -233,7 +226,7 @@ pub fn trace(
                 .zip(rays.par_chunks(CHUNK))
                 .for_each(|(o, r)| {
                     for (o, r) in o.iter_mut().zip(r) {
-                        *o = traceable(r) && accel.any_hit(triangles, r);
+                        *o = traceable(r) && grid.any_hit(r);
                     }
                 });
             Answers::Any(out)
@@ -244,7 +237,7 @@ pub fn trace(
                 .for_each(|(o, r)| {
                     for (o, r) in o.iter_mut().zip(r) {
                         *o = if traceable(r) {
-                            accel.closest_hit(triangles, r)
+                            grid.closest_hit(r)
                         } else {
                             None
                         };
@@ -305,9 +298,12 @@ pub fn run(
         ..GridParams::DEFAULT
     };
     let grid = BuiltOrdered::build_within(&triangles, &params, "the grid", Budget::from_env())?;
+    // The grid answers from its own copy of the triangles.
+    let count = triangles.len();
+    drop(triangles);
     let build_ms = start.elapsed().as_secs_f64() * 1e3;
     let start = Instant::now();
-    let answers = trace(&grid.accel(), &triangles, &set.rays, any, threads)?;
+    let answers = trace(&grid.ordered(), &set.rays, any, threads)?;
     let trace_s = start.elapsed().as_secs_f64();
     if let Some(out) = out {
         let bytes = answers.to_npz().map_err(|e| Error::Write {
@@ -320,7 +316,7 @@ pub fn run(
         rays: set.rays.len(),
         hits: answers.hits(),
         invalid: set.invalid,
-        triangles: triangles.len(),
+        triangles: count,
         build_ms,
         trace_s,
     })
