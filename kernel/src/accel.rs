@@ -100,7 +100,7 @@ impl<'a> Accel<'a> {
     pub fn closest_hit(&self, triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
         match self {
             Accel::Ordered(ordered) => ordered.closest_hit(ray),
-            _ => self.closest_with(&mut Triangles(triangles), ray, None),
+            _ => self.closest_with(&mut Triangles::new(triangles), ray, None),
         }
     }
 
@@ -109,7 +109,7 @@ impl<'a> Accel<'a> {
     pub fn any_hit(&self, triangles: &[Triangle], ray: &Ray) -> bool {
         match self {
             Accel::Ordered(ordered) => ordered.any_hit(ray),
-            _ => self.any_with(&mut Triangles(triangles), ray),
+            _ => self.any_with(&mut Triangles::new(triangles), ray),
         }
     }
 

@@ -8,12 +8,12 @@ use crate::triangle::{Hit, ShearedRay, Triangle};
 
 /// The closest hit of `ray` among `triangles` under [`Hit::is_closer_than`], or `None`.
 pub fn closest_hit(triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
-    closest_with(&mut Triangles(triangles), ray, None)
+    closest_with(&mut Triangles::new(triangles), ray, None)
 }
 
 /// Whether `ray` hits any of `triangles` inside its interval.
 pub fn any_hit(triangles: &[Triangle], ray: &Ray) -> bool {
-    any_with(&mut Triangles(triangles), ray)
+    any_with(&mut Triangles::new(triangles), ray)
 }
 
 /// The closest hit of `ray` among all the primitives behind `prims` if it beats `best`;

@@ -119,20 +119,52 @@ impl Listing for [Triangle] {
     }
 }
 
-/// Static triangles as an [`Intersector`]: hits are tagged with their index.
+/// Static triangles as an [`Intersector`]: hits are tagged with each triangle's index in the
+/// scene, its position in the slice, or for a copy in another order
+/// ([`grid::order`](crate::grid::order)) the index the copy keeps for it. One type serves both,
+/// so that a kernel carries one instance of each walk over static triangles.
 #[derive(Clone, Copy, Debug)]
-pub struct Triangles<'a>(pub &'a [Triangle]);
+pub struct Triangles<'a> {
+    triangles: &'a [Triangle],
+    index: Option<&'a [u32]>,
+}
+
+impl<'a> Triangles<'a> {
+    /// The scene's triangles themselves.
+    pub const fn new(triangles: &'a [Triangle]) -> Self {
+        Self {
+            triangles,
+            index: None,
+        }
+    }
+
+    /// A copy of the scene's triangles where `triangles[k]` is the scene's triangle `index[k]`;
+    /// a copy past the end of `index` is never hit.
+    pub const fn ordered(triangles: &'a [Triangle], index: &'a [u32]) -> Self {
+        Self {
+            triangles,
+            index: Some(index),
+        }
+    }
+}
 
 impl Intersector for Triangles<'_> {
     const RETESTS_CHEAP: bool = true;
 
     #[inline(always)]
     fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit> {
-        ray.intersect(self.0.get(i as usize)?, i)
+        let hit = ray.intersect(self.triangles.get(i as usize)?, i)?;
+        match self.index {
+            None => Some(hit),
+            Some(index) => Some(Hit {
+                index: *index.get(i as usize)?,
+                ..hit
+            }),
+        }
     }
 
     fn count(&self) -> usize {
-        self.0.len()
+        self.triangles.len()
     }
 }
 

@@ -14,9 +14,9 @@
 //! brute force, return.
 
 use super::Grid;
-use crate::primitives::Intersector;
+use crate::primitives::Triangles;
 use crate::ray::Ray;
-use crate::triangle::{Hit, ShearedRay, Triangle};
+use crate::triangle::{Hit, Triangle};
 use glam::Vec3;
 
 /// Cells of the Morton code per axis: 2^10, 30 bits in all.
@@ -145,34 +145,8 @@ impl<'a> OrderedGrid<'a> {
         self.grid.any_with(&mut self.reordered(), ray)
     }
 
-    fn reordered(&self) -> Reordered<'a> {
-        Reordered {
-            triangles: self.triangles,
-            index: self.index,
-        }
-    }
-}
-
-/// Triangles in the grid's order as an [`Intersector`]: hits are tagged with the scene's index.
-struct Reordered<'a> {
-    triangles: &'a [Triangle],
-    index: &'a [u32],
-}
-
-impl Intersector for Reordered<'_> {
-    const RETESTS_CHEAP: bool = true;
-
-    #[inline(always)]
-    fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit> {
-        let hit = ray.intersect(self.triangles.get(i as usize)?, i)?;
-        Some(Hit {
-            index: *self.index.get(i as usize)?,
-            ..hit
-        })
-    }
-
-    fn count(&self) -> usize {
-        self.triangles.len()
+    fn reordered(&self) -> Triangles<'a> {
+        Triangles::ordered(self.triangles, self.index)
     }
 }
 

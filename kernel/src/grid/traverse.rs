@@ -69,12 +69,12 @@ impl Grid<'_> {
 
     /// The closest hit of `ray` among `triangles` (the slice the grid was built over).
     pub fn closest_hit(&self, triangles: &[Triangle], ray: &Ray) -> Option<Hit> {
-        self.closest_with(&mut Triangles(triangles), ray, None)
+        self.closest_with(&mut Triangles::new(triangles), ray, None)
     }
 
     /// Whether `ray` hits any of `triangles` (the slice the grid was built over).
     pub fn any_hit(&self, triangles: &[Triangle], ray: &Ray) -> bool {
-        self.any_with(&mut Triangles(triangles), ray)
+        self.any_with(&mut Triangles::new(triangles), ray)
     }
 
     /// The closest hit of `ray` among the primitives the grid was built over, tested by `prims`,
