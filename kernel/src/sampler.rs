@@ -161,16 +161,24 @@ impl Permutation {
 
     /// Where the permutation takes `i` ([`permute`]`(i, len, key)`).
     #[inline]
-    pub const fn of(&self, mut i: u32) -> u32 {
-        let Self {
-            len,
-            key,
-            w,
-            offset,
-        } = *self;
+    pub const fn of(&self, i: u32) -> u32 {
+        let Self { len, offset, .. } = *self;
         if len <= 1 {
             return 0;
         }
+        let i = self.walk(i);
+        let j = i.wrapping_add(offset);
+        if j >= len || j < i {
+            j.wrapping_sub(len)
+        } else {
+            j
+        }
+    }
+
+    /// Kensler's hashing rounds of `i`, repeated until the result falls in `[0, len)`.
+    #[inline]
+    const fn walk(&self, mut i: u32) -> u32 {
+        let Self { len, key, w, .. } = *self;
         // Cycle-walking over the power-of-two domain `[0, w]`, on which each round is a
         // bijection; it ends because the walk started inside `[0, len)`.
         loop {
@@ -196,12 +204,7 @@ impl Permutation {
                 break;
             }
         }
-        let j = i.wrapping_add(offset);
-        if j >= len || j < i {
-            j.wrapping_sub(len)
-        } else {
-            j
-        }
+        i
     }
 }
 
@@ -426,39 +429,6 @@ mod tests {
     extern crate std;
     use super::*;
 
-    /// Kensler's permutation as it is written in his paper, the final rotation a remainder of
-    /// the 64-bit sum.
-    fn permute_by_remainder(mut i: u32, len: u32, key: u32) -> u32 {
-        if len <= 1 {
-            return 0;
-        }
-        let w = u32::MAX >> (len - 1).leading_zeros();
-        loop {
-            i ^= key;
-            i = i.wrapping_mul(0xE170_893D);
-            i ^= key >> 16;
-            i ^= (i & w) >> 4;
-            i ^= key >> 8;
-            i = i.wrapping_mul(0x0929_EB3F);
-            i ^= key >> 23;
-            i ^= (i & w) >> 1;
-            i = i.wrapping_mul(1 | key >> 27);
-            i = i.wrapping_mul(0x6935_FA69);
-            i ^= (i & w) >> 11;
-            i = i.wrapping_mul(0x74DC_B303);
-            i ^= (i & w) >> 2;
-            i = i.wrapping_mul(0x9E50_1CC3);
-            i ^= (i & w) >> 2;
-            i = i.wrapping_mul(0xC860_A3DF);
-            i &= w;
-            i ^= i >> 5;
-            if i < len {
-                break;
-            }
-        }
-        ((u64::from(i) + u64::from(key)) % u64::from(len)) as u32
-    }
-
     /// The rotation by the key's remainder worked out once is the remainder of the sum, for
     /// lengths from 0 to `u32::MAX` (where the sum passes 32 bits) and keys of every size.
     #[test]
@@ -473,11 +443,14 @@ mod tests {
                 } else {
                     0
                 };
-                assert_eq!(
-                    permute(i, len, key),
-                    permute_by_remainder(i, len, key),
-                    "{i} {len} {key}"
-                );
+                let p = Permutation::new(len, key);
+                // Kensler's rotation: the remainder of the 64-bit sum.
+                let rotated = if len <= 1 {
+                    0
+                } else {
+                    ((u64::from(p.walk(i)) + u64::from(key)) % u64::from(len)) as u32
+                };
+                assert_eq!(permute(i, len, key), rotated, "{i} {len} {key}");
             }
         }
     }
