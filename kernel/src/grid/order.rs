@@ -120,21 +120,6 @@ impl<'a> OrderedGrid<'a> {
         }
     }
 
-    /// The grid, whose references are positions in [`OrderedGrid::triangles`].
-    pub fn grid(&self) -> Grid<'a> {
-        self.grid
-    }
-
-    /// The triangles in the grid's order.
-    pub fn triangles(&self) -> &'a [Triangle] {
-        self.triangles
-    }
-
-    /// The scene's index of each of [`OrderedGrid::triangles`].
-    pub fn index(&self) -> &'a [u32] {
-        self.index
-    }
-
     /// The closest hit of `ray`, tagged with the scene's index.
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
         self.grid.closest_with(&mut self.reordered(), ray, None)
