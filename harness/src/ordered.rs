@@ -6,7 +6,7 @@ use crate::accel::{BuiltGrid, GridStats};
 use crate::error::{Error, Result};
 use crate::memory::{self, Budget};
 use fuji_kernel::accel::Accel;
-use fuji_kernel::grid::order::{fill_keys, fill_ordered};
+use fuji_kernel::grid::order::{Ordered, OrderedMut, fill_keys, fill_ordered};
 use fuji_kernel::grid::{GridParams, OrderedGrid};
 use fuji_kernel::triangle::Triangle;
 use glam::Vec3;
@@ -20,6 +20,7 @@ pub struct BuiltOrdered {
     pub grid: BuiltGrid,
     triangles: Vec<Triangle>,
     index: Vec<u32>,
+    normals: Vec<Vec3>,
     /// Milliseconds spent ordering and copying the triangles.
     pub order_ms: f64,
 }
@@ -35,7 +36,9 @@ impl BuiltOrdered {
     ) -> Result<Self> {
         let start = Instant::now();
         let n = triangles.len();
-        let copy = memory::bytes_of::<Triangle>(n) + memory::bytes_of::<u32>(n);
+        let copy = memory::bytes_of::<Triangle>(n)
+            + memory::bytes_of::<u32>(n)
+            + memory::bytes_of::<Vec3>(n);
         let keys_bytes = memory::bytes_of::<u64>(n);
         budget
             .check(
@@ -57,7 +60,13 @@ impl BuiltOrdered {
             Triangle::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO),
             "the ordered triangles",
         )?;
-        if !fill_ordered(triangles, &keys, &mut index, &mut ordered) {
+        let mut normals = memory::filled(n, Vec3::ZERO, "the ordered triangles' normals")?;
+        let out = OrderedMut {
+            index: &mut index,
+            triangles: &mut ordered,
+            normals: &mut normals,
+        };
+        if !fill_ordered(triangles, &keys, out) {
             return Err(Error::Render(format!(
                 "{name}: the triangles' order is invalid"
             )));
@@ -69,6 +78,7 @@ impl BuiltOrdered {
             grid,
             triangles: ordered,
             index,
+            normals,
             order_ms,
         })
     }
@@ -80,7 +90,12 @@ impl BuiltOrdered {
 
     /// The kernel's ordered grid.
     pub fn ordered(&self) -> OrderedGrid<'_> {
-        OrderedGrid::new(self.grid.grid(), &self.triangles, &self.index)
+        let copy = Ordered {
+            index: &self.index,
+            triangles: &self.triangles,
+            normals: &self.normals,
+        };
+        OrderedGrid::new(self.grid.grid(), copy)
     }
 
     /// The bytes the grid and the copy hold.
@@ -88,12 +103,14 @@ impl BuiltOrdered {
         self.grid.bytes_held()
             + memory::bytes_of::<Triangle>(self.triangles.capacity())
             + memory::bytes_of::<u32>(self.index.capacity())
+            + memory::bytes_of::<Vec3>(self.normals.capacity())
     }
 
-    /// The bytes of the copy and its index.
+    /// The bytes of the copy, its index and its normals.
     pub fn copy_bytes(&self) -> usize {
         std::mem::size_of_val(self.triangles.as_slice())
             + std::mem::size_of_val(self.index.as_slice())
+            + std::mem::size_of_val(self.normals.as_slice())
     }
 
     /// The grid's statistics for `--stats`, its build time counting the ordering.

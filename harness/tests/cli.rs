@@ -1074,7 +1074,7 @@ fn the_build_limit_is_checked_before_geometry_and_grids_are_allocated() {
         err.contains("the grid's copy of the triangles would need"),
         "{err}"
     );
-    let (code, err) = run(&sphere, "10500000");
+    let (code, err) = run(&sphere, "11500000");
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("the grid's counting pass would need"), "{err}");
     let (code, err) = run(&sphere, "100000000");

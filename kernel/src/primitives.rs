@@ -126,7 +126,14 @@ impl Listing for [Triangle] {
 #[derive(Clone, Copy, Debug)]
 pub struct Triangles<'a> {
     triangles: &'a [Triangle],
-    index: Option<&'a [u32]>,
+    copy: Option<Copied<'a>>,
+}
+
+/// What a copy keeps beside each triangle: its index in the scene and its normal.
+#[derive(Clone, Copy, Debug)]
+struct Copied<'a> {
+    index: &'a [u32],
+    normals: &'a [Vec3],
 }
 
 impl<'a> Triangles<'a> {
@@ -134,16 +141,17 @@ impl<'a> Triangles<'a> {
     pub const fn new(triangles: &'a [Triangle]) -> Self {
         Self {
             triangles,
-            index: None,
+            copy: None,
         }
     }
 
-    /// A copy of the scene's triangles where `triangles[k]` is the scene's triangle `index[k]`;
-    /// a copy past the end of `index` is never hit.
-    pub const fn ordered(triangles: &'a [Triangle], index: &'a [u32]) -> Self {
+    /// A copy of the scene's triangles where `triangles[k]` is the scene's triangle `index[k]`,
+    /// and `normals[k]` its [`Triangle::normal`] (for the side a ray meets it from, without
+    /// working it out); a copy past the end of `index` or `normals` is never hit.
+    pub const fn ordered(triangles: &'a [Triangle], index: &'a [u32], normals: &'a [Vec3]) -> Self {
         Self {
             triangles,
-            index: Some(index),
+            copy: Some(Copied { index, normals }),
         }
     }
 }
@@ -153,11 +161,18 @@ impl Intersector for Triangles<'_> {
 
     #[inline(always)]
     fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit> {
-        let hit = ray.intersect(self.triangles.get(i as usize)?, i)?;
-        match self.index {
+        let k = i as usize;
+        let tri = self.triangles.get(k)?;
+        // One test for both kinds, so that each walk carries one copy of it.
+        let (normal, index) = match self.copy {
+            None => (tri.normal(), None),
+            Some(Copied { index, normals }) => (*normals.get(k)?, Some(index)),
+        };
+        let hit = ray.intersect_with_normal(tri, normal, i)?;
+        match index {
             None => Some(hit),
             Some(index) => Some(Hit {
-                index: *index.get(i as usize)?,
+                index: *index.get(k)?,
                 ..hit
             }),
         }

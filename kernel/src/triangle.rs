@@ -163,10 +163,17 @@ impl ShearedRay {
     /// The intersection of the prepared ray with `tri`, tagged with `index`.
     #[inline(always)]
     pub fn intersect(&self, tri: &Triangle, index: u32) -> Option<Hit> {
+        self.intersect_with_normal(tri, tri.normal(), index)
+    }
+
+    /// [`ShearedRay::intersect`] of a triangle whose [`Triangle::normal`] is known (stored
+    /// beside it, say): `normal` must be those bits, and the hit is then the same.
+    #[inline(always)]
+    pub fn intersect_with_normal(&self, tri: &Triangle, normal: Vec3, index: u32) -> Option<Hit> {
         // A culling ray misses a triangle it would meet from behind whatever the rest says, and
         // this is the cheaper half of the test (every other outcome is a miss too, so the order
         // of the two changes no answer); shadow rays leaving a surface meet mostly such sides.
-        if self.cull_back && !(tri.normal().dot(self.dir) < 0.0) {
+        if self.cull_back && !(normal.dot(self.dir) < 0.0) {
             return None;
         }
         // Vertices relative to the origin, their axes permuted to (kx, ky, kz).
@@ -231,7 +238,6 @@ impl ShearedRay {
         }
         // Rounding in the shear can leave a tiny non-zero determinant for a triangle whose
         // vertices are collinear or repeated; such a triangle has no normal and is never hit.
-        let normal = tri.normal();
         if normal == Vec3::ZERO {
             return None;
         }

@@ -5,7 +5,7 @@
 
 use fuji_kernel::accel::Accel;
 use fuji_kernel::brute;
-use fuji_kernel::grid::order::{fill_keys, fill_ordered};
+use fuji_kernel::grid::order::{Ordered, OrderedMut, fill_keys, fill_ordered};
 use fuji_kernel::grid::{Cell, Grid, GridLevel, GridParams, GridPlan, OrderedGrid};
 use fuji_kernel::ray::Ray;
 use fuji_kernel::triangle::Triangle;
@@ -37,15 +37,39 @@ impl Built {
     }
 }
 
-/// The copy of `tris` in the walk's order and the scene index of each.
-fn ordered(tris: &[Triangle]) -> (Vec<Triangle>, Vec<u32>) {
-    let mut keys = vec![0u64; tris.len()];
-    assert!(fill_keys(tris, &mut keys));
-    keys.sort_unstable();
-    let mut index = vec![0u32; tris.len()];
-    let mut copy = vec![Triangle::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO); tris.len()];
-    assert!(fill_ordered(tris, &keys, &mut index, &mut copy));
-    (copy, index)
+/// The copy of `tris` in the walk's order, the scene index of each and their normals.
+struct Copy {
+    triangles: Vec<Triangle>,
+    index: Vec<u32>,
+    normals: Vec<Vec3>,
+}
+
+impl Copy {
+    fn of(tris: &[Triangle]) -> Self {
+        let mut keys = vec![0u64; tris.len()];
+        assert!(fill_keys(tris, &mut keys));
+        keys.sort_unstable();
+        let mut copy = Self {
+            triangles: vec![Triangle::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO); tris.len()],
+            index: vec![0u32; tris.len()],
+            normals: vec![Vec3::ZERO; tris.len()],
+        };
+        let out = OrderedMut {
+            index: &mut copy.index,
+            triangles: &mut copy.triangles,
+            normals: &mut copy.normals,
+        };
+        assert!(fill_ordered(tris, &keys, out));
+        copy
+    }
+
+    fn ordered(&self) -> Ordered<'_> {
+        Ordered {
+            index: &self.index,
+            triangles: &self.triangles,
+            normals: &self.normals,
+        }
+    }
 }
 
 /// A jittered sheet of quads split along their diagonals (shared edges and vertices), with
@@ -111,13 +135,15 @@ proptest! {
         tris in scene(),
         picks in prop::collection::vec((0usize..400, 0u8..4, prop::array::uniform3(-12.0f32..12.0), 0.0f32..1.0), 1..32),
     ) {
-        let (copy, index) = ordered(&tris);
-        let mut seen = index.clone();
+        let copy = Copy::of(&tris);
+        let mut seen = copy.index.clone();
         seen.sort_unstable();
         prop_assert!(seen.iter().enumerate().all(|(k, &i)| k as u32 == i), "a permutation");
         let plain = Built::new(&tris);
-        let built = Built::new(&copy);
-        let grid = OrderedGrid::new(built.grid(), &copy, &index);
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        prop_assert!(copy.triangles.iter().zip(&copy.normals).all(|(t, &n)| bits(t.normal()) == bits(n)));
+        let built = Built::new(&copy.triangles);
+        let grid = OrderedGrid::new(built.grid(), copy.ordered());
         let accel = Accel::Ordered(grid);
         let scale = tris[0].v[1].x.abs().max(tris[0].v[0].x.abs()).max(1e-5);
         for (k, kind, o, w) in picks {
@@ -129,7 +155,8 @@ proptest! {
                 _ => tri.point([w, 1.0 - w, 0.0]),
             };
             let origin = Vec3::from(o) * scale + Vec3::new(0.0, 0.0, 20.0 * scale * (w - 0.5));
-            let ray = Ray::new(origin, target - origin);
+            // Culling rays read the sides from the copy's normals.
+            let ray = Ray::new(origin, target - origin).culling(k % 2 == 1);
             let expected = brute::closest_hit(&tris, &ray);
             prop_assert_eq!(grid.closest_hit(&ray), expected, "{:?}", ray);
             prop_assert_eq!(accel.closest_hit(&tris, &ray), expected);
@@ -156,30 +183,45 @@ fn ties_go_to_the_lowest_scene_index() {
     let tris: Vec<Triangle> = (0..6)
         .map(|k| flat(5.0 - k as f32, 2.0 + k as f32))
         .collect();
-    let (copy, index) = ordered(&tris);
-    assert_eq!(index, [5, 4, 3, 2, 1, 0]);
-    let built = Built::new(&copy);
-    let grid = OrderedGrid::new(built.grid(), &copy, &index);
+    let copy = Copy::of(&tris);
+    assert_eq!(copy.index, [5, 4, 3, 2, 1, 0]);
+    let built = Built::new(&copy.triangles);
+    let grid = OrderedGrid::new(built.grid(), copy.ordered());
     let ray = Ray::new(Vec3::new(5.2, 5.2, 3.0), Vec3::new(0.0, 0.0, -1.0));
     let hit = grid.closest_hit(&ray).unwrap();
     assert_eq!(hit.index, 0);
     assert_eq!(Some(hit), brute::closest_hit(&tris, &ray));
 }
 
-/// An index shorter than the copy: the copies past its end are never hit, and nothing panics.
+/// An index or normals shorter than the copy: the copies past their end are never hit, and
+/// nothing panics.
 #[test]
-fn copies_without_an_index_are_never_hit() {
+fn copies_without_an_index_or_a_normal_are_never_hit() {
     let tri = Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y);
-    let copy = [tri];
-    let built = Built::new(&copy);
-    let ray = Ray::new(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z);
-    assert_eq!(
-        OrderedGrid::new(built.grid(), &copy, &[0])
-            .closest_hit(&ray)
-            .map(|h| h.index),
-        Some(0)
-    );
-    let grid = OrderedGrid::new(built.grid(), &copy, &[]);
-    assert_eq!(grid.closest_hit(&ray), None);
-    assert!(!grid.any_hit(&ray));
+    let triangles = [tri];
+    let built = Built::new(&triangles);
+    let normals = [tri.normal()];
+    let with = |index: &'static [u32], normals: &'static [Vec3]| {
+        let copy = Ordered {
+            index,
+            triangles: &triangles,
+            normals,
+        };
+        OrderedGrid::new(built.grid(), copy)
+    };
+    for culls in [false, true] {
+        let ray = Ray::new(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z).culling(culls);
+        let whole = Ordered {
+            index: &[0],
+            triangles: &triangles,
+            normals: &normals,
+        };
+        let grid = OrderedGrid::new(built.grid(), whole);
+        assert_eq!(grid.closest_hit(&ray).map(|h| h.index), Some(0));
+        assert!(grid.any_hit(&ray));
+        for grid in [with(&[], &[Vec3::Z]), with(&[0], &[])] {
+            assert_eq!(grid.closest_hit(&ray), None);
+            assert!(!grid.any_hit(&ray));
+        }
+    }
 }

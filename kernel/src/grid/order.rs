@@ -74,29 +74,56 @@ fn spread(x: u32) -> u64 {
     (x | x << 2) & 0x0924_9249
 }
 
-/// Fills `index` and `ordered` from `keys` ([`fill_keys`], sorted): `index[k]` is the position
-/// in `triangles` of `ordered[k]`. `false`, with nothing written, when the lengths differ or a
-/// key names no triangle.
-pub fn fill_ordered(
-    triangles: &[Triangle],
-    keys: &[u64],
-    index: &mut [u32],
-    ordered: &mut [Triangle],
-) -> bool {
+/// The copy of the triangles in the walk's order, and what it keeps beside each.
+#[derive(Debug)]
+pub struct OrderedMut<'a> {
+    /// `index[k]` is the position in the scene's slice of `triangles[k]`.
+    pub index: &'a mut [u32],
+    /// The triangles.
+    pub triangles: &'a mut [Triangle],
+    /// `normals[k]` is `triangles[k].normal()`: a culling ray reads the side it meets a triangle
+    /// from without working it out, and shadow rays reject most of their triangles so.
+    pub normals: &'a mut [Vec3],
+}
+
+/// Fills `out` from `keys` ([`fill_keys`], sorted). `false`, with nothing written, when the
+/// lengths differ or a key names no triangle.
+pub fn fill_ordered(triangles: &[Triangle], keys: &[u64], out: OrderedMut<'_>) -> bool {
     let n = triangles.len();
-    if keys.len() != n || index.len() != n || ordered.len() != n {
+    let OrderedMut {
+        index,
+        triangles: ordered,
+        normals,
+    } = out;
+    if keys.len() != n || index.len() != n || ordered.len() != n || normals.len() != n {
         return false;
     }
     if keys.iter().any(|&key| key as u32 as usize >= n) {
         return false;
     }
-    for ((&key, i), out) in keys.iter().zip(index.iter_mut()).zip(ordered.iter_mut()) {
+    let slots = index
+        .iter_mut()
+        .zip(ordered.iter_mut())
+        .zip(normals.iter_mut());
+    for (&key, ((i, out), normal)) in keys.iter().zip(slots) {
         *i = key as u32;
         if let Some(tri) = triangles.get(*i as usize) {
             *out = *tri;
+            *normal = tri.normal();
         }
     }
     true
+}
+
+/// A copy of the triangles in the walk's order ([`OrderedMut`], filled).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ordered<'a> {
+    /// The position in the scene's slice of each triangle of the copy.
+    pub index: &'a [u32],
+    /// The triangles.
+    pub triangles: &'a [Triangle],
+    /// Their normals.
+    pub normals: &'a [Vec3],
 }
 
 /// A grid built over a copy of a scene's triangles in another order, with the position of each
@@ -104,20 +131,16 @@ pub fn fill_ordered(
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OrderedGrid<'a> {
     grid: Grid<'a>,
-    triangles: &'a [Triangle],
-    index: &'a [u32],
+    copy: Ordered<'a>,
 }
 
 impl<'a> OrderedGrid<'a> {
-    /// `grid`, built over `triangles`, a copy of a scene's triangles where `triangles[k]` is the
-    /// scene's triangle `index[k]` ([`fill_ordered`]). A scene triangle that `index` leaves out,
-    /// and a copy past the end of `index`, are never hit.
-    pub fn new(grid: Grid<'a>, triangles: &'a [Triangle], index: &'a [u32]) -> Self {
-        Self {
-            grid,
-            triangles,
-            index,
-        }
+    /// `grid`, built over `copy.triangles`, a copy of a scene's triangles filled by
+    /// [`fill_ordered`]. A scene triangle that the copy's index leaves out, and a triangle of the
+    /// copy past the end of its index or its normals, are never hit; normals other than the
+    /// triangles' own give wrong sides, never a panic.
+    pub fn new(grid: Grid<'a>, copy: Ordered<'a>) -> Self {
+        Self { grid, copy }
     }
 
     /// The closest hit of `ray`, tagged with the scene's index.
@@ -131,7 +154,12 @@ impl<'a> OrderedGrid<'a> {
     }
 
     fn reordered(&self) -> Triangles<'a> {
-        Triangles::ordered(self.triangles, self.index)
+        let Ordered {
+            index,
+            triangles,
+            normals,
+        } = self.copy;
+        Triangles::ordered(triangles, index, normals)
     }
 }
 
@@ -168,12 +196,27 @@ mod tests {
 
     #[test]
     fn ordered_copy_refuses_keys_past_the_slice() {
-        let tris = [tri(0.0), tri(1.0)];
+        let tris = [tri(0.0), Triangle::new(Vec3::ZERO, Vec3::Y, Vec3::X)];
         let mut index = [0u32; 2];
         let mut ordered = [tri(5.0); 2];
-        assert!(!fill_ordered(&tris, &[0, 2], &mut index, &mut ordered));
+        let mut normals = [Vec3::NAN; 2];
+        for keys in [&[0, 2][..], &[1]] {
+            let out = OrderedMut {
+                index: &mut index,
+                triangles: &mut ordered,
+                normals: &mut normals,
+            };
+            assert!(!fill_ordered(&tris, keys, out));
+        }
         assert_eq!(ordered, [tri(5.0); 2]);
-        assert!(fill_ordered(&tris, &[1, 0], &mut index, &mut ordered));
-        assert_eq!((index, ordered), ([1, 0], [tri(1.0), tri(0.0)]));
+        assert!(normals.iter().all(|n| n.is_nan()));
+        let out = OrderedMut {
+            index: &mut index,
+            triangles: &mut ordered,
+            normals: &mut normals,
+        };
+        assert!(fill_ordered(&tris, &[1, 0], out));
+        assert_eq!((index, ordered), ([1, 0], [tris[1], tris[0]]));
+        assert_eq!(normals, [Vec3::NEG_Z, Vec3::Z]);
     }
 }
