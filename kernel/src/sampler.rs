@@ -299,9 +299,10 @@ impl ScrambledCmj {
     /// Point `s`, in `[0, 1)^2` ([`Cmj::point`] under this scramble's key).
     pub fn point(&self, s: u32) -> [f32; 2] {
         let Self { count, m, n, .. } = *self;
-        let s = self.order.of(s % count);
-        let sx = self.column.of(s % m);
-        let sy = self.row.of(s / m);
+        let s = self.order.of(below(s, count));
+        let (column, row) = column_row(s, m);
+        let sx = self.column.of(column);
+        let sy = self.row.of(row);
         let jx = jitter(s, self.jitter_x);
         let jy = jitter(s, self.jitter_y);
         let x = (sx as f32 + (sy as f32 + jx) / n as f32) / m as f32;
@@ -310,6 +311,23 @@ impl ScrambledCmj {
             into_stratum(x, sx * n + sy, m * n),
             into_stratum(y, s, count),
         ]
+    }
+}
+
+/// `s % count` for a non-zero `count`; `s` itself, with no division, when it is already below.
+#[inline(always)]
+const fn below(s: u32, count: u32) -> u32 {
+    if s < count { s } else { s % count }
+}
+
+/// `(s % m, s / m)` for a non-zero `m`: with a mask and a shift when `m` is a power of two (the
+/// columns of every square count of samples that is one), the same quotient and remainder.
+#[inline(always)]
+const fn column_row(s: u32, m: u32) -> (u32, u32) {
+    if m.is_power_of_two() {
+        (s & (m - 1), s >> m.trailing_zeros())
+    } else {
+        (s % m, s / m)
     }
 }
 
@@ -654,6 +672,17 @@ mod tests {
         }
         assert!(f64::from(into_stratum(0.1, 1, 10)) * 10.0 >= 1.0);
         assert!((f64::from(into_stratum(1.0, 9, 10)) * 10.0) < 10.0);
+    }
+
+    #[test]
+    fn index_splits_are_division_and_remainder() {
+        for m in (1..=1100).chain([1 << 16, (1 << 31) - 1, 1 << 31, u32::MAX]) {
+            for s in (0..2100).chain([u32::MAX - 1, u32::MAX, 1 << 31, m - 1, m, m.wrapping_add(1)])
+            {
+                assert_eq!(column_row(s, m), (s % m, s / m), "{s} over {m}");
+                assert_eq!(below(s, m), s % m, "{s} below {m}");
+            }
+        }
     }
 
     #[test]
