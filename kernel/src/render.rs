@@ -117,12 +117,18 @@ impl CameraSamples {
 
     /// [`camera_sample`] `s` of this pixel.
     fn sample(&self, scene: &Scene, s: u32) -> (Ray, PixelSampler) {
-        let (l, t) = (self.lens, self.time);
-        let offset = self.subpixel.point(s / (l * t));
-        self.sample_at(scene, s, offset)
+        self.sample_at(scene, s, self.offset(s))
+    }
+
+    /// The subpixel offset of camera sample `s` of this pixel.
+    fn offset(&self, s: u32) -> [f32; 2] {
+        self.subpixel.point(s / (self.lens * self.time))
     }
 
     /// [`camera_sample`] `s` of this pixel, whose subpixel offset `[jx, jy]` is already known.
+    /// Inlined into the pixel loop: called, it returned its ray through memory, written field by
+    /// field and read back in wider pieces, a stall at every sample.
+    #[inline(always)]
     fn sample_at(&self, scene: &Scene, s: u32, [jx, jy]: [f32; 2]) -> (Ray, PixelSampler) {
         let settings = scene.settings();
         let (l, t) = (self.lens, self.time);
@@ -168,10 +174,11 @@ fn pixel_of(
     let mut scaled = Vec3::ZERO;
     let samples = CameraSamples::new(scene, x, y);
     for s in 0..rays {
-        let (ray, sampler) = match offsets.and_then(|o| o.get(s as usize)) {
-            Some(&offset) => samples.sample_at(scene, s, offset),
-            None => samples.sample(scene, s),
+        let offset = match offsets.and_then(|o| o.get(s as usize)) {
+            Some(&offset) => offset,
+            None => samples.offset(s),
         };
+        let (ray, sampler) = samples.sample_at(scene, s, offset);
         stats.camera += 1;
         let l = sample(s, ray, &sampler, stats);
         if l.is_finite() {
