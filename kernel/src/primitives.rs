@@ -6,6 +6,7 @@
 //! motion blur existed, and pays nothing for it.
 
 use crate::aabb::Aabb;
+use crate::grid::order::Ordered;
 use crate::motion::bound::SphereRay;
 use crate::motion::{Motion, MotionStats, Stages};
 use crate::overlap::Prepared;
@@ -145,10 +146,15 @@ impl<'a> Triangles<'a> {
         }
     }
 
-    /// A copy of the scene's triangles where `triangles[k]` is the scene's triangle `index[k]`,
-    /// and `normals[k]` its [`Triangle::normal`] (for the side a ray meets it from, without
-    /// working it out); a copy past the end of `index` or `normals` is never hit.
-    pub const fn ordered(triangles: &'a [Triangle], index: &'a [u32], normals: &'a [Vec3]) -> Self {
+    /// A copy of the scene's triangles in another order ([`Ordered`]): its triangle `k` is the
+    /// scene's triangle `index[k]`, and `normals[k]` its [`Triangle::normal`] (for the side a ray
+    /// meets it from, without working it out); a copy past the end of either is never hit.
+    pub const fn ordered(copy: Ordered<'a>) -> Self {
+        let Ordered {
+            index,
+            triangles,
+            normals,
+        } = copy;
         Self {
             triangles,
             copy: Some(Copied { index, normals }),

@@ -154,12 +154,7 @@ impl<'a> OrderedGrid<'a> {
     }
 
     fn reordered(&self) -> Triangles<'a> {
-        let Ordered {
-            index,
-            triangles,
-            normals,
-        } = self.copy;
-        Triangles::ordered(triangles, index, normals)
+        Triangles::ordered(self.copy)
     }
 }
 
