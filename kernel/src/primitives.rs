@@ -125,40 +125,26 @@ impl Listing for [Triangle] {
 /// ([`grid::order`](crate::grid::order)) the index the copy keeps for it. One type serves both,
 /// so that a kernel carries one instance of each walk over static triangles.
 #[derive(Clone, Copy, Debug)]
-pub struct Triangles<'a> {
-    triangles: &'a [Triangle],
-    copy: Option<Copied<'a>>,
-}
+pub struct Triangles<'a>(Slice<'a>);
 
-/// What a copy keeps beside each triangle: its index in the scene and its normal.
+/// Which slice [`Triangles`] tests.
 #[derive(Clone, Copy, Debug)]
-struct Copied<'a> {
-    index: &'a [u32],
-    normals: &'a [Vec3],
+enum Slice<'a> {
+    Scene(&'a [Triangle]),
+    Copy(Ordered<'a>),
 }
 
 impl<'a> Triangles<'a> {
     /// The scene's triangles themselves.
     pub const fn new(triangles: &'a [Triangle]) -> Self {
-        Self {
-            triangles,
-            copy: None,
-        }
+        Self(Slice::Scene(triangles))
     }
 
     /// A copy of the scene's triangles in another order ([`Ordered`]): its triangle `k` is the
     /// scene's triangle `index[k]`, and `normals[k]` its [`Triangle::normal`] (for the side a ray
     /// meets it from, without working it out); a copy past the end of either is never hit.
     pub const fn ordered(copy: Ordered<'a>) -> Self {
-        let Ordered {
-            index,
-            triangles,
-            normals,
-        } = copy;
-        Self {
-            triangles,
-            copy: Some(Copied { index, normals }),
-        }
+        Self(Slice::Copy(copy))
     }
 }
 
@@ -168,11 +154,17 @@ impl Intersector for Triangles<'_> {
     #[inline(always)]
     fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit> {
         let k = i as usize;
-        let tri = self.triangles.get(k)?;
         // One test for both kinds, so that each walk carries one copy of it.
-        let (normal, index) = match self.copy {
-            None => (tri.normal(), None),
-            Some(Copied { index, normals }) => (*normals.get(k)?, Some(index)),
+        let (tri, normal, index) = match self.0 {
+            Slice::Scene(triangles) => {
+                let tri = triangles.get(k)?;
+                (tri, tri.normal(), None)
+            }
+            Slice::Copy(copy) => (
+                copy.triangles.get(k)?,
+                *copy.normals.get(k)?,
+                Some(copy.index),
+            ),
         };
         let hit = ray.intersect_with_normal(tri, normal, i)?;
         match index {
@@ -185,7 +177,10 @@ impl Intersector for Triangles<'_> {
     }
 
     fn count(&self) -> usize {
-        self.triangles.len()
+        match self.0 {
+            Slice::Scene(triangles) => triangles.len(),
+            Slice::Copy(copy) => copy.triangles.len(),
+        }
     }
 }
 
