@@ -30,6 +30,7 @@ pub(crate) struct Contact {
 
 impl Contact {
     /// The contact of `ray` with `surface` at `hit`, inside `media`.
+    #[inline(always)]
     pub fn new(surface: &Surface, hit: &Hit, ray: &Ray, media: &Media) -> Self {
         let tri = &surface.triangle;
         let wo = -ray.dir;
