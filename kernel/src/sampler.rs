@@ -305,12 +305,24 @@ impl ScrambledCmj {
         let sy = self.row.of(row);
         let jx = jitter(s, self.jitter_x);
         let jy = jitter(s, self.jitter_y);
-        let x = (sx as f32 + (sy as f32 + jx) / n as f32) / m as f32;
-        let y = (s as f32 + jy) / count as f32;
+        let x = over(sx as f32 + over(sy as f32 + jx, n), m);
+        let y = over(s as f32 + jy, count);
         [
             into_stratum(x, sx * n + sy, m * n),
             into_stratum(y, s, count),
         ]
+    }
+}
+
+/// `a / d as f32` for a non-negative `a` and a non-zero `d`: a product with the reciprocal when
+/// `d` is a power of two, which scales by `2^-k` exactly as the division does (the quotients here
+/// are zero or normal), without the division's latency.
+#[inline(always)]
+fn over(a: f32, d: u32) -> f32 {
+    if d.is_power_of_two() {
+        a * f32::from_bits((127 - d.trailing_zeros()) << 23)
+    } else {
+        a / d as f32
     }
 }
 
@@ -682,6 +694,35 @@ mod tests {
                 assert_eq!(column_row(s, m), (s % m, s / m), "{s} over {m}");
                 assert_eq!(below(s, m), s % m, "{s} below {m}");
             }
+        }
+    }
+
+    #[test]
+    fn over_is_the_division() {
+        // What the pattern divides: zero, and sums of a whole index and a 24-bit jitter.
+        let fixed = [
+            0.0f32,
+            1.0 / 16_777_216.0,
+            1.0,
+            3.0,
+            16_777_215.0,
+            33_554_432.0,
+        ];
+        let check = |a: f32| {
+            let divisors = (1..=1100).chain((0..32).map(|k| 1u32 << k));
+            for d in divisors.chain([3 << 20, u32::MAX]) {
+                let expected = a / d as f32;
+                assert_eq!(over(a, d).to_bits(), expected.to_bits(), "{a} / {d}");
+            }
+        };
+        fixed.into_iter().for_each(check);
+        let mut bits = 0x2545_F491u32;
+        for _ in 0..5_000 {
+            bits ^= bits << 13;
+            bits ^= bits >> 17;
+            bits ^= bits << 5;
+            let whole = (bits >> 8) % 70_000;
+            check(whole as f32 + (bits & 0xFF_FFFF) as f32 * (1.0 / 16_777_216.0));
         }
     }
 
