@@ -91,43 +91,58 @@ pub fn camera_sample(scene: &Scene, x: u32, y: u32, s: u32) -> (Ray, PixelSample
 /// What the camera rays of one pixel share, worked out once for all of them: the pixel's
 /// scramble of the subpixel pattern and that pattern's grid.
 struct CameraSamples {
-    x: u32,
-    y: u32,
-    pixel: u32,
-    lens: u32,
-    time: u32,
+    rays: CameraRays,
     subpixel: ScrambledCmj,
 }
 
 impl CameraSamples {
     fn new(scene: &Scene, x: u32, y: u32) -> Self {
         let settings = scene.settings();
-        let (lens, time) = subsamples(scene);
-        let pixel = y.wrapping_mul(settings.width).wrapping_add(x);
-        let subpixel_key = PixelSampler::new(settings.seed, pixel, 0, 1).pattern_key(DIM_PIXEL);
+        let rays = CameraRays::new(scene, x, y);
+        let subpixel_key =
+            PixelSampler::new(settings.seed, rays.pixel, 0, 1).pattern_key(DIM_PIXEL);
         Self {
-            x,
-            y,
-            pixel,
-            lens,
-            time,
+            rays,
             subpixel: Cmj::new(settings.spp).scrambled(subpixel_key),
         }
     }
 
     /// [`camera_sample`] `s` of this pixel.
     fn sample(&self, scene: &Scene, s: u32) -> (Ray, PixelSampler) {
-        self.sample_at(scene, s, self.offset(s))
+        self.rays.sample_at(scene, s, self.offset(s))
     }
 
     /// The subpixel offset of camera sample `s` of this pixel.
     fn offset(&self, s: u32) -> [f32; 2] {
-        self.subpixel.point(s / (self.lens * self.time))
+        self.subpixel.point(s / (self.rays.lens * self.rays.time))
+    }
+}
+
+/// What the camera rays of one pixel share besides the subpixel pattern: enough to build a ray
+/// whose offset is already known, as the scanline pass knows it.
+struct CameraRays {
+    x: u32,
+    y: u32,
+    pixel: u32,
+    lens: u32,
+    time: u32,
+}
+
+impl CameraRays {
+    fn new(scene: &Scene, x: u32, y: u32) -> Self {
+        let (lens, time) = subsamples(scene);
+        Self {
+            x,
+            y,
+            pixel: y.wrapping_mul(scene.settings().width).wrapping_add(x),
+            lens,
+            time,
+        }
     }
 
     /// [`camera_sample`] `s` of this pixel, whose subpixel offset `[jx, jy]` is already known.
-    /// Inlined into the pixel loop: called, it returned its ray through memory, written field by
-    /// field and read back in wider pieces, a stall at every sample.
+    /// Inlined into the pixel loops: called, it returned its ray through memory, written field
+    /// by field and read back in wider pieces, a stall at every sample.
     #[inline(always)]
     fn sample_at(&self, scene: &Scene, s: u32, [jx, jy]: [f32; 2]) -> (Ray, PixelSampler) {
         let settings = scene.settings();
@@ -154,56 +169,75 @@ impl CameraSamples {
     }
 }
 
-/// Pixel `(x, y)` from its samples' radiances given by `sample(s, ray, sampler)` (the samples'
-/// subpixel offsets taken from `offsets` where given, drawn otherwise): summed in
-/// sample order, non-finite ones counted and replaced by black, divided by the count. Samples so
-/// bright that their sum overflows are averaged term by term instead, so a pixel is always
-/// finite.
+/// A pixel's value from its samples' radiances, added in sample order: their sum, non-finite
+/// ones counted and replaced by black, divided by the count. Samples so bright that their sum
+/// overflows are averaged term by term instead, so a pixel is always finite.
+struct PixelMean {
+    rays: u32,
+    inv: f32,
+    sum: Vec3,
+    /// The mean summed term by term, for the pixel whose plain sum overflows.
+    scaled: Vec3,
+}
+
+impl PixelMean {
+    fn new(rays: u32) -> Self {
+        Self {
+            rays,
+            inv: 1.0 / rays as f32,
+            sum: Vec3::ZERO,
+            scaled: Vec3::ZERO,
+        }
+    }
+
+    #[inline(always)]
+    fn add(&mut self, l: Vec3, stats: &mut RayStats) {
+        if l.is_finite() {
+            self.sum += l;
+            self.scaled += l * self.inv;
+        } else {
+            stats.non_finite_samples += 1;
+        }
+    }
+
+    fn mean(&self) -> Vec3 {
+        let mean = self.sum / self.rays as f32;
+        if mean.is_finite() {
+            mean
+        } else {
+            self.scaled.min(Vec3::splat(f32::MAX))
+        }
+    }
+}
+
+/// Pixel `(x, y)` from its samples' radiances given by `sample(ray, sampler)` ([`PixelMean`]).
 fn pixel_of(
     scene: &Scene,
     x: u32,
     y: u32,
     stats: &mut RayStats,
-    offsets: Option<&[[f32; 2]]>,
-    mut sample: impl FnMut(u32, Ray, &PixelSampler, &mut RayStats) -> Vec3,
+    mut sample: impl FnMut(Ray, &PixelSampler, &mut RayStats) -> Vec3,
 ) -> Vec3 {
     let rays = rays_per_pixel(scene);
-    let inv = 1.0 / rays as f32;
-    let mut sum = Vec3::ZERO;
-    // The mean summed term by term, for the pixel whose plain sum overflows.
-    let mut scaled = Vec3::ZERO;
+    let mut mean = PixelMean::new(rays);
     let samples = CameraSamples::new(scene, x, y);
     for s in 0..rays {
-        let offset = match offsets.and_then(|o| o.get(s as usize)) {
-            Some(&offset) => offset,
-            None => samples.offset(s),
-        };
-        let (ray, sampler) = samples.sample_at(scene, s, offset);
+        let (ray, sampler) = samples.rays.sample_at(scene, s, samples.offset(s));
         stats.camera += 1;
-        let l = sample(s, ray, &sampler, stats);
-        if l.is_finite() {
-            sum += l;
-            scaled += l * inv;
-        } else {
-            stats.non_finite_samples += 1;
-        }
+        let l = sample(ray, &sampler, stats);
+        mean.add(l, stats);
     }
-    let mean = sum / rays as f32;
-    if mean.is_finite() {
-        mean
-    } else {
-        scaled.min(Vec3::splat(f32::MAX))
-    }
+    mean.mean()
 }
 
 /// The linear RGB value of pixel `(x, y)`, every camera ray traced.
 pub fn render_pixel(scene: &Scene, x: u32, y: u32, stats: &mut RayStats) -> Vec3 {
     match scene.settings().integrator {
-        Integrator::Whitted => pixel_of(scene, x, y, stats, None, |_, ray, sampler, stats| {
+        Integrator::Whitted => pixel_of(scene, x, y, stats, |ray, sampler, stats| {
             radiance(scene, ray, sampler, stats)
         }),
         #[cfg(feature = "path")]
-        Integrator::Path(limits) => pixel_of(scene, x, y, stats, None, |_, ray, sampler, stats| {
+        Integrator::Path(limits) => pixel_of(scene, x, y, stats, |ray, sampler, stats| {
             crate::path::radiance(scene, ray, limits, sampler, stats)
         }),
         // Refused by `Scene::new`.
@@ -212,27 +246,53 @@ pub fn render_pixel(scene: &Scene, x: u32, y: u32, stats: &mut RayStats) -> Vec3
     }
 }
 
-/// What the camera sample sees according to the scanline pass's `visible` triangle: its hit by
-/// the sample's own ray (watertight test) shaded as the ray path shades it; the background when
-/// nothing covers the sample; the traced ray when the ray misses its rasterized triangle.
-fn scanline_sample(
+/// Pixel `(x, y)` by the scanline pass's `visible` triangles of its samples, whose subpixel
+/// offsets the pass drew (`offsets`), each sample bit for bit what the ray path gives it
+/// ([`PixelMean`]): a sample that sees nothing is the background, with no camera ray; any other
+/// is its own ray's hit with its visible triangle (watertight test), shaded as the ray path
+/// shades it, or the traced ray where it misses that triangle (an edge tie). The pixel's rays
+/// are set up at its first sample that sees a triangle.
+fn scanline_pixel(
     scene: &Scene,
-    visible: u32,
-    ray: Ray,
-    sampler: &PixelSampler,
+    x: u32,
+    y: u32,
+    visible: &[u32],
+    offsets: &[[f32; 2]],
     stats: &mut RayStats,
 ) -> Vec3 {
-    if visible == crate::raster::NONE {
-        return scene.settings().background;
+    // The scanline pass takes only pinhole cameras on static scenes: one camera ray per pixel
+    // sample.
+    let rays = rays_per_pixel(scene);
+    let mut mean = PixelMean::new(rays);
+    let mut camera: Option<CameraRays> = None;
+    for s in 0..rays {
+        stats.camera += 1;
+        let v = visible
+            .get(s as usize)
+            .copied()
+            .unwrap_or(crate::raster::NONE);
+        if v == crate::raster::NONE {
+            mean.add(scene.settings().background, stats);
+            continue;
+        }
+        let offset = match offsets.get(s as usize) {
+            Some(&offset) => offset,
+            None => CameraSamples::new(scene, x, y).offset(s),
+        };
+        let (ray, sampler) = camera
+            .get_or_insert_with(|| CameraRays::new(scene, x, y))
+            .sample_at(scene, s, offset);
+        let hit = scene
+            .triangles()
+            .get(v as usize)
+            .and_then(|tri| ShearedRay::new(&ray).intersect(tri, v));
+        let l = match hit {
+            Some(hit) => radiance_from(scene, ray, hit, &sampler, stats),
+            None => radiance(scene, ray, &sampler, stats),
+        };
+        mean.add(l, stats);
     }
-    let hit = scene
-        .triangles()
-        .get(visible as usize)
-        .and_then(|tri| ShearedRay::new(&ray).intersect(tri, visible));
-    match hit {
-        Some(hit) => radiance_from(scene, ray, hit, sampler, stats),
-        None => radiance(scene, ray, sampler, stats),
-    }
+    mean.mean()
 }
 
 /// Renders `tile` with primary visibility from the scanline pass: `candidates` are the static
@@ -257,24 +317,10 @@ pub fn render_tile_scanline(
     let mut k = 0usize;
     for y in tile.y..tile.y + tile.height {
         for x in tile.x..tile.x + tile.width {
-            let visible = &buffers.visible[k * spp..(k + 1) * spp];
-            // The scanline pass takes only pinhole cameras on static scenes: one camera ray per
-            // pixel sample, whose offset the pass drew.
-            let offsets = buffers.offsets.get(k * spp..(k + 1) * spp);
-            let c = pixel_of(
-                scene,
-                x,
-                y,
-                &mut stats,
-                offsets,
-                |s, ray, sampler, stats| {
-                    let v = visible
-                        .get(s as usize)
-                        .copied()
-                        .unwrap_or(crate::raster::NONE);
-                    scanline_sample(scene, v, ray, sampler, stats)
-                },
-            );
+            let samples = k * spp..(k + 1) * spp;
+            let visible = buffers.visible.get(samples.clone()).unwrap_or(&[]);
+            let offsets = buffers.offsets.get(samples).unwrap_or(&[]);
+            let c = scanline_pixel(scene, x, y, visible, offsets, &mut stats);
             if let Some(px) = pixels.next() {
                 px.copy_from_slice(&c.to_array());
             }

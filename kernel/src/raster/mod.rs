@@ -46,7 +46,8 @@ pub const NONE: u32 = u32::MAX;
 /// `width * height * spp` each, pixel by pixel, samples in order.
 #[derive(Debug)]
 pub struct TileBuffers<'a> {
-    /// Sample positions, fixed point.
+    /// Sample positions, fixed point (written only for a tile where some triangle can be seen,
+    /// [`rasterize_tile`]).
     pub samples: &'a mut [[i64; 2]],
     /// The samples' subpixel offsets as the ray path draws them (what `samples` snaps), so the
     /// shading that follows builds each camera ray without drawing its position again.
@@ -208,15 +209,11 @@ fn covers(e: i64, owned: bool) -> bool {
     e > 0 || (e == 0 && owned)
 }
 
-/// Writes the sample positions of `tile` and clears its depths and visible triangles.
-fn reset(scene: &Scene, tile: &Tile, buf: &mut TileBuffers) {
-    sample_positions(scene, tile, buf.samples, buf.offsets);
-    buf.depth.fill(f64::NEG_INFINITY);
-    buf.visible.fill(NONE);
-}
-
 /// Rasterizes the triangles `candidates` (indices into the scene's static triangles, those
-/// binned to `tile`) into `buf`, after writing its sample positions.
+/// binned to `tile`) into `buf`: clears its depths and visible triangles, then writes its sample
+/// positions before the first candidate that projects onto the image. A tile none of whose
+/// candidates can be seen keeps the positions and offsets it had: no sample of it sees a
+/// triangle, so none needs them.
 pub fn rasterize_tile(
     scene: &Scene,
     tile: &Tile,
@@ -242,7 +239,9 @@ pub fn rasterize_tile(
             actual,
         });
     }
-    reset(scene, tile, buf);
+    buf.depth.fill(f64::NEG_INFINITY);
+    buf.visible.fill(NONE);
+    let mut placed = false;
     for &index in candidates {
         let Some(tri) = scene.triangles().get(index as usize) else {
             continue;
@@ -250,6 +249,10 @@ pub fn rasterize_tile(
         let Some(poly) = project(scene.camera(), tri) else {
             continue;
         };
+        if !placed {
+            sample_positions(scene, tile, buf.samples, buf.offsets);
+            placed = true;
+        }
         let (depth, visible) = (&mut *buf.depth, &mut *buf.visible);
         scan(tile, s.spp, &poly, buf.samples, |k, z| {
             let d = depth[k];
