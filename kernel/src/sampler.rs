@@ -129,6 +129,10 @@ pub const fn permute(i: u32, len: u32, key: u32) -> u32 {
     Permutation::new(len, key).of(i)
 }
 
+/// The most columns or rows of a subpixel pattern whose permuted places
+/// [`ScrambledCmj::for_each_point`] tables (patterns of up to `TABLE^2` points).
+pub const TABLE: usize = 32;
+
 /// [`permute`] of one length under one key, with what does not depend on the index (the
 /// walk's mask, the key's remainder) worked out once.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -173,6 +177,15 @@ impl Permutation {
         } else {
             j
         }
+    }
+
+    /// Where the permutation takes each of `0..len`, if `len` is at most [`TABLE`].
+    fn table(&self, len: u32) -> Option<heapless::Vec<u32, TABLE>> {
+        let mut table = heapless::Vec::new();
+        for i in 0..len {
+            table.push(self.of(i)).ok()?;
+        }
+        Some(table)
     }
 
     /// Kensler's hashing rounds of `i`, repeated until the result falls in `[0, len)`.
@@ -298,11 +311,35 @@ pub struct ScrambledCmj {
 impl ScrambledCmj {
     /// Point `s`, in `[0, 1)^2` ([`Cmj::point`] under this scramble's key).
     pub fn point(&self, s: u32) -> [f32; 2] {
+        let s = self.order.of(below(s, self.count));
+        let (column, row) = column_row(s, self.m);
+        self.place(s, self.column.of(column), self.row.of(row))
+    }
+
+    /// Calls `f(s, point(s))` for every point `s` of the pattern, in order. A pattern's `count`
+    /// points fall in only `m` columns and `n` rows: where both fit [`TABLE`], their places are
+    /// permuted once into a table, each the same as [`Self::point`] permutes it, rather than
+    /// once per point.
+    pub fn for_each_point(&self, mut f: impl FnMut(u32, [f32; 2])) {
         let Self { count, m, n, .. } = *self;
-        let s = self.order.of(below(s, count));
-        let (column, row) = column_row(s, m);
-        let sx = self.column.of(column);
-        let sy = self.row.of(row);
+        let (Some(columns), Some(rows)) = (self.column.table(m), self.row.table(n)) else {
+            (0..count).for_each(|s| f(s, self.point(s)));
+            return;
+        };
+        for index in 0..count {
+            let s = self.order.of(index);
+            let (column, row) = column_row(s, m);
+            match (columns.get(column as usize), rows.get(row as usize)) {
+                (Some(&sx), Some(&sy)) => f(index, self.place(s, sx, sy)),
+                _ => f(index, self.point(index)),
+            }
+        }
+    }
+
+    /// The point of permuted index `s`, in column `sx` and row `sy` after their permutations.
+    #[inline(always)]
+    fn place(&self, s: u32, sx: u32, sy: u32) -> [f32; 2] {
+        let Self { count, m, n, .. } = *self;
         let jx = jitter(s, self.jitter_x);
         let jy = jitter(s, self.jitter_y);
         let x = over(sx as f32 + over(sy as f32 + jx, n), m);
@@ -693,6 +730,24 @@ mod tests {
             {
                 assert_eq!(column_row(s, m), (s % m, s / m), "{s} over {m}");
                 assert_eq!(below(s, m), s % m, "{s} below {m}");
+            }
+        }
+    }
+
+    #[test]
+    fn every_point_in_order_is_each_point() {
+        // Up to 1100 points: past 1088 the columns no longer fit the table.
+        for count in (1..=300).chain([1023, 1024, 1025, 1088, 1089, 1100]) {
+            for key in [0, 1, 0x9E37_79B9, u32::MAX] {
+                let pattern = Cmj::new(count).scrambled(key.wrapping_mul(count));
+                let mut next = 0;
+                pattern.for_each_point(|s, [x, y]| {
+                    assert_eq!(s, next, "count {count}");
+                    let [ex, ey] = pattern.point(s);
+                    assert_eq!((x.to_bits(), y.to_bits()), (ex.to_bits(), ey.to_bits()));
+                    next += 1;
+                });
+                assert_eq!(next, count, "count {count}");
             }
         }
     }

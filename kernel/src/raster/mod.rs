@@ -281,8 +281,7 @@ pub fn sample_positions(
             let pixel = y.wrapping_mul(s.width).wrapping_add(x);
             let key = PixelSampler::new(s.seed, pixel, 0, 1).pattern_key(DIM_PIXEL);
             let pattern = pattern.scrambled(key);
-            for i in 0..s.spp {
-                let [jx, jy] = pattern.point(i);
+            pattern.for_each_point(|_, [jx, jy]| {
                 if let Some(slot) = samples.get_mut(k) {
                     *slot = [
                         snap(f64::from(x as f32 + jx)),
@@ -293,7 +292,7 @@ pub fn sample_positions(
                     *slot = [jx, jy];
                 }
                 k += 1;
-            }
+            });
         }
     }
 }
