@@ -278,10 +278,16 @@ fn distance(p: DVec3, t: &Triangle) -> f64 {
 /// must be carried into the rest pose, or the test would only prove the fallback.
 #[test]
 fn frames_equal_the_oracle() {
-    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
-        failure_persistence: None,
-        ..ProptestConfig::with_cases(48)
-    });
+    // A fixed sequence of cases, as the tallies below check what they reach.
+    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
+        ProptestConfig {
+            failure_persistence: None,
+            ..ProptestConfig::with_cases(48)
+        },
+        proptest::test_runner::TestRng::deterministic_rng(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+        ),
+    );
     let carried = std::cell::Cell::new(0u64);
     let rays = std::cell::Cell::new(0u64);
     runner
@@ -526,10 +532,18 @@ fn twisted(v: Vec3, rate: f32) -> Vec3 {
 /// and (parts interleaved, so that a ray meets more than [`MET`] of them) all in order.
 #[test]
 fn parts_of_deforming_objects_equal_the_oracle() {
-    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
-        failure_persistence: None,
-        ..ProptestConfig::with_cases(32)
-    });
+    // A fixed sequence of cases: the tallies below check that they reach what the test is about
+    // (rays meeting parts, objects of many parts, rays carried into rest poses), which a random
+    // draw of 32 cases does not always do.
+    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
+        ProptestConfig {
+            failure_persistence: None,
+            ..ProptestConfig::with_cases(32)
+        },
+        proptest::test_runner::TestRng::deterministic_rng(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+        ),
+    );
     let carried = std::cell::Cell::new(0u64);
     let rays = std::cell::Cell::new(0u64);
     let overflowing = std::cell::Cell::new(0u32);
