@@ -271,6 +271,21 @@ fn distance(p: DVec3, t: &Triangle) -> f64 {
     p.distance(a + ab * (vb * denom) + ac * (vc * denom))
 }
 
+/// A runner of `cases` cases drawn in a fixed sequence: the tests that use it tally what their
+/// cases reach (rays meeting frames or parts, rays carried into rest poses) and ask for enough of
+/// it, which a random draw does not always give.
+fn fixed_runner(cases: u32) -> proptest::test_runner::TestRunner {
+    proptest::test_runner::TestRunner::new_with_rng(
+        ProptestConfig {
+            failure_persistence: None,
+            ..ProptestConfig::with_cases(cases)
+        },
+        proptest::test_runner::TestRng::deterministic_rng(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+        ),
+    )
+}
+
 /// Objects walked in their rest poses beside loose moving triangles in a world-space grid:
 /// the same closest hit and the same any-hit answer as the oracle, for rays at any time aimed
 /// at the moving triangles' vertices and edges too; and where the oracle hits a framed triangle,
@@ -278,16 +293,7 @@ fn distance(p: DVec3, t: &Triangle) -> f64 {
 /// must be carried into the rest pose, or the test would only prove the fallback.
 #[test]
 fn frames_equal_the_oracle() {
-    // A fixed sequence of cases, as the tallies below check what they reach.
-    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
-        ProptestConfig {
-            failure_persistence: None,
-            ..ProptestConfig::with_cases(48)
-        },
-        proptest::test_runner::TestRng::deterministic_rng(
-            proptest::test_runner::RngAlgorithm::ChaCha,
-        ),
-    );
+    let mut runner = fixed_runner(48);
     let carried = std::cell::Cell::new(0u64);
     let rays = std::cell::Cell::new(0u64);
     runner
@@ -532,18 +538,7 @@ fn twisted(v: Vec3, rate: f32) -> Vec3 {
 /// and (parts interleaved, so that a ray meets more than [`MET`] of them) all in order.
 #[test]
 fn parts_of_deforming_objects_equal_the_oracle() {
-    // A fixed sequence of cases: the tallies below check that they reach what the test is about
-    // (rays meeting parts, objects of many parts, rays carried into rest poses), which a random
-    // draw of 32 cases does not always do.
-    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
-        ProptestConfig {
-            failure_persistence: None,
-            ..ProptestConfig::with_cases(32)
-        },
-        proptest::test_runner::TestRng::deterministic_rng(
-            proptest::test_runner::RngAlgorithm::ChaCha,
-        ),
-    );
+    let mut runner = fixed_runner(32);
     let carried = std::cell::Cell::new(0u64);
     let rays = std::cell::Cell::new(0u64);
     let overflowing = std::cell::Cell::new(0u32);
