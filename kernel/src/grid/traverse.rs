@@ -306,9 +306,11 @@ enum Jump {
 /// the others take the cell of the exit point, kept within the box and never behind `i`, so every
 /// index still moves monotonically (the walk's bound on its steps holds) and a rounded exit point
 /// at worst lands a cell early, which the next step corrects. A cell the ray grazes past lies
-/// within the padding of the one it lands in.
+/// within the padding of the one it lands in. Inlined into the walk, where its state stays in
+/// registers; a firmware keeps one copy, as each walk instance would carry its own.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[cfg_attr(not(target_os = "none"), inline(always))]
+#[cfg_attr(target_os = "none", inline)]
 fn jump(
     level: &GridLevel,
     ray: &Ray,
