@@ -130,8 +130,8 @@ pub const fn permute(i: u32, len: u32, key: u32) -> u32 {
 }
 
 /// The most columns or rows of a subpixel pattern whose permuted places
-/// [`ScrambledCmj::for_each_point`] tables (patterns of up to `TABLE^2` points).
-pub const TABLE: usize = 32;
+/// [`ScrambledCmj::for_each_point`] tables (patterns of up to 1,024 points).
+const MAX_TABLED: usize = 32;
 
 /// [`permute`] of one length under one key, with what does not depend on the index (the
 /// walk's mask, the key's remainder) worked out once.
@@ -179,8 +179,8 @@ impl Permutation {
         }
     }
 
-    /// Where the permutation takes each of `0..len`, if `len` is at most [`TABLE`].
-    fn table(&self, len: u32) -> Option<heapless::Vec<u32, TABLE>> {
+    /// Where the permutation takes each of `0..len`, if `len` is at most [`MAX_TABLED`].
+    fn table(&self, len: u32) -> Option<heapless::Vec<u32, MAX_TABLED>> {
         let mut table = heapless::Vec::new();
         for i in 0..len {
             table.push(self.of(i)).ok()?;
@@ -317,9 +317,9 @@ impl ScrambledCmj {
     }
 
     /// Calls `f(s, point(s))` for every point `s` of the pattern, in order. A pattern's `count`
-    /// points fall in only `m` columns and `n` rows: where both fit [`TABLE`], their places are
-    /// permuted once into a table, each the same as [`Self::point`] permutes it, rather than
-    /// once per point.
+    /// points fall in only `m` columns and `n` rows: where both fit a table (up to 32 each),
+    /// their places are permuted once into it, each the same as [`Self::point`] permutes it,
+    /// rather than once per point.
     pub fn for_each_point(&self, mut f: impl FnMut(u32, [f32; 2])) {
         let Self { count, m, n, .. } = *self;
         let (Some(columns), Some(rows)) = (self.column.table(m), self.row.table(n)) else {
@@ -736,7 +736,7 @@ mod tests {
 
     #[test]
     fn every_point_in_order_is_each_point() {
-        // Up to 1100 points: past 1088 the columns no longer fit the table.
+        // Up to 1100 points: past 1024 the rows no longer fit the table, past 1088 the columns.
         for count in (1..=300).chain([1023, 1024, 1025, 1088, 1089, 1100]) {
             for key in [0, 1, 0x9E37_79B9, u32::MAX] {
                 let pattern = Cmj::new(count).scrambled(key.wrapping_mul(count));
