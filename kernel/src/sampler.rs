@@ -405,7 +405,7 @@ pub fn stratified_1d(s: u32, count: u32, key: u32) -> f32 {
     let count = count.max(1);
     let stratum = permute(s % count, count, key.wrapping_mul(0x8F2A_C3B1));
     let j = jitter(s % count, key.wrapping_mul(0x2D1F_0E97));
-    into_stratum((stratum as f32 + j) / count as f32, stratum, count)
+    into_stratum(over(stratum as f32 + j, count), stratum, count)
 }
 
 /// The sample patterns of one pixel sample: its stream plus the sample's place in the pixel's
