@@ -9,22 +9,25 @@
 //! The box is closed, so touching counts as overlap. Any NaN makes the test answer "overlap",
 //! which is the conservative answer for a spatial index.
 //!
-//! A grid build tests each triangle against several cells. [`Prepared`] computes the axes and
-//! the triangle's projections on them once, then tests a box with the same arithmetic on the
-//! ten that are not box normals, in lanes the compiler vectorizes. Its rounding differs from
-//! [`triangle_box`]'s, so it separates only by more than a bound on that rounding (relative, and
-//! absolute among subnormals): it never calls a triangle and a box apart that meet, and calls
-//! them met at most a few millionths of their coordinates' size beyond the box. Past `2^40`,
-//! where its products could overflow, only the box normals separate.
+//! A grid build tests each triangle against several cells of a level, whose boxes differ only in
+//! their centres. [`Screen`] computes the triangle's axes, its projections on them and the
+//! cells' radius on each once ([`CellBound`]: the largest half-extent of the level's cells), then
+//! tests a cell with the projections of its centre on the ten axes that are not box normals, in
+//! lanes the compiler vectorizes. Its rounding differs from [`triangle_box`]'s, so it separates
+//! only by more than a bound on that rounding (relative, and absolute among subnormals): it never
+//! calls a triangle and a cell apart that meet, and calls them met at most a few millionths of
+//! their coordinates' size beyond the cell. Past `2^40`, where its products could overflow, only
+//! the box normals separate.
 
 use glam::Vec3;
 
-/// The lanes of [`Prepared`]: the triangle's normal, its 9 edge axes and 2 that never separate.
+/// The lanes of [`Screen`]: the triangle's normal, its 9 edge axes and 2 that never separate.
 const LANES: usize = 12;
 
-/// The rounding bound [`Prepared`] separates by, per unit of an axis's 1-norm and of the
-/// coordinates' size: `2^-20`, over twice the rounding of three-term dot products (`3 * 2^-24`
-/// each for the triangle's projection, the box's centre and its radius) and the sums after them.
+/// The rounding bound [`Screen`] separates by, per unit of an axis's 1-norm and of the
+/// coordinates' size: `2^-20`, over three times the rounding of its three-term dot products
+/// (`3 * 2^-24` each for the triangle's projection, the cell's centre and its radius) and of
+/// the sums after them.
 const SLACK: f32 = 1.0 / 1_048_576.0;
 
 /// The largest coordinate magnitude, `2^40`, below which no product in the lanes overflows: a
@@ -36,27 +39,55 @@ const BOUNDED: f32 = (1u64 << 40) as f32;
 /// an operation, and [`SLACK`] times their size rounds to nothing.
 const TINY: f32 = 1.0 / (1u128 << 70) as f32 / (1u128 << 70) as f32;
 
-/// A triangle prepared for tests against many boxes: its bounds, its separating axes, its
-/// projections on them and each axis's rounding bound.
+/// What a level's cells have in common for a test against them all: every cell box it is given
+/// has half-extents at most `half` and a centre within `reach` of the origin in every coordinate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellBound {
+    /// The largest half-extent per axis.
+    pub half: Vec3,
+    /// The largest magnitude of a centre's coordinates.
+    pub reach: f32,
+}
+
+impl CellBound {
+    /// The bound of the one box `centre ± half`.
+    pub fn of_box(centre: Vec3, half: Vec3) -> Self {
+        Self {
+            half,
+            reach: centre.abs().max_element(),
+        }
+    }
+
+    /// The same cells, each grown by `pad` on every side.
+    pub fn grown(self, pad: f32) -> Self {
+        Self {
+            half: self.half + Vec3::splat(pad),
+            reach: self.reach,
+        }
+    }
+}
+
+/// A triangle prepared for the cells of one [`CellBound`]: it tests a cell as the box of the
+/// cell's centre and the bound's half-extent, which holds the cell, so that every term but the
+/// centre's projections is worked out once, at the largest scale of the cells.
 #[derive(Clone, Copy, Debug)]
-pub struct Prepared {
-    /// The triangle's bounding box: the box normals' projections.
+pub struct Screen {
+    /// The triangle's bounding box grown by the cells' half-extent and the rounding bound.
     lo: Vec3,
     hi: Vec3,
     /// The axes' components.
     axis: [[f32; LANES]; 3],
-    /// The least and largest projection of the triangle's vertices.
-    low: [f32; LANES],
-    high: [f32; LANES],
-    /// [`SLACK`] times the axis's 1-norm.
-    slack: [f32; LANES],
-    /// The largest vertex coordinate's magnitude.
-    size: f32,
+    /// The least and largest projection of the triangle's vertices, less and plus the cells'
+    /// radius on the axis and the rounding bound.
+    below: [f32; LANES],
+    above: [f32; LANES],
+    /// Whether the lanes may separate: the cells' scale is below [`BOUNDED`].
+    lanes: bool,
 }
 
-impl Prepared {
-    /// The axes of triangle `v`.
-    pub fn new(v: &[Vec3; 3]) -> Self {
+impl Screen {
+    /// Triangle `v` prepared for the cells of `cells`.
+    pub fn new(v: &[Vec3; 3], cells: &CellBound) -> Self {
         let [e0, e1, e2] = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
         let n = e0.cross(e1);
         // Lane 0 the normal, then box axis x, y, z cross each edge in turn: x cross e is
@@ -67,52 +98,49 @@ impl Prepared {
             [n.y, -e0.z, 0.0, e0.x, -e1.z, 0.0, e1.x, -e2.z, 0.0, e2.x, 0.0, 0.0],
             [n.z, e0.y, -e0.x, 0.0, e1.y, -e1.x, 0.0, e2.y, -e2.x, 0.0, 0.0, 0.0],
         ];
-        let mut low = [0.0; LANES];
-        let mut high = [0.0; LANES];
-        let mut slack = [0.0; LANES];
+        let h = cells.half;
+        let size = v[0].abs().max(v[1].abs()).max(v[2].abs()).max_element();
+        let scale = size + cells.reach + h.abs().max_element();
+        let grown = h + Vec3::splat(SLACK * scale + TINY);
+        let mut below = [0.0; LANES];
+        let mut above = [0.0; LANES];
         for k in 0..LANES {
             let a = [axis[0][k], axis[1][k], axis[2][k]];
             let [d0, d1, d2] = v.map(|x| a[0] * x.x + a[1] * x.y + a[2] * x.z);
-            low[k] = d0.min(d1).min(d2);
-            high[k] = d0.max(d1).max(d2);
-            slack[k] = SLACK * (a[0].abs() + a[1].abs() + a[2].abs());
+            let slack = SLACK * (a[0].abs() + a[1].abs() + a[2].abs());
+            let radius =
+                a[0].abs() * h.x + a[1].abs() * h.y + a[2].abs() * h.z + (slack * scale + TINY);
+            below[k] = d0.min(d1).min(d2) - radius;
+            above[k] = d0.max(d1).max(d2) + radius;
         }
         Self {
-            lo: v[0].min(v[1]).min(v[2]),
-            hi: v[0].max(v[1]).max(v[2]),
+            lo: v[0].min(v[1]).min(v[2]) - grown,
+            hi: v[0].max(v[1]).max(v[2]) + grown,
             axis,
-            low,
-            high,
-            slack,
-            size: v[0].abs().max(v[1].abs()).max(v[2].abs()).max_element(),
+            below,
+            above,
+            lanes: scale < BOUNDED,
         }
     }
 
-    /// Whether the triangle may meet the closed box of centre `centre` and half-extent `half`:
-    /// always when it does. Inlined where the lanes are vector registers; a firmware keeps
-    /// one copy of its unrolled scalar lanes.
-    #[cfg_attr(not(target_os = "none"), inline)]
+    /// Whether the triangle may meet the cell of centre `centre`: always when it meets the
+    /// closed box of that centre and the bound's half-extent. Inlined where the lanes are vector
+    /// registers; a firmware keeps one copy of its unrolled scalar lanes.
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     #[cfg_attr(target_os = "none", inline(never))]
-    pub fn meets(&self, centre: Vec3, half: Vec3) -> bool {
-        let scale = self.size + centre.abs().max_element() + half.abs().max_element();
-        let grown = half + Vec3::splat(SLACK * scale + TINY);
-        if (self.lo - centre).cmpgt(grown).any() || (self.hi - centre).cmplt(-grown).any() {
+    pub fn meets(&self, centre: Vec3) -> bool {
+        if centre.cmplt(self.lo).any() || centre.cmpgt(self.hi).any() {
             return false;
         }
         // Beyond it the lanes' products could overflow, and only the box normals decide.
-        if !(scale < BOUNDED) {
+        if !self.lanes {
             return true;
         }
-        let (c, h) = (centre.to_array(), half.to_array());
+        let c = centre.to_array();
         let mut apart = [false; LANES];
         for (k, apart) in apart.iter_mut().enumerate() {
-            let a = [self.axis[0][k], self.axis[1][k], self.axis[2][k]];
-            let at = a[0] * c[0] + a[1] * c[1] + a[2] * c[2];
-            let radius = a[0].abs() * h[0]
-                + a[1].abs() * h[1]
-                + a[2].abs() * h[2]
-                + (self.slack[k] * scale + TINY);
-            *apart = (self.low[k] > at + radius) | (self.high[k] < at - radius);
+            let at = self.axis[0][k] * c[0] + self.axis[1][k] * c[1] + self.axis[2][k] * c[2];
+            *apart = (self.below[k] > at) | (self.above[k] < at);
         }
         !apart.iter().fold(false, |a, &b| a | b)
     }
@@ -178,14 +206,15 @@ mod tests {
         [Vec3::from(a), Vec3::from(b), Vec3::from(c)]
     }
 
+    /// [`Screen`] of the one box `centre ± half`.
+    fn meets(v: &[Vec3; 3], centre: Vec3, half: Vec3) -> bool {
+        Screen::new(v, &CellBound::of_box(centre, half)).meets(centre)
+    }
+
     /// Both tests, which must agree away from ties.
     fn triangle_box(v: &[Vec3; 3], centre: Vec3, half: Vec3) -> bool {
         let exact = super::triangle_box(v, centre, half);
-        assert_eq!(
-            Prepared::new(v).meets(centre, half),
-            exact,
-            "{v:?} {centre} {half}"
-        );
+        assert_eq!(meets(v, centre, half), exact, "{v:?} {centre} {half}");
         exact
     }
 
@@ -272,19 +301,18 @@ mod tests {
     /// Coordinates whose products overflow, or are subnormal, never make it miss a box at a
     /// vertex or at the centroid: an overflowed axis separates nothing.
     #[test]
-    fn prepared_meets_at_the_extremes() {
+    fn screen_meets_at_the_extremes() {
         for s in [3e38f32, 1e30, 1e20, 1e-20, 1e-38, 1e-44] {
             let v = tri([s, 0.0, 0.0], [-s, s, 0.5 * s], [0.0, -s, s]);
-            let p = Prepared::new(&v);
             let centroid = (v[0] + v[1] + v[2]) / 3.0;
             for c in v.iter().copied().chain([centroid]) {
-                assert!(p.meets(c, Vec3::ZERO), "{s} {c}");
-                assert!(p.meets(c, Vec3::splat(s)), "{s} {c}");
+                assert!(meets(&v, c, Vec3::ZERO), "{s} {c}");
+                assert!(meets(&v, c, Vec3::splat(s)), "{s} {c}");
             }
             // Far off the triangle, by many times its size: apart unless the arithmetic overflowed.
             let far = Vec3::splat(4.0 * s);
             if far.is_finite() && (far * far).is_finite() && s > 1e-30 {
-                assert!(!p.meets(far * 2.0, Vec3::splat(0.1 * s)), "{s}");
+                assert!(!meets(&v, far * 2.0, Vec3::splat(0.1 * s)), "{s}");
             }
         }
     }
@@ -349,7 +377,7 @@ mod tests {
         /// A box around a point of the triangle (a vertex, a point of an edge or of its inside),
         /// however small, even a single point, always meets it.
         #[test]
-        fn prepared_meets_every_box_round_a_point_of_the_triangle(
+        fn screen_meets_every_box_round_a_point_of_the_triangle(
             v in any_triangle(-140..100),
             (a, b) in (0.0f32..=1.0, 0.0f32..=1.0),
             corner in 0..4usize,
@@ -371,12 +399,12 @@ mod tests {
             let size = (v[1] - v[0]).abs().max((v[2] - v[0]).abs()).max_element().max(1e-30);
             let half = Vec3::from(half) * if tiny { 0.0 } else { size };
             let centre = p + half * Vec3::from(place);
-            proptest::prop_assert!(Prepared::new(&v).meets(centre, half), "{v:?} {centre} {half}");
+            proptest::prop_assert!(meets(&v, centre, half), "{v:?} {centre} {half}");
         }
 
         /// It meets no box that a rounding bound's growth does not bring to the triangle.
         #[test]
-        fn prepared_is_tight(
+        fn screen_is_tight(
             v in any_triangle(-40..36),
             (a, b) in (0.0f32..=1.0, 0.0f32..=1.0),
             off in proptest::array::uniform3(-1.0f32..1.0),
@@ -389,11 +417,11 @@ mod tests {
             let centre = p + Vec3::from(off) * scale;
             let half = Vec3::from(half) * scale;
             let bound = f64::from(size + centre.abs().max_element() + half.max_element()) * 1e-5;
-            if Prepared::new(&v).meets(centre, half) {
+            if meets(&v, centre, half) {
                 proptest::prop_assert!(meets_f64(&v, centre, half, bound), "{v:?} {centre} {half}");
             }
             if meets_f64(&v, centre, half, 0.0) {
-                proptest::prop_assert!(Prepared::new(&v).meets(centre, half), "{v:?} {centre} {half}");
+                proptest::prop_assert!(meets(&v, centre, half), "{v:?} {centre} {half}");
             }
         }
     }

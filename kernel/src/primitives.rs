@@ -9,7 +9,7 @@ use crate::aabb::Aabb;
 use crate::grid::order::Ordered;
 use crate::motion::bound::SphereRay;
 use crate::motion::{Motion, MotionStats, Stages};
-use crate::overlap::Prepared;
+use crate::overlap::{CellBound, Screen};
 use crate::triangle::{Hit, ShearedRay, Triangle};
 use glam::Vec3;
 
@@ -42,10 +42,43 @@ pub trait Listing {
     fn overlaps(&self, shape: &Self::Shape, centre: Vec3, half: Vec3) -> bool;
     /// A test of the primitive of `shape` against many boxes, set up once when a level tests it
     /// against more than one cell (a triangle's axes); like [`Listing::overlaps`], `true`
-    /// whenever it meets the box.
+    /// whenever it meets the box. Every box it is given lies within `cells` (its centre within
+    /// the bound's reach, its half-extent at most the bound's), so it may test the box of the
+    /// bound's half-extent in its place.
     #[inline]
-    fn cell_test<'s>(&'s self, shape: &'s Self::Shape) -> impl Fn(Vec3, Vec3) -> bool + 's {
-        move |centre, half| self.overlaps(shape, centre, half)
+    fn cell_test<'s>(&'s self, shape: &'s Self::Shape, cells: CellBound) -> impl CellTest + 's {
+        let _unused = cells;
+        Overlaps {
+            listing: self,
+            shape,
+        }
+    }
+}
+
+/// A primitive's test against many boxes ([`Listing::cell_test`]).
+pub trait CellTest {
+    /// Whether the primitive may meet the closed box `centre ± half`: `true` whenever it does.
+    fn meets(&self, centre: Vec3, half: Vec3) -> bool;
+}
+
+/// [`Listing::overlaps`] of one primitive, as its [`CellTest`].
+struct Overlaps<'s, L: Listing + ?Sized> {
+    listing: &'s L,
+    shape: &'s L::Shape,
+}
+
+impl<L: Listing + ?Sized> CellTest for Overlaps<'_, L> {
+    #[inline]
+    fn meets(&self, centre: Vec3, half: Vec3) -> bool {
+        self.listing.overlaps(self.shape, centre, half)
+    }
+}
+
+impl CellTest for Screen {
+    /// The cell of centre `centre`, whose half-extent is within the screen's bound.
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    fn meets(&self, centre: Vec3, _half: Vec3) -> bool {
+        Screen::meets(self, centre)
     }
 }
 
@@ -114,9 +147,8 @@ impl Listing for [Triangle] {
     }
 
     #[inline]
-    fn cell_test<'s>(&'s self, tri: &'s Triangle) -> impl Fn(Vec3, Vec3) -> bool + 's {
-        let prepared = Prepared::new(&tri.v);
-        move |centre, half| prepared.meets(centre, half)
+    fn cell_test<'s>(&'s self, tri: &'s Triangle, cells: CellBound) -> impl CellTest + 's {
+        Screen::new(&tri.v, &cells)
     }
 }
 

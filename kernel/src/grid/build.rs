@@ -240,7 +240,7 @@ impl GridPlan {
                 let last = PLACED.trailing_zeros();
                 self.root.for_each_listed_at(
                     &b,
-                    || triangles.cell_test(&shape),
+                    |cells| triangles.cell_test(&shape, cells),
                     |_, at| bits = if at < last { bits | 1 << at } else { 0 },
                 );
             } else {
@@ -911,7 +911,7 @@ fn for_each_cell<P: Listing + ?Sized>(
         triangles.shape(t)
     };
     if let Some((b, shape)) = shape {
-        level.for_each_listed(&b, || triangles.cell_test(&shape), f);
+        level.for_each_listed(&b, |cells| triangles.cell_test(&shape, cells), f);
     }
 }
 

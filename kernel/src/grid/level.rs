@@ -22,6 +22,8 @@
 //! every cell of the level otherwise.
 
 use crate::aabb::Aabb;
+use crate::overlap::CellBound;
+use crate::primitives::CellTest;
 use crate::triangle::Triangle;
 use glam::Vec3;
 
@@ -172,34 +174,31 @@ impl GridLevel {
         );
         self.for_each_listed(
             &bounds,
-            || {
-                let prepared = crate::overlap::Prepared::new(&tri.v);
-                move |centre, half| prepared.meets(centre, half)
-            },
+            |cells| crate::overlap::Screen::new(&tri.v, &cells),
             f,
         );
     }
 
     /// Calls `f` with every cell that lists a primitive of box `bounds` which the test that
-    /// `prepare` makes says meets a given box (centre, half-extent), by the rule of
-    /// [`GridLevel::for_each_listed_cell`]: `prepare` is called only for a range of more than
-    /// one cell.
+    /// `prepare` makes for the level's cells ([`GridLevel::cell_bound`]) says meets a given box
+    /// (centre, half-extent), by the rule of [`GridLevel::for_each_listed_cell`]: `prepare` is
+    /// called only for a range of more than one cell.
     #[inline]
-    pub fn for_each_listed<T: Fn(Vec3, Vec3) -> bool>(
+    pub fn for_each_listed<T: CellTest>(
         &self,
         bounds: &Aabb,
-        prepare: impl FnOnce() -> T,
+        prepare: impl FnOnce(CellBound) -> T,
         mut f: impl FnMut([u32; 3]),
     ) {
         self.for_each_listed_at(bounds, prepare, |i, _| f(i));
     }
 
     /// [`GridLevel::for_each_listed`], with each cell's place in the range (row-major, from 0).
-    #[inline]
-    pub fn for_each_listed_at<T: Fn(Vec3, Vec3) -> bool>(
+    #[inline(always)]
+    pub fn for_each_listed_at<T: CellTest>(
         &self,
         bounds: &Aabb,
-        prepare: impl FnOnce() -> T,
+        prepare: impl FnOnce(CellBound) -> T,
         mut f: impl FnMut([u32; 3], u32),
     ) {
         let (lo, hi) = self.box_range(bounds);
@@ -207,7 +206,7 @@ impl GridLevel {
             f(lo, 0);
             return;
         }
-        let overlaps = prepare();
+        let overlaps = prepare(self.cell_bound());
         let pad = Vec3::splat(self.pad);
         let mut at = 0u32;
         for z in lo[2]..=hi[2] {
@@ -218,7 +217,7 @@ impl GridLevel {
                     let (x0, x1) = (self.boundary(0, x), self.boundary(0, x + 1));
                     let centre = Vec3::new(x0 + x1, y0 + y1, z0 + z1) * 0.5;
                     let half = Vec3::new(x1 - x0, y1 - y0, z1 - z0) * 0.5 + pad;
-                    if overlaps(centre, half) {
+                    if overlaps.meets(centre, half) {
                         f([x, y, z], at);
                     }
                     at = at.wrapping_add(1);
@@ -245,6 +244,25 @@ impl GridLevel {
                     at += 1;
                 }
             }
+        }
+    }
+
+    /// A bound on the padded boxes of the cells, as [`GridLevel::for_each_listed_at`] computes
+    /// them from their boundaries: each of those, rounded at most a few units in the last place
+    /// of the level's largest coordinate `m`, lies within `m 2^-21` of where the cell side puts
+    /// it, so a cell's half-extent is at most half a side, the padding and that.
+    #[inline]
+    pub fn cell_bound(&self) -> CellBound {
+        let magnitude = self
+            .bounds
+            .min
+            .abs()
+            .max(self.bounds.max.abs())
+            .max_element();
+        let half = self.cell * 0.5 + Vec3::splat(self.pad + magnitude * (1.0 / 2_097_152.0));
+        CellBound {
+            half,
+            reach: magnitude + half.max_element(),
         }
     }
 
@@ -324,5 +342,89 @@ mod tests {
         assert_eq!(l.index(0, f32::NAN), 0);
         assert_eq!(l.index(0, f32::INFINITY), 9);
         assert_eq!(l.boundary(0, 10), 1.0);
+    }
+
+    /// A level over a box at any scale and offset, for up to a few thousand triangles.
+    fn any_level() -> impl proptest::strategy::Strategy<Value = GridLevel> {
+        use proptest::prelude::*;
+        (
+            prop::array::uniform3(-1.0f32..1.0),
+            prop::array::uniform3(0.0f32..1.0),
+            -60i32..60,
+            prop::array::uniform3(-1e6f32..1e6),
+            any::<bool>(),
+            1u32..4000,
+            0.0f32..1e4,
+        )
+            .prop_map(|(lo, size, e, shift, shifted, n, reach)| {
+                let s = libm::scalbnf(1.0, e);
+                let shift = Vec3::from(shift) * if shifted { 1.0 } else { 0.0 };
+                let lo = Vec3::from(lo) * s + shift;
+                let hi = lo + Vec3::from(size) * s;
+                GridLevel::new(Aabb::new(lo, hi), n, 1.0, 64, 0, reach)
+            })
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config::with_cases(1024))]
+
+        /// Each cell's padded box, from the boundaries the fill computes, lies within its centre
+        /// (as the fill computes it) plus or minus the level's cell bound, and that centre within
+        /// the bound's reach.
+        #[test]
+        fn every_cell_lies_within_the_cell_bound(level in any_level()) {
+            let bound = level.cell_bound();
+            let pad = f64::from(level.pad);
+            for a in 0..3 {
+                for i in 0..level.res[a] {
+                    let (x0, x1) = (level.boundary(a, i), level.boundary(a, i + 1));
+                    let centre = Vec3::splat(x0 + x1) * 0.5;
+                    let (c, h) = (f64::from(centre.x), f64::from(bound.half[a]));
+                    proptest::prop_assert!(f64::from(x0) - pad >= c - h, "{level:?} {a} {i}");
+                    proptest::prop_assert!(f64::from(x1) + pad <= c + h, "{level:?} {a} {i}");
+                    proptest::prop_assert!(c.abs() <= f64::from(bound.reach), "{level:?} {a} {i}");
+                }
+            }
+        }
+
+        /// A triangle is listed in every cell whose padded box holds a point of it: a vertex, a
+        /// point of an edge or one inside.
+        #[test]
+        fn a_triangle_is_listed_where_its_points_are(
+            level in any_level(),
+            v in proptest::array::uniform3(proptest::array::uniform3(0.0f32..1.0)),
+            points in proptest::collection::vec((0.0f32..=1.0, 0.0f32..=1.0), 1..24),
+        ) {
+            let (lo, extent) = (level.bounds.min, level.bounds.extent());
+            let v = v.map(|p| lo + Vec3::from(p) * extent);
+            let tri = Triangle::new(v[0], v[1], v[2]);
+            let mut listed = heapless::Vec::<[u32; 3], 512>::new();
+            let mut fits = true;
+            level.for_each_listed_cell(&tri, |i| fits &= listed.push(i).is_ok());
+            proptest::prop_assume!(fits);
+            let corners = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (0.5, 0.0), (0.0, 0.5), (0.5, 0.5)];
+            for (a, b) in points.into_iter().chain(corners) {
+                let (a, b) = (a, b * (1.0 - a));
+                let p = v[0] + (v[1] - v[0]) * a + (v[2] - v[0]) * b;
+                let (cl, ch) = level.cell_range(&Triangle::new(p, p, p));
+                for x in cl[0]..=ch[0] {
+                    for y in cl[1]..=ch[1] {
+                        for z in cl[2]..=ch[2] {
+                            let i = [x, y, z];
+                            let cell = level.cell_box(i);
+                            let pad = Vec3::splat(level.pad);
+                            let inside = p.cmpge(cell.min - pad).all() && p.cmple(cell.max + pad).all();
+                            let in_range = {
+                                let (tl, th) = level.cell_range(&tri);
+                                (0..3).all(|k| tl[k] <= i[k] && i[k] <= th[k])
+                            };
+                            if inside && in_range {
+                                proptest::prop_assert!(listed.contains(&i), "{level:?} {v:?} {p} {i:?}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
     }
 }

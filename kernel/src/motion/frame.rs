@@ -881,9 +881,13 @@ impl Listing for Padded<'_> {
     }
 
     #[inline]
-    fn cell_test<'s>(&'s self, tri: &'s Triangle) -> impl Fn(Vec3, Vec3) -> bool + 's {
-        let (prepared, pad) = (crate::overlap::Prepared::new(&tri.v), Vec3::splat(self.pad));
-        move |centre, half| prepared.meets(centre, half + pad)
+    fn cell_test<'s>(
+        &'s self,
+        tri: &'s Triangle,
+        cells: crate::overlap::CellBound,
+    ) -> impl crate::primitives::CellTest + 's {
+        // A point within `pad` of a cell lies in the cell grown by `pad`.
+        crate::overlap::Screen::new(&tri.v, &cells.grown(self.pad))
     }
 }
 
@@ -939,7 +943,11 @@ impl<L: Listing + ?Sized> Listing for Unframed<'_, L> {
     }
 
     #[inline]
-    fn cell_test<'s>(&'s self, shape: &'s L::Shape) -> impl Fn(Vec3, Vec3) -> bool + 's {
-        self.inner.cell_test(shape)
+    fn cell_test<'s>(
+        &'s self,
+        shape: &'s L::Shape,
+        cells: crate::overlap::CellBound,
+    ) -> impl crate::primitives::CellTest + 's {
+        self.inner.cell_test(shape, cells)
     }
 }
