@@ -199,7 +199,7 @@ pub fn triangle_box(v: &[Vec3; 3], centre: Vec3, half: Vec3) -> bool {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn tri(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> [Vec3; 3] {
@@ -319,7 +319,7 @@ mod tests {
 
     /// The separating-axis test in `f64` over the same 13 axes, of `v` against the box grown
     /// by `grow`.
-    fn meets_f64(v: &[Vec3; 3], centre: Vec3, half: Vec3, grow: f64) -> bool {
+    pub(crate) fn meets_f64(v: &[Vec3; 3], centre: Vec3, half: Vec3, grow: f64) -> bool {
         let v = v.map(|p| p.as_dvec3());
         let (c, h) = (
             centre.as_dvec3(),

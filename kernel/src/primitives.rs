@@ -18,6 +18,10 @@ pub trait Listing {
     /// What the cell test needs of one primitive, worked out once for all the cells it is
     /// tested against.
     type Shape;
+    /// Whether each primitive is one connected set and its box ([`Listing::bounds`]) its tight
+    /// bounding box, so that a level may list it without tests in a range of cells one cell
+    /// across on two axes ([`GridLevel::for_each_listed_at`](crate::grid::GridLevel::for_each_listed_at)).
+    const CONNECTED: bool = false;
     /// How many there are.
     fn count(&self) -> usize;
     /// The box of primitive `i`, or `None` if no ray can ever hit it (it is then listed nowhere).
@@ -111,6 +115,7 @@ fn hittable(tri: &Triangle) -> bool {
 
 impl Listing for [Triangle] {
     type Shape = Triangle;
+    const CONNECTED: bool = true;
 
     fn count(&self) -> usize {
         self.len()

@@ -240,6 +240,7 @@ impl GridPlan {
                 let last = PLACED.trailing_zeros();
                 self.root.for_each_listed_at(
                     &b,
+                    P::CONNECTED,
                     |cells| triangles.cell_test(&shape, cells),
                     |_, at| bits = if at < last { bits | 1 << at } else { 0 },
                 );
@@ -911,7 +912,12 @@ fn for_each_cell<P: Listing + ?Sized>(
         triangles.shape(t)
     };
     if let Some((b, shape)) = shape {
-        level.for_each_listed(&b, |cells| triangles.cell_test(&shape, cells), f);
+        level.for_each_listed(
+            &b,
+            P::CONNECTED,
+            |cells| triangles.cell_test(&shape, cells),
+            f,
+        );
     }
 }
 

@@ -164,8 +164,9 @@ impl GridLevel {
 
     /// Calls `f` with every cell that lists `tri`, in row-major order: the cells of the
     /// triangle's padded cell range that the triangle meets once padded — or, when that range is
-    /// a single cell, that cell without further test. Both build passes list triangles by this
-    /// one rule.
+    /// a single cell, that cell without further test, and when it is one cell across on two
+    /// axes, each of its cells without test (see [`GridLevel::for_each_listed_at`]). Both build
+    /// passes list triangles by this one rule.
     #[inline]
     pub fn for_each_listed_cell(&self, tri: &Triangle, f: impl FnMut([u32; 3])) {
         let bounds = Aabb::new(
@@ -174,6 +175,7 @@ impl GridLevel {
         );
         self.for_each_listed(
             &bounds,
+            true,
             |cells| crate::overlap::Screen::new(&tri.v, &cells),
             f,
         );
@@ -182,22 +184,35 @@ impl GridLevel {
     /// Calls `f` with every cell that lists a primitive of box `bounds` which the test that
     /// `prepare` makes for the level's cells ([`GridLevel::cell_bound`]) says meets a given box
     /// (centre, half-extent), by the rule of [`GridLevel::for_each_listed_cell`]: `prepare` is
-    /// called only for a range of more than one cell.
+    /// called only for a range of more than one cell that the shortcut for `connected`
+    /// primitives does not list.
     #[inline]
     pub fn for_each_listed<T: CellTest>(
         &self,
         bounds: &Aabb,
+        connected: bool,
         prepare: impl FnOnce(CellBound) -> T,
         mut f: impl FnMut([u32; 3]),
     ) {
-        self.for_each_listed_at(bounds, prepare, |i, _| f(i));
+        self.for_each_listed_at(bounds, connected, prepare, |i, _| f(i));
     }
 
     /// [`GridLevel::for_each_listed`], with each cell's place in the range (row-major, from 0).
+    ///
+    /// A `connected` primitive is one connected set whose tight box is `bounds`
+    /// ([`Listing::CONNECTED`](crate::primitives::Listing::CONNECTED)). Where its range is one
+    /// cell across on two axes and its box lies within the padded level, it meets every cell of
+    /// the range, which is listed without test: along those two axes the whole primitive lies
+    /// within the cell's padded slab (the padding is over sixteen times the rounding of
+    /// [`GridLevel::index`] and of the boundaries), and along the third, reaching from the first
+    /// cell's slab to the last, it crosses each slab in between. At worst a rounded index lists
+    /// it in a cell it misses by a few units in the last place of the level's coordinates, which
+    /// changes no hit.
     #[inline(always)]
     pub fn for_each_listed_at<T: CellTest>(
         &self,
         bounds: &Aabb,
+        connected: bool,
         prepare: impl FnOnce(CellBound) -> T,
         mut f: impl FnMut([u32; 3], u32),
     ) {
@@ -205,6 +220,22 @@ impl GridLevel {
         if lo == hi {
             f(lo, 0);
             return;
+        }
+        let across = (0..3).filter(|&a| lo[a] != hi[a]).count();
+        if connected && across == 1 {
+            let padded = self.padded_bounds();
+            if padded.contains(bounds.min) && padded.contains(bounds.max) {
+                let mut at = 0u32;
+                for z in lo[2]..=hi[2] {
+                    for y in lo[1]..=hi[1] {
+                        for x in lo[0]..=hi[0] {
+                            f([x, y, z], at);
+                            at = at.wrapping_add(1);
+                        }
+                    }
+                }
+                return;
+            }
         }
         let overlaps = prepare(self.cell_bound());
         let pad = Vec3::splat(self.pad);
@@ -422,6 +453,68 @@ mod tests {
                                 proptest::prop_assert!(listed.contains(&i), "{level:?} {v:?} {p} {i:?}");
                             }
                         }
+                    }
+                }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        // Most levels pad their cells by a tiny fraction of a side; some by up to a quarter, and
+        // then many of these triangles reach a second cell across and are set aside.
+        #![proptest_config(proptest::test_runner::Config {
+            cases: 1024,
+            max_global_rejects: 1 << 16,
+            ..proptest::test_runner::Config::default()
+        })]
+
+        /// A triangle whose range is one cell across on two axes meets each of its cells (in
+        /// `f64`, once the padded cell grows by `2^-20` of the level's largest coordinate), so
+        /// that listing them all without test lists none that the test leaves out but near ties.
+        #[test]
+        fn a_range_one_cell_across_on_two_axes_meets_each_cell(
+            level in any_level(),
+            long in 0..3usize,
+            cell in proptest::array::uniform2(0.0f32..1.0),
+            v in proptest::array::uniform3(proptest::array::uniform3(0.0f32..1.0)),
+        ) {
+            // The two short axes inside one cell of the level, the long one anywhere in it.
+            let (lo, extent) = (level.bounds.min, level.bounds.extent());
+            let short = [(long + 1) % 3, (long + 2) % 3];
+            let mut corner = Vec3::ZERO;
+            for (k, &a) in short.iter().enumerate() {
+                let i = (cell[k] * level.res[a] as f32) as u32;
+                corner[a] = level.boundary(a, i.min(level.res[a] - 1));
+            }
+            let v = v.map(|p| {
+                let p = Vec3::from(p);
+                let mut q = lo + p * extent;
+                // Away from the cell's sides, which most paddings then do not reach.
+                for a in short {
+                    q[a] = corner[a] + (0.3 + 0.4 * p[a]) * level.cell[a];
+                }
+                q
+            });
+            let tri = Triangle::new(v[0], v[1], v[2]);
+            let (rl, rh) = level.cell_range(&tri);
+            let padded = level.padded_bounds();
+            let inside = v.iter().all(|&p| padded.contains(p));
+            proptest::prop_assume!(inside && (0..3).filter(|&a| rl[a] != rh[a]).count() == 1);
+            let magnitude = level.bounds.min.abs().max(level.bounds.max.abs()).max_element();
+            let grow = f64::from(magnitude) * f64::from(f32::EPSILON) / 8.0;
+            let pad = Vec3::splat(level.pad);
+            for z in rl[2]..=rh[2] {
+                for y in rl[1]..=rh[1] {
+                    for x in rl[0]..=rh[0] {
+                        let b = level.cell_box([x, y, z]);
+                        let (min, max) = (b.min - pad, b.max + pad);
+                        let met = crate::overlap::tests::meets_f64(
+                            &v,
+                            (min + max) * 0.5,
+                            (max - min) * 0.5,
+                            grow,
+                        );
+                        proptest::prop_assert!(met, "{level:?} {v:?} {x} {y} {z}");
                     }
                 }
             }

@@ -860,6 +860,8 @@ pub struct Padded<'a> {
 
 impl Listing for Padded<'_> {
     type Shape = Triangle;
+    // Each triangle grown by the padding, whose tight box its box is.
+    const CONNECTED: bool = true;
 
     fn count(&self) -> usize {
         self.triangles.len()
@@ -919,6 +921,7 @@ impl<L: Listing + ?Sized> Unframed<'_, L> {
 
 impl<L: Listing + ?Sized> Listing for Unframed<'_, L> {
     type Shape = L::Shape;
+    const CONNECTED: bool = L::CONNECTED;
 
     fn count(&self) -> usize {
         self.inner.count()
