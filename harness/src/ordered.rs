@@ -10,7 +10,7 @@ use fuji_kernel::grid::order::{Ordered, OrderedMut, fill_keys, fill_ordered};
 use fuji_kernel::grid::{GridParams, OrderedGrid};
 use fuji_kernel::triangle::Triangle;
 use glam::Vec3;
-use rayon::prelude::*;
+use rdst::RadixSort;
 use std::time::Instant;
 
 /// A grid over triangles copied into the walk's order, and the copy.
@@ -52,8 +52,8 @@ impl BuiltOrdered {
                 "{name}: {n} triangles are more than a grid can index"
             )));
         }
-        // The keys are distinct, so any sort gives the one order.
-        keys.par_sort_unstable();
+        // The keys are distinct, so any sort gives the one order: a radix sort, on all threads.
+        keys.radix_sort_unstable();
         let mut index = memory::zeroed::<u32>(n, "the triangles' order")?;
         let mut ordered = memory::filled(
             n,
