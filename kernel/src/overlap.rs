@@ -21,8 +21,13 @@
 
 use glam::Vec3;
 
-/// The lanes of [`Screen`]: the triangle's normal, its 9 edge axes and 2 that never separate.
+/// The lanes of a full [`Screen`]: the triangle's normal, its 9 edge axes and 2 that never
+/// separate.
 const LANES: usize = 12;
+
+/// The lanes of a [`Screen`] of cells whose slabs along one axis each hold the whole triangle:
+/// that axis cross each edge, and one that never separates.
+pub const SLAB_LANES: usize = 4;
 
 /// The rounding bound [`Screen`] separates by, per unit of an axis's 1-norm and of the
 /// coordinates' size: `2^-20`, over three times the rounding of its three-term dot products
@@ -47,6 +52,9 @@ pub struct CellBound {
     pub half: Vec3,
     /// The largest magnitude of a centre's coordinates.
     pub reach: f32,
+    /// An axis along which each cell's slab holds the whole primitive, if there is one: across
+    /// that axis, only in-plane axes can separate them.
+    pub slab: Option<usize>,
 }
 
 impl CellBound {
@@ -55,6 +63,7 @@ impl CellBound {
         Self {
             half,
             reach: centre.abs().max_element(),
+            slab: None,
         }
     }
 
@@ -62,31 +71,33 @@ impl CellBound {
     pub fn grown(self, pad: f32) -> Self {
         Self {
             half: self.half + Vec3::splat(pad),
-            reach: self.reach,
+            ..self
         }
     }
 }
 
 /// A triangle prepared for the cells of one [`CellBound`]: it tests a cell as the box of the
 /// cell's centre and the bound's half-extent, which holds the cell, so that every term but the
-/// centre's projections is worked out once, at the largest scale of the cells.
+/// centre's projections is worked out once, at the largest scale of the cells. `N` lanes of
+/// axes: all ten that are not box normals ([`Screen::new`]), or, for cells whose slabs along
+/// one axis hold the whole triangle, the three in the plane across it ([`Screen::in_slabs`]).
 #[derive(Clone, Copy, Debug)]
-pub struct Screen {
+pub struct Screen<const N: usize = LANES> {
     /// The triangle's bounding box grown by the cells' half-extent and the rounding bound.
     lo: Vec3,
     hi: Vec3,
     /// The axes' components.
-    axis: [[f32; LANES]; 3],
+    axis: [[f32; N]; 3],
     /// The least and largest projection of the triangle's vertices, less and plus the cells'
     /// radius on the axis and the rounding bound.
-    below: [f32; LANES],
-    above: [f32; LANES],
+    below: [f32; N],
+    above: [f32; N],
     /// Whether the lanes may separate: the cells' scale is below [`BOUNDED`].
     lanes: bool,
 }
 
 impl Screen {
-    /// Triangle `v` prepared for the cells of `cells`.
+    /// Triangle `v` prepared for the cells of `cells`, on all thirteen axes.
     pub fn new(v: &[Vec3; 3], cells: &CellBound) -> Self {
         let [e0, e1, e2] = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
         let n = e0.cross(e1);
@@ -98,13 +109,43 @@ impl Screen {
             [n.y, -e0.z, 0.0, e0.x, -e1.z, 0.0, e1.x, -e2.z, 0.0, e2.x, 0.0, 0.0],
             [n.z, e0.y, -e0.x, 0.0, e1.y, -e1.x, 0.0, e2.y, -e2.x, 0.0, 0.0, 0.0],
         ];
+        Self::with_axes(v, cells, axis)
+    }
+}
+
+impl Screen<SLAB_LANES> {
+    /// Triangle `v` prepared for the cells of `cells`, each of whose slabs along axis `slab`
+    /// holds the whole triangle: the box normals and `slab` cross each edge, the three axes
+    /// that separate a triangle's shadow on the plane across `slab` from a rectangle. Leaving
+    /// out the other axes only lists more, and a cell whose slab holds the triangle meets it
+    /// exactly when its rectangle meets that shadow, so it lists what all thirteen list, and
+    /// more only at near ties.
+    pub fn in_slabs(v: &[Vec3; 3], cells: &CellBound, slab: usize) -> Self {
+        let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
+        // Axis `slab` cross each edge: its component along `slab` is zero, the other two the
+        // edge's, turned a quarter.
+        let (p, q) = ((slab + 1) % 3, (slab + 2) % 3);
+        let mut axis = [[0.0; SLAB_LANES]; 3];
+        for (k, e) in e.iter().enumerate() {
+            axis[p][k] = -e[q];
+            axis[q][k] = e[p];
+        }
+        Self::with_axes(v, cells, axis)
+    }
+}
+
+impl<const N: usize> Screen<N> {
+    /// Triangle `v` prepared for the cells of `cells` on the separating axes `axis` besides the
+    /// box normals.
+    #[inline]
+    fn with_axes(v: &[Vec3; 3], cells: &CellBound, axis: [[f32; N]; 3]) -> Self {
         let h = cells.half;
         let size = v[0].abs().max(v[1].abs()).max(v[2].abs()).max_element();
         let scale = size + cells.reach + h.abs().max_element();
         let grown = h + Vec3::splat(SLACK * scale + TINY);
-        let mut below = [0.0; LANES];
-        let mut above = [0.0; LANES];
-        for k in 0..LANES {
+        let mut below = [0.0; N];
+        let mut above = [0.0; N];
+        for k in 0..N {
             let a = [axis[0][k], axis[1][k], axis[2][k]];
             let [d0, d1, d2] = v.map(|x| a[0] * x.x + a[1] * x.y + a[2] * x.z);
             let slack = SLACK * (a[0].abs() + a[1].abs() + a[2].abs());
@@ -137,12 +178,42 @@ impl Screen {
             return true;
         }
         let c = centre.to_array();
-        let mut apart = [false; LANES];
+        let mut apart = [false; N];
         for (k, apart) in apart.iter_mut().enumerate() {
             let at = self.axis[0][k] * c[0] + self.axis[1][k] * c[1] + self.axis[2][k] * c[2];
             *apart = (self.below[k] > at) | (self.above[k] < at);
         }
         !apart.iter().fold(false, |a, &b| a | b)
+    }
+}
+
+/// A triangle's [`Screen`] for the cells of one [`CellBound`]: on the in-plane axes alone where
+/// the bound names a slab axis, on all of them otherwise.
+#[derive(Clone, Copy, Debug)]
+pub enum TriangleScreen {
+    /// All ten axes besides the box normals.
+    All(Screen),
+    /// The three across the bound's slab axis.
+    InSlabs(Screen<SLAB_LANES>),
+}
+
+impl TriangleScreen {
+    /// Triangle `v` prepared for the cells of `cells`.
+    #[inline]
+    pub fn new(v: &[Vec3; 3], cells: &CellBound) -> Self {
+        match cells.slab {
+            Some(axis) if axis < 3 => Self::InSlabs(Screen::in_slabs(v, cells, axis)),
+            _ => Self::All(Screen::new(v, cells)),
+        }
+    }
+
+    /// [`Screen::meets`] of the screen it holds.
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    pub fn meets(&self, centre: Vec3) -> bool {
+        match self {
+            Self::All(s) => s.meets(centre),
+            Self::InSlabs(s) => s.meets(centre),
+        }
     }
 }
 
@@ -422,6 +493,40 @@ pub(crate) mod tests {
             }
             if meets_f64(&v, centre, half, 0.0) {
                 proptest::prop_assert!(meets(&v, centre, half), "{v:?} {centre} {half}");
+            }
+        }
+
+        /// On the in-plane axes alone it meets every box the full screen meets, and, for a box
+        /// whose slab holds the triangle, no box that a rounding bound's growth does not bring
+        /// to it.
+        #[test]
+        fn in_slabs_lists_what_all_axes_list(
+            v in any_triangle(-40..36),
+            (a, b) in (0.0f32..=1.0, 0.0f32..=1.0),
+            off in proptest::array::uniform3(-1.0f32..1.0),
+            half in proptest::array::uniform3(0.0f32..0.5),
+            axis in 0..3usize,
+            hold in proptest::bool::ANY,
+        ) {
+            let size = v[0].abs().max(v[1].abs()).max(v[2].abs()).max_element();
+            let scale = (v[1] - v[0]).abs().max((v[2] - v[0]).abs()).max_element().max(1e-30);
+            let p = v[0] + (v[1] - v[0]) * a + (v[2] - v[0]) * (b * (1.0 - a));
+            let mut centre = p + Vec3::from(off) * scale;
+            let mut half = Vec3::from(half) * scale;
+            if hold {
+                // The box's slab along `axis` holds the triangle.
+                let (lo, hi) = (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]));
+                centre[axis] = (lo[axis] + hi[axis]) * 0.5;
+                half[axis] += (hi[axis] - lo[axis]) * 0.5 * (1.0 + 1e-6);
+            }
+            let cells = CellBound::of_box(centre, half);
+            let in_slabs = Screen::in_slabs(&v, &cells, axis).meets(centre);
+            if Screen::new(&v, &cells).meets(centre) {
+                proptest::prop_assert!(in_slabs, "{v:?} {centre} {half} {axis}");
+            }
+            let bound = f64::from(size + centre.abs().max_element() + half.max_element()) * 1e-5;
+            if hold && in_slabs {
+                proptest::prop_assert!(meets_f64(&v, centre, half, bound), "{v:?} {centre} {half} {axis}");
             }
         }
     }

@@ -9,7 +9,7 @@ use crate::aabb::Aabb;
 use crate::grid::order::Ordered;
 use crate::motion::bound::SphereRay;
 use crate::motion::{Motion, MotionStats, Stages};
-use crate::overlap::{CellBound, Screen};
+use crate::overlap::{CellBound, TriangleScreen};
 use crate::triangle::{Hit, ShearedRay, Triangle};
 use glam::Vec3;
 
@@ -78,11 +78,11 @@ impl<L: Listing + ?Sized> CellTest for Overlaps<'_, L> {
     }
 }
 
-impl CellTest for Screen {
+impl CellTest for TriangleScreen {
     /// The cell of centre `centre`, whose half-extent is within the screen's bound.
     #[cfg_attr(not(target_os = "none"), inline(always))]
     fn meets(&self, centre: Vec3, _half: Vec3) -> bool {
-        Screen::meets(self, centre)
+        TriangleScreen::meets(self, centre)
     }
 }
 
@@ -153,7 +153,7 @@ impl Listing for [Triangle] {
 
     #[inline]
     fn cell_test<'s>(&'s self, tri: &'s Triangle, cells: CellBound) -> impl CellTest + 's {
-        Screen::new(&tri.v, &cells)
+        TriangleScreen::new(&tri.v, &cells)
     }
 }
 

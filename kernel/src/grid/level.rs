@@ -176,7 +176,7 @@ impl GridLevel {
         self.for_each_listed(
             &bounds,
             true,
-            |cells| crate::overlap::Screen::new(&tri.v, &cells),
+            |cells| crate::overlap::TriangleScreen::new(&tri.v, &cells),
             f,
         );
     }
@@ -221,23 +221,27 @@ impl GridLevel {
             f(lo, 0);
             return;
         }
-        let across = (0..3).filter(|&a| lo[a] != hi[a]).count();
-        if connected && across == 1 {
-            let padded = self.padded_bounds();
-            if padded.contains(bounds.min) && padded.contains(bounds.max) {
-                let mut at = 0u32;
-                for z in lo[2]..=hi[2] {
-                    for y in lo[1]..=hi[1] {
-                        for x in lo[0]..=hi[0] {
-                            f([x, y, z], at);
-                            at = at.wrapping_add(1);
-                        }
+        let padded = self.padded_bounds();
+        let inside = padded.contains(bounds.min) && padded.contains(bounds.max);
+        let single = [0, 1, 2].map(|a| lo[a] == hi[a]);
+        if connected && inside && single.iter().filter(|&&s| s).count() == 2 {
+            let mut at = 0u32;
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        f([x, y, z], at);
+                        at = at.wrapping_add(1);
                     }
                 }
-                return;
             }
+            return;
         }
-        let overlaps = prepare(self.cell_bound());
+        // Along an axis the range is one cell across, each cell's padded slab holds the box.
+        let slab = (0..3).find(|&a| inside && single[a]);
+        let overlaps = prepare(CellBound {
+            slab,
+            ..self.cell_bound()
+        });
         let pad = Vec3::splat(self.pad);
         let mut at = 0u32;
         for z in lo[2]..=hi[2] {
@@ -294,6 +298,7 @@ impl GridLevel {
         CellBound {
             half,
             reach: magnitude + half.max_element(),
+            slab: None,
         }
     }
 

@@ -889,7 +889,7 @@ impl Listing for Padded<'_> {
         cells: crate::overlap::CellBound,
     ) -> impl crate::primitives::CellTest + 's {
         // A point within `pad` of a cell lies in the cell grown by `pad`.
-        crate::overlap::Screen::new(&tri.v, &cells.grown(self.pad))
+        crate::overlap::TriangleScreen::new(&tri.v, &cells.grown(self.pad))
     }
 }
 
