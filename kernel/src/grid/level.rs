@@ -225,14 +225,11 @@ impl GridLevel {
         let inside = padded.contains(bounds.min) && padded.contains(bounds.max);
         let single = [0, 1, 2].map(|a| lo[a] == hi[a]);
         if connected && inside && single.iter().filter(|&&s| s).count() == 2 {
-            let mut at = 0u32;
-            for z in lo[2]..=hi[2] {
-                for y in lo[1]..=hi[1] {
-                    for x in lo[0]..=hi[0] {
-                        f([x, y, z], at);
-                        at = at.wrapping_add(1);
-                    }
-                }
+            let long = single.iter().position(|&s| !s).unwrap_or(0);
+            let mut i = lo;
+            for (at, k) in (lo[long]..=hi[long]).enumerate() {
+                i[long] = k;
+                f(i, at as u32);
             }
             return;
         }
