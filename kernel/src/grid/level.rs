@@ -216,25 +216,18 @@ impl GridLevel {
         prepare: impl FnOnce(CellBound) -> T,
         mut f: impl FnMut([u32; 3], u32),
     ) {
-        let (lo, hi) = self.box_range(bounds);
-        if lo == hi {
-            f(lo, 0);
-            return;
-        }
-        let padded = self.padded_bounds();
-        let inside = padded.contains(bounds.min) && padded.contains(bounds.max);
-        let single = [0, 1, 2].map(|a| lo[a] == hi[a]);
-        if connected && inside && single.iter().filter(|&&s| s).count() == 2 {
-            let long = single.iter().position(|&s| !s).unwrap_or(0);
-            let mut i = lo;
-            for (at, k) in (lo[long]..=hi[long]).enumerate() {
-                i[long] = k;
-                f(i, at as u32);
+        let (lo, hi, slab) = match self.listing(bounds, connected) {
+            Listing::One(i) => return f(i, 0),
+            Listing::Along { from, axis, last } => {
+                let mut i = from;
+                for (at, k) in (from[axis]..=last).enumerate() {
+                    i[axis] = k;
+                    f(i, at as u32);
+                }
+                return;
             }
-            return;
-        }
-        // Along an axis the range is one cell across, each cell's padded slab holds the box.
-        let slab = (0..3).find(|&a| inside && single[a]);
+            Listing::Tested { lo, hi, slab } => (lo, hi, slab),
+        };
         let overlaps = prepare(CellBound {
             slab,
             ..self.cell_bound()
@@ -256,6 +249,31 @@ impl GridLevel {
                 }
             }
         }
+    }
+
+    /// How [`GridLevel::for_each_listed_at`] lists a primitive of box `bounds`. One copy on a
+    /// firmware, shared by every listing loop.
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline(never))]
+    fn listing(&self, bounds: &Aabb, connected: bool) -> Listing {
+        let (lo, hi) = self.box_range(bounds);
+        if lo == hi {
+            return Listing::One(lo);
+        }
+        let padded = self.padded_bounds();
+        let inside = padded.contains(bounds.min) && padded.contains(bounds.max);
+        let single = [0, 1, 2].map(|a| lo[a] == hi[a]);
+        if connected && inside && single.iter().filter(|&&s| s).count() == 2 {
+            let axis = single.iter().position(|&s| !s).unwrap_or(0);
+            return Listing::Along {
+                from: lo,
+                axis,
+                last: hi[axis],
+            };
+        }
+        // Along an axis the range is one cell across, each cell's padded slab holds the box.
+        let slab = (0..3).find(|&a| inside && single[a]);
+        Listing::Tested { lo, hi, slab }
     }
 
     /// Calls `f` with the cells of the range of box `bounds` whose places in it
@@ -306,6 +324,25 @@ impl GridLevel {
             self.bounds.max + Vec3::splat(self.pad),
         )
     }
+}
+
+/// How a level lists a primitive ([`GridLevel::for_each_listed_at`]).
+enum Listing {
+    /// In the one cell of its range.
+    One([u32; 3]),
+    /// In every cell of its range, which runs along `axis` from cell `from` to index `last`.
+    Along {
+        from: [u32; 3],
+        axis: usize,
+        last: u32,
+    },
+    /// In the cells of the range `lo..=hi` that the test says it meets, prepared for cells whose
+    /// slabs along `slab` hold the primitive ([`CellBound::slab`]).
+    Tested {
+        lo: [u32; 3],
+        hi: [u32; 3],
+        slab: Option<usize>,
+    },
 }
 
 /// Cells per axis by the cube-root rule (see the module documentation).
