@@ -217,8 +217,8 @@ impl GridLevel {
         mut f: impl FnMut([u32; 3], u32),
     ) {
         let (lo, hi, slab) = match self.listing(bounds, connected) {
-            Listing::One(i) => return f(i, 0),
-            Listing::Along { from, axis, last } => {
+            Listed::One(i) => return f(i, 0),
+            Listed::Along { from, axis, last } => {
                 let mut i = from;
                 for (at, k) in (from[axis]..=last).enumerate() {
                     i[axis] = k;
@@ -226,7 +226,7 @@ impl GridLevel {
                 }
                 return;
             }
-            Listing::Tested { lo, hi, slab } => (lo, hi, slab),
+            Listed::Tested { lo, hi, slab } => (lo, hi, slab),
         };
         let overlaps = prepare(CellBound {
             slab,
@@ -255,17 +255,17 @@ impl GridLevel {
     /// firmware, shared by every listing loop.
     #[cfg_attr(not(target_os = "none"), inline(always))]
     #[cfg_attr(target_os = "none", inline(never))]
-    fn listing(&self, bounds: &Aabb, connected: bool) -> Listing {
+    fn listing(&self, bounds: &Aabb, connected: bool) -> Listed {
         let (lo, hi) = self.box_range(bounds);
         if lo == hi {
-            return Listing::One(lo);
+            return Listed::One(lo);
         }
         let padded = self.padded_bounds();
         let inside = padded.contains(bounds.min) && padded.contains(bounds.max);
         let single = [0, 1, 2].map(|a| lo[a] == hi[a]);
         if connected && inside && single.iter().filter(|&&s| s).count() == 2 {
             let axis = single.iter().position(|&s| !s).unwrap_or(0);
-            return Listing::Along {
+            return Listed::Along {
                 from: lo,
                 axis,
                 last: hi[axis],
@@ -273,7 +273,7 @@ impl GridLevel {
         }
         // Along an axis the range is one cell across, each cell's padded slab holds the box.
         let slab = (0..3).find(|&a| inside && single[a]);
-        Listing::Tested { lo, hi, slab }
+        Listed::Tested { lo, hi, slab }
     }
 
     /// Calls `f` with the cells of the range of box `bounds` whose places in it
@@ -327,7 +327,7 @@ impl GridLevel {
 }
 
 /// How a level lists a primitive ([`GridLevel::for_each_listed_at`]).
-enum Listing {
+enum Listed {
     /// In the one cell of its range.
     One([u32; 3]),
     /// In every cell of its range, which runs along `axis` from cell `from` to index `last`.
