@@ -27,7 +27,8 @@ pub struct BuiltOrdered {
 
 impl BuiltOrdered {
     /// Copies `triangles` into the walk's order and builds the grid `name` over the copy, within
-    /// `budget`: the copy, its sort keys while it is made, and then the grid.
+    /// `budget`: the copy, its sort keys and the sort's scratch while it is made, and then the
+    /// grid.
     pub fn build_within(
         triangles: &[Triangle],
         params: &GridParams,
@@ -39,7 +40,8 @@ impl BuiltOrdered {
         let copy = memory::bytes_of::<Triangle>(n)
             + memory::bytes_of::<u32>(n)
             + memory::bytes_of::<Vec3>(n);
-        let keys_bytes = memory::bytes_of::<u64>(n);
+        // The keys, and as many again for the radix sort's scratch.
+        let keys_bytes = memory::bytes_of::<u64>(n).saturating_mul(2);
         budget
             .check(
                 &format!("{name}'s copy of the triangles"),

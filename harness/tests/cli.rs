@@ -1074,7 +1074,9 @@ fn the_build_limit_is_checked_before_geometry_and_grids_are_allocated() {
         err.contains("the grid's copy of the triangles would need"),
         "{err}"
     );
-    let (code, err) = run(&sphere, "11500000");
+    // The counting pass needs more than the order's radix sort had only on a denser grid.
+    let dense = sphere.replace("[[objects]]", "[grid]\ndensity = 8\n[[objects]]");
+    let (code, err) = run(&dense, "12600000");
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("the grid's counting pass would need"), "{err}");
     let (code, err) = run(&sphere, "100000000");
