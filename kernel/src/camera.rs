@@ -202,6 +202,17 @@ impl Camera {
         )
     }
 
+    /// [`Camera::to_view`] in `f64`, for a point whose `f32` view coordinates would overflow
+    /// (its distance from the camera, or a coordinate, near `f32::MAX`).
+    pub fn to_view_f64(&self, p: Vec3) -> [f64; 3] {
+        let d = p.as_dvec3() - self.position.as_dvec3();
+        [
+            d.dot(self.right_unit.as_dvec3()),
+            d.dot(self.up_unit.as_dvec3()),
+            d.dot(self.forward.as_dvec3()),
+        ]
+    }
+
     /// The raster position (pixel units, `y` down) of a view-space point in front of the camera
     /// (`v.z > 0`), in `f64`: the inverse of [`Camera::ray`]'s mapping, up to rounding.
     pub fn view_to_raster(&self, v: [f64; 3]) -> [f64; 2] {

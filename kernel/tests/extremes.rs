@@ -338,3 +338,59 @@ fn maximum_recursion_depth_is_reached_and_bounded() {
     assert!(l.is_finite());
     assert_eq!(stats.reflection, u64::from(MAX_DEPTH), "{stats:?}");
 }
+
+/// Triangles near `f32::MAX` project to finite raster polygons: one whose near-plane clip rounds
+/// at that scale (the clipped vertices landed at `z = 0` and their `1 / z` overflowed), and one
+/// whose view coordinates, sums of three such products, overflow `f32`.
+#[test]
+fn projection_near_f32_max_is_finite() {
+    let (t, m) = (2.938_736e-39_f32, f32::MAX);
+    let cam = Camera::look_at(
+        Vec3::splat(t),
+        Vec3::new(t, 7.919_572_4, t),
+        Vec3::new(t, 0.0, -5.878_778_5),
+        0.992_332_76,
+        16,
+        9,
+        [0.0, 0.0],
+    )
+    .unwrap();
+    let clipped = Triangle::new(
+        Vec3::new(0.0, m, m),
+        Vec3::new(-0.0, m, t),
+        Vec3::new(m, t, m),
+    );
+    // Looking along z with the right and up directions diagonal in x and y: a point's
+    // horizontal view coordinate sums two products past `f32::MAX / 2`.
+    let far = Camera::look_at(
+        Vec3::ZERO,
+        Vec3::Z,
+        Vec3::new(-1.0, 1.0, 0.0),
+        120.0,
+        16,
+        9,
+        [0.0, 0.0],
+    )
+    .unwrap();
+    let beyond = Triangle::new(
+        Vec3::new(0.75 * m, 0.75 * m, 0.9 * m),
+        Vec3::new(0.72 * m, 0.78 * m, 0.9 * m),
+        Vec3::new(0.78 * m, 0.72 * m, 0.88 * m),
+    );
+    assert!(!far.to_view(beyond.v[0]).x.is_finite());
+    for (cam, tri) in [(&cam, &clipped), (&far, &beyond)] {
+        for cull in [true, false] {
+            if let Some(poly) = fuji_kernel::raster::project_with(cam, tri, cull) {
+                assert!(poly.len() >= 3);
+                assert!(
+                    poly.vertices().iter().flatten().all(|c| c.is_finite()),
+                    "{:?}",
+                    poly.vertices()
+                );
+            }
+        }
+    }
+    // Both are seen: neither is dropped to make the answer finite.
+    assert!(fuji_kernel::raster::project_with(&cam, &clipped, false).is_some());
+    assert!(fuji_kernel::raster::project_with(&far, &beyond, false).is_some());
+}

@@ -114,10 +114,15 @@ pub fn project_with(camera: &Camera, tri: &Triangle, cull: bool) -> Option<Polyg
     if (cull && facing > 0.0 && facing * facing > 1e-12 * scale2) || n == glam::Vec3::ZERO {
         return None;
     }
-    let view = tri.v.map(|p| {
+    let mut view = tri.v.map(|p| {
         let v = camera.to_view(p);
         [f64::from(v.x), f64::from(v.y), f64::from(v.z)]
     });
+    // A finite triangle whose view coordinates overflow `f32` (one near `f32::MAX` from the
+    // camera) is placed in `f64`, where they cannot.
+    if !view.iter().flatten().all(|c| c.is_finite()) {
+        view = tri.v.map(|p| camera.to_view_f64(p));
+    }
     let mut poly = Polygon::triangle(view[0], view[1], view[2]);
     // Clipping only what crosses a plane: most triangles are wholly in front and on screen. A
     // triangle clipped by the five planes has at most eight vertices, so no clip here fails.
@@ -128,7 +133,11 @@ pub fn project_with(camera: &Camera, tri: &Triangle, cull: bool) -> Option<Polyg
         }
     }
     let poly = poly.map(|&v| {
-        let iz = 1.0 / v[2];
+        // A vertex the near clip made lies on the plane; at coordinates near `f32::MAX` the
+        // clip's rounding can leave it far below it, even behind the camera, where `1 / z`
+        // would overflow. At any smaller scale it rounds within a hair of the plane.
+        let z = if v[2] >= 0.5 * NEAR { v[2] } else { NEAR };
+        let iz = 1.0 / z;
         let [x, y] = camera.view_to_raster_inv(v, iz);
         [x, y, iz]
     });
