@@ -58,15 +58,6 @@ pub struct CellBound {
 }
 
 impl CellBound {
-    /// The bound of the one box `centre ± half`.
-    pub fn of_box(centre: Vec3, half: Vec3) -> Self {
-        Self {
-            half,
-            reach: centre.abs().max_element(),
-            slab: None,
-        }
-    }
-
     /// The same cells, each grown by `pad` on every side.
     pub fn grown(self, pad: f32) -> Self {
         Self {
@@ -277,9 +268,18 @@ pub(crate) mod tests {
         [Vec3::from(a), Vec3::from(b), Vec3::from(c)]
     }
 
+    /// The bound of the one box `centre ± half`.
+    fn of_box(centre: Vec3, half: Vec3) -> CellBound {
+        CellBound {
+            half,
+            reach: centre.abs().max_element(),
+            slab: None,
+        }
+    }
+
     /// [`Screen`] of the one box `centre ± half`.
     fn meets(v: &[Vec3; 3], centre: Vec3, half: Vec3) -> bool {
-        Screen::new(v, &CellBound::of_box(centre, half)).meets(centre)
+        Screen::new(v, &of_box(centre, half)).meets(centre)
     }
 
     /// Both tests, which must agree away from ties.
@@ -519,7 +519,7 @@ pub(crate) mod tests {
                 centre[axis] = (lo[axis] + hi[axis]) * 0.5;
                 half[axis] += (hi[axis] - lo[axis]) * 0.5 * (1.0 + 1e-6);
             }
-            let cells = CellBound::of_box(centre, half);
+            let cells = of_box(centre, half);
             let in_slabs = Screen::in_slabs(&v, &cells, axis).meets(centre);
             if Screen::new(&v, &cells).meets(centre) {
                 proptest::prop_assert!(in_slabs, "{v:?} {centre} {half} {axis}");

@@ -46,12 +46,11 @@ pub trait Listing {
     fn overlaps(&self, shape: &Self::Shape, centre: Vec3, half: Vec3) -> bool;
     /// A test of the primitive of `shape` against many boxes, set up once when a level tests it
     /// against more than one cell (a triangle's axes); like [`Listing::overlaps`], `true`
-    /// whenever it meets the box. Every box it is given lies within `cells` (its centre within
-    /// the bound's reach, its half-extent at most the bound's), so it may test the box of the
-    /// bound's half-extent in its place.
+    /// whenever it meets the box. Every box it is given lies within the level's bound (its
+    /// centre within the bound's reach, its half-extent at most the bound's), so it may test the
+    /// box of the bound's half-extent in its place; this one tests each box itself.
     #[inline]
-    fn cell_test<'s>(&'s self, shape: &'s Self::Shape, cells: CellBound) -> impl CellTest + 's {
-        let _unused = cells;
+    fn cell_test<'s>(&'s self, shape: &'s Self::Shape, _cells: CellBound) -> impl CellTest + 's {
         Overlaps {
             listing: self,
             shape,
