@@ -127,17 +127,22 @@ pub fn project_with(camera: &Camera, tri: &Triangle, cull: bool) -> Option<Polyg
     // Clipping only what crosses a plane: most triangles are wholly in front and on screen. A
     // triangle clipped by the five planes has at most eight vertices, so no clip here fails.
     if view.iter().any(|v| v[2] < NEAR) {
-        poly = poly.clip(|v| v[2] - NEAR).ok()?;
+        // A vertex the clip makes lies on the plane; at coordinates near `f32::MAX` its rounding
+        // can leave it far below it, even behind the camera, where `1 / z` would overflow. At any
+        // smaller scale it rounds within a hair of the plane.
+        poly = poly.clip(|v| v[2] - NEAR).ok()?.map(|&v| {
+            if v[2] >= 0.5 * NEAR {
+                v
+            } else {
+                [v[0], v[1], NEAR]
+            }
+        });
         if poly.len() < 3 {
             return None;
         }
     }
     let poly = poly.map(|&v| {
-        // A vertex the near clip made lies on the plane; at coordinates near `f32::MAX` the
-        // clip's rounding can leave it far below it, even behind the camera, where `1 / z`
-        // would overflow. At any smaller scale it rounds within a hair of the plane.
-        let z = if v[2] >= 0.5 * NEAR { v[2] } else { NEAR };
-        let iz = 1.0 / z;
+        let iz = 1.0 / v[2];
         let [x, y] = camera.view_to_raster_inv(v, iz);
         [x, y, iz]
     });
