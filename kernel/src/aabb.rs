@@ -67,28 +67,33 @@ impl Aabb {
 
     /// [`clip`](Self::clip) with `1 / ray.dir` given: the same bits, for a ray clipped to many
     /// boxes.
-    #[inline]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     pub fn clip_inv(&self, ray: &Ray, inv: Vec3) -> Option<(f32, f32)> {
-        let mut lo = ray.tmin;
-        let mut hi = ray.tmax;
-        for axis in 0..3 {
-            let (o, d) = (ray.origin[axis], ray.dir[axis]);
-            let (min, max) = (self.min[axis], self.max[axis]);
-            if d == 0.0 {
-                if !(o >= min && o <= max) {
-                    return None;
-                }
-                continue;
-            }
-            let inv = inv[axis];
-            let (a, b) = ((min - o) * inv, (max - o) * inv);
-            let (near, far) = if a <= b { (a, b) } else { (b, a) };
-            // `f32::max`/`min` return the other operand when one is NaN.
-            lo = lo.max(near);
-            hi = hi.min(far);
-        }
+        // Axis by axis in named components: a loop over indices compiles to a jump table per
+        // component, which made this the walk's costliest step.
+        let (o, d) = (ray.origin, ray.dir);
+        let (lo, hi) = (ray.tmin, ray.tmax);
+        let (lo, hi) = slab(lo, hi, o.x, d.x, inv.x, self.min.x, self.max.x)?;
+        let (lo, hi) = slab(lo, hi, o.y, d.y, inv.y, self.min.y, self.max.y)?;
+        let (lo, hi) = slab(lo, hi, o.z, d.z, inv.z, self.min.z, self.max.z)?;
         (lo <= hi).then_some((lo, hi))
     }
+}
+
+/// The interval `(lo, hi)` narrowed to where a ray with origin coordinate `o`, direction `d` and
+/// `inv = 1 / d` lies within `[min, max]` on one axis; `None` for a ray parallel to the slab
+/// outside it.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn slab(lo: f32, hi: f32, o: f32, d: f32, inv: f32, min: f32, max: f32) -> Option<(f32, f32)> {
+    if d == 0.0 {
+        return (o >= min && o <= max).then_some((lo, hi));
+    }
+    let (a, b) = ((min - o) * inv, (max - o) * inv);
+    let (near, far) = if a <= b { (a, b) } else { (b, a) };
+    // `f32::max`/`min` return the other operand when one is NaN.
+    Some((lo.max(near), hi.min(far)))
 }
 
 #[cfg(test)]
