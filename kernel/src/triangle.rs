@@ -189,7 +189,9 @@ impl ShearedRay {
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
-        if u == 0.0 || v == 0.0 || w == 0.0 {
+        // Non-short-circuit `|` and `&`: one branch on the outcome, which is nearly always the
+        // same, rather than one per sign, which is not.
+        if (u == 0.0) | (v == 0.0) | (w == 0.0) {
             let (ax, ay, bx, by, cx, cy) = (
                 f64::from(ax),
                 f64::from(ay),
@@ -202,7 +204,7 @@ impl ShearedRay {
             v = (ax * cy - ay * cx) as f32;
             w = (bx * ay - by * ax) as f32;
         }
-        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+        if ((u < 0.0) | (v < 0.0) | (w < 0.0)) & ((u > 0.0) | (v > 0.0) | (w > 0.0)) {
             return None;
         }
         let det = u + v + w;
