@@ -93,15 +93,7 @@ impl Grid<'_> {
             mailbox: Mailbox::new(),
         };
         let inv = Vec3::ONE / ray.dir;
-        self.walk(0, ray, inv, 0, &mut |grid, cell, t_exit| {
-            for &r in grid.run(cell) {
-                search.test(r);
-            }
-            match search.best {
-                Some(b) if b.t < t_exit => Flow::Stop,
-                _ => Flow::Continue,
-            }
-        });
+        self.walk(0, ray, inv, 0, &mut search);
         search.best
     }
 
@@ -110,31 +102,26 @@ impl Grid<'_> {
     /// ([`Intersector::RETESTS_CHEAP`], static triangles) are tested again in each cell that
     /// lists them: without a hit to improve, a second test can only repeat a miss.
     pub fn any_with<I: Intersector>(&self, prims: &mut I, ray: &Ray) -> bool {
-        let sheared = ShearedRay::new(ray);
-        let mut found = false;
-        let mut mailbox = Mailbox::new();
+        let mut search = Any {
+            prims,
+            sheared: ShearedRay::new(ray),
+            mailbox: Mailbox::new(),
+        };
         let inv = Vec3::ONE / ray.dir;
-        self.walk(0, ray, inv, 0, &mut |grid, cell, _| {
-            found = grid.run(cell).iter().any(|&r| {
-                (I::RETESTS_CHEAP || mailbox.first_visit(r))
-                    && prims.intersect(&sheared, r).is_some()
-            });
-            if found { Flow::Stop } else { Flow::Continue }
-        });
-        found
+        self.walk(0, ray, inv, 0, &mut search) == Flow::Stop
     }
 
     /// Walks level `index` along `ray` (`inv` is `1 / ray.dir`), calling
     /// `visit(grid, leaf cell, exit parameter)` for the leaf cells in ray order, descending into
     /// nested levels. Boundary parameters use `inv` rather than a division: they only choose
     /// cells, and the padding absorbs the last-place difference.
-    fn walk<F: FnMut(&Self, &Cell, f32) -> Flow>(
+    fn walk<V: Visit>(
         &self,
         index: u32,
         ray: &Ray,
         inv: Vec3,
         depth: u32,
-        visit: &mut F,
+        visit: &mut V,
     ) -> Flow {
         let Some(level) = self.level(index) else {
             return Flow::Continue;
@@ -182,11 +169,11 @@ impl Grid<'_> {
                     match self.walk(child, ray, inv, depth + 1, visit) {
                         Flow::Stop => Flow::Stop,
                         // The parent's stop rule, at the parent cell's exit.
-                        Flow::Continue => visit(self, &Cell::default(), t_exit),
+                        Flow::Continue => visit.past(t_exit),
                     }
                 }
                 Some(_) => Flow::Continue,
-                None => visit(self, cell, t_exit),
+                None => visit.cell(self.run(cell), t_exit),
             };
             if flow == Flow::Stop {
                 return Flow::Stop;
@@ -199,7 +186,7 @@ impl Grid<'_> {
                 match jump(level, ray, inv, &mut i, &mut next, step, r, t1) {
                     Jump::Landed(t) => {
                         // The stop rule at the end of the cells jumped over.
-                        if visit(self, &Cell::default(), t) == Flow::Stop {
+                        if visit.past(t) == Flow::Stop {
                             return Flow::Stop;
                         }
                         continue;
@@ -243,7 +230,7 @@ impl Grid<'_> {
     /// search never stops early.
     #[allow(clippy::too_many_arguments)]
     #[cold]
-    fn visit_all<F: FnMut(&Self, &Cell, f32) -> Flow>(
+    fn visit_all<V: Visit>(
         &self,
         index: u32,
         level: &GridLevel,
@@ -251,7 +238,7 @@ impl Grid<'_> {
         inv: Vec3,
         depth: u32,
         rounding: f32,
-        visit: &mut F,
+        visit: &mut V,
     ) -> Flow {
         let grow = Vec3::splat(rounding + level.pad);
         let grown = Aabb::new(level.bounds.min - grow, level.bounds.max + grow);
@@ -269,7 +256,7 @@ impl Grid<'_> {
                     self.walk(child, ray, inv, depth + 1, visit)
                 }
                 Some(_) => Flow::Continue,
-                None => visit(self, cell, f32::NEG_INFINITY),
+                None => visit.cell(self.run(cell), f32::NEG_INFINITY),
             };
             if flow == Flow::Stop {
                 return Flow::Stop;
@@ -415,8 +402,10 @@ impl Mailbox {
         if r == Self::EMPTY {
             return true;
         }
+        // Every entry compared, without an early exit: one branch on the answer, not one per
+        // entry, and the comparisons go in vector lanes.
         let seen = match <&[u32; Self::SIZE]>::try_from(self.recent.as_slice()) {
-            Ok(all) => all.contains(&r),
+            Ok(all) => all.iter().fold(false, |seen, &e| seen | (e == r)),
             Err(_) => self.recent.as_slice().contains(&r),
         };
         if seen {
@@ -427,11 +416,61 @@ impl Mailbox {
     }
 }
 
+/// What a walk does in the leaf cells it passes, in ray order.
+trait Visit {
+    /// Tests the references of a leaf cell the ray leaves at `t_exit`; whether to go on.
+    fn cell(&mut self, run: &[u32], t_exit: f32) -> Flow;
+
+    /// Whether to go on past `t`, where the ray leaves cells that list nothing untested.
+    fn past(&mut self, t: f32) -> Flow;
+}
+
 struct Closest<'p, I: Intersector> {
     prims: &'p mut I,
     sheared: ShearedRay,
     best: Option<Hit>,
     mailbox: Mailbox,
+}
+
+impl<I: Intersector> Visit for Closest<'_, I> {
+    #[inline(always)]
+    fn cell(&mut self, run: &[u32], t_exit: f32) -> Flow {
+        for &r in run {
+            self.test(r);
+        }
+        self.past(t_exit)
+    }
+
+    #[inline(always)]
+    fn past(&mut self, t: f32) -> Flow {
+        match self.best {
+            Some(b) if b.t < t => Flow::Stop,
+            _ => Flow::Continue,
+        }
+    }
+}
+
+/// The any-hit search: stops at the first hit.
+struct Any<'p, I: Intersector> {
+    prims: &'p mut I,
+    sheared: ShearedRay,
+    mailbox: Mailbox,
+}
+
+impl<I: Intersector> Visit for Any<'_, I> {
+    #[inline(always)]
+    fn cell(&mut self, run: &[u32], _: f32) -> Flow {
+        let found = run.iter().any(|&r| {
+            (I::RETESTS_CHEAP || self.mailbox.first_visit(r))
+                && self.prims.intersect(&self.sheared, r).is_some()
+        });
+        if found { Flow::Stop } else { Flow::Continue }
+    }
+
+    #[inline(always)]
+    fn past(&mut self, _: f32) -> Flow {
+        Flow::Continue
+    }
 }
 
 impl<I: Intersector> Closest<'_, I> {
