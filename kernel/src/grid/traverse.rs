@@ -111,18 +111,12 @@ impl Grid<'_> {
         self.walk(0, ray, inv, 0, &mut search) == Flow::Stop
     }
 
-    /// Walks level `index` along `ray` (`inv` is `1 / ray.dir`), calling
-    /// `visit(grid, leaf cell, exit parameter)` for the leaf cells in ray order, descending into
+    /// Walks level `index` along `ray` (`inv` is `1 / ray.dir`), handing `visit` the run of
+    /// each leaf cell with its exit parameter in ray order ([`Visit::cell`]), and the end of
+    /// each stretch of cells that list nothing untested ([`Visit::past`]), descending into
     /// nested levels. Boundary parameters use `inv` rather than a division: they only choose
     /// cells, and the padding absorbs the last-place difference.
-    fn walk<V: Visit>(
-        &self,
-        index: u32,
-        ray: &Ray,
-        inv: Vec3,
-        depth: u32,
-        visit: &mut V,
-    ) -> Flow {
+    fn walk<V: Visit>(&self, index: u32, ray: &Ray, inv: Vec3, depth: u32, visit: &mut V) -> Flow {
         let Some(level) = self.level(index) else {
             return Flow::Continue;
         };
