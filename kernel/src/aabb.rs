@@ -68,7 +68,7 @@ impl Aabb {
     /// [`clip`](Self::clip) with `1 / ray.dir` given: the same bits, for a ray clipped to many
     /// boxes.
     #[cfg_attr(not(target_os = "none"), inline(always))]
-    #[cfg_attr(target_os = "none", inline)]
+    #[cfg_attr(target_os = "none", inline(never))]
     pub fn clip_inv(&self, ray: &Ray, inv: Vec3) -> Option<(f32, f32)> {
         // Axis by axis in named components: a loop over indices compiles to a jump table per
         // component, which made this the walk's costliest step.
