@@ -32,6 +32,17 @@ use heapless::HistoryBuffer;
 /// nested cell pointing at its own level, say) cannot make the walk's cost explode.
 const MAX_WALK_DEPTH: u32 = super::build::MAX_NESTING;
 
+/// How a ray meets a level ([`Grid::enter`]).
+enum Entry<'g> {
+    /// Not at all, or the level is not one to walk.
+    Missed,
+    /// Possibly, but the rounding at the ray's origin (the second field) exceeds the level's
+    /// padding: every cell is visited.
+    Rounded(&'g GridLevel, f32),
+    /// From the first parameter to the second.
+    Clipped(&'g GridLevel, f32, f32),
+}
+
 /// What a visit tells the walk.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Flow {
@@ -117,19 +128,50 @@ impl Grid<'_> {
     /// nested levels. Boundary parameters use `inv` rather than a division: they only choose
     /// cells, and the padding absorbs the last-place difference.
     fn walk<V: Visit>(&self, index: u32, ray: &Ray, inv: Vec3, depth: u32, visit: &mut V) -> Flow {
+        match self.enter(index, ray, inv) {
+            Entry::Missed => Flow::Continue,
+            Entry::Rounded(level, rounding) => {
+                self.visit_all(index, level, ray, inv, depth, rounding, visit)
+            }
+            Entry::Clipped(level, t0, t1) => {
+                self.walk_level(index, level, ray, inv, (t0, t1), depth, visit)
+            }
+        }
+    }
+
+    /// How `ray` meets level `index`. Inlined into the walk of the parent level, so that a
+    /// nested level whose box the ray misses costs no call. A firmware keeps one copy.
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline(never))]
+    fn enter(&self, index: u32, ray: &Ray, inv: Vec3) -> Entry<'_> {
         let Some(level) = self.level(index) else {
-            return Flow::Continue;
+            return Entry::Missed;
         };
         if level.res.contains(&0) {
-            return Flow::Continue;
+            return Entry::Missed;
         }
         let rounding = rounding_of(level, ray);
         if !(rounding <= level.pad) {
-            return self.visit_all(index, level, ray, inv, depth, rounding, visit);
+            return Entry::Rounded(level, rounding);
         }
-        let Some((t0, t1)) = level.padded_bounds().clip_inv(ray, inv) else {
-            return Flow::Continue;
-        };
+        match level.padded_bounds().clip_inv(ray, inv) {
+            Some((t0, t1)) => Entry::Clipped(level, t0, t1),
+            None => Entry::Missed,
+        }
+    }
+
+    /// [`Grid::walk`] of level `index` (`level`), which `ray` meets from `t0` to `t1`.
+    #[allow(clippy::too_many_arguments)]
+    fn walk_level<V: Visit>(
+        &self,
+        index: u32,
+        level: &GridLevel,
+        ray: &Ray,
+        inv: Vec3,
+        (t0, t1): (f32, f32),
+        depth: u32,
+        visit: &mut V,
+    ) -> Flow {
         let entry = ray.at(t0);
         let mut i = [0u32; 3];
         let mut step = [0i8; 3];
@@ -160,7 +202,16 @@ impl Grid<'_> {
             };
             let flow = match cell.nested() {
                 Some(child) if depth < MAX_WALK_DEPTH => {
-                    match self.walk(child, ray, inv, depth + 1, visit) {
+                    let flow = match self.enter(child, ray, inv) {
+                        Entry::Missed => Flow::Continue,
+                        Entry::Rounded(nested, rounding) => {
+                            self.visit_all(child, nested, ray, inv, depth + 1, rounding, visit)
+                        }
+                        Entry::Clipped(nested, t0, t1) => {
+                            self.walk_level(child, nested, ray, inv, (t0, t1), depth + 1, visit)
+                        }
+                    };
+                    match flow {
                         Flow::Stop => Flow::Stop,
                         // The parent's stop rule, at the parent cell's exit.
                         Flow::Continue => visit.past(t_exit),
