@@ -90,7 +90,9 @@ impl Grid<'_> {
 
     /// The closest hit of `ray` among the primitives the grid was built over, tested by `prims`,
     /// if it beats `best` (a hit found elsewhere, under [`Hit::is_closer_than`]); otherwise
-    /// `best`.
+    /// `best`. Primitives whose test is cheaper than the mailbox's bookkeeping
+    /// ([`Intersector::RETESTS_CHEAP`], static triangles) are tested again in each cell that
+    /// lists them: a second test repeats a miss, or a hit that cannot beat itself.
     pub fn closest_with<I: Intersector>(
         &self,
         prims: &mut I,
@@ -521,7 +523,7 @@ impl<I: Intersector> Visit for Any<'_, I> {
 impl<I: Intersector> Closest<'_, I> {
     #[inline]
     fn test(&mut self, r: u32) {
-        if !self.mailbox.first_visit(r) {
+        if !I::RETESTS_CHEAP && !self.mailbox.first_visit(r) {
             return;
         }
         if let Some(hit) = self.prims.intersect(&self.sheared, r) {
