@@ -104,6 +104,7 @@ impl Grid<'_> {
             sheared: ShearedRay::beyond(ray, best),
             best,
             mailbox: Mailbox::new(),
+            recent: Mailbox::new(),
         };
         let inv = Vec3::ONE / ray.dir;
         self.walk(0, ray, inv, 0, &mut search);
@@ -427,14 +428,13 @@ fn exit_of(level: &GridLevel, ray: &Ray, inv: Vec3, axis: usize, i: u32, step: i
 /// The oldest entry makes way for a new one, which costs at most a repeated test.
 ///
 /// The buffer starts full of `u32::MAX`, so that membership is one fixed-width comparison of all
-/// [`Mailbox::SIZE`] entries (the walk's hottest test); `u32::MAX` itself is never remembered,
-/// so no reference is ever skipped for matching an empty entry.
-struct Mailbox {
-    recent: HistoryBuffer<u32, { Mailbox::SIZE }>,
+/// `N` entries (the walk's hottest test); `u32::MAX` itself is never remembered, so no reference
+/// is ever skipped for matching an empty entry.
+struct Mailbox<const N: usize = 16> {
+    recent: HistoryBuffer<u32, N>,
 }
 
-impl Mailbox {
-    const SIZE: usize = 16;
+impl<const N: usize> Mailbox<N> {
     const EMPTY: u32 = u32::MAX;
 
     fn new() -> Self {
@@ -451,7 +451,7 @@ impl Mailbox {
         }
         // Every entry compared, without an early exit: one branch on the answer, not one per
         // entry, and the comparisons go in vector lanes.
-        let seen = match <&[u32; Self::SIZE]>::try_from(self.recent.as_slice()) {
+        let seen = match <&[u32; N]>::try_from(self.recent.as_slice()) {
             Ok(all) => all.iter().fold(false, |seen, &e| seen | (e == r)),
             Err(_) => self.recent.as_slice().contains(&r),
         };
@@ -477,6 +477,10 @@ struct Closest<'p, I: Intersector> {
     sheared: ShearedRay,
     best: Option<Hit>,
     mailbox: Mailbox,
+    /// The last few primitives tested, for those whose test is cheap
+    /// ([`Intersector::RETESTS_CHEAP`]): a test costs about what a longer mailbox's lookup and
+    /// write do, but a triangle spanning many cells in a row (a floor) is met in each of them.
+    recent: Mailbox<4>,
 }
 
 impl<I: Intersector> Visit for Closest<'_, I> {
@@ -523,7 +527,12 @@ impl<I: Intersector> Visit for Any<'_, I> {
 impl<I: Intersector> Closest<'_, I> {
     #[inline]
     fn test(&mut self, r: u32) {
-        if !I::RETESTS_CHEAP && !self.mailbox.first_visit(r) {
+        let first = if I::RETESTS_CHEAP {
+            self.recent.first_visit(r)
+        } else {
+            self.mailbox.first_visit(r)
+        };
+        if !first {
             return;
         }
         if let Some(hit) = self.prims.intersect(&self.sheared, r) {
