@@ -90,8 +90,9 @@ pub trait Intersector {
     /// Whether these primitives may be walked in rest poses ([`Frames`](crate::motion::Frames)):
     /// moving triangles. A framed accelerator tests every primitive of any other kind.
     const FRAMED: bool = false;
-    /// Whether testing a primitive again costs less than remembering which were tested: a walk
-    /// then tests each in every cell that lists it.
+    /// Whether testing a primitive again costs about what remembering which were tested does:
+    /// an any-hit walk then tests each in every cell that lists it, and a closest-hit walk
+    /// remembers only the last four.
     const RETESTS_CHEAP: bool = false;
     /// The hit of the prepared ray with primitive `i`.
     fn intersect(&mut self, ray: &ShearedRay, i: u32) -> Option<Hit>;

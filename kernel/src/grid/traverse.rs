@@ -90,9 +90,9 @@ impl Grid<'_> {
 
     /// The closest hit of `ray` among the primitives the grid was built over, tested by `prims`,
     /// if it beats `best` (a hit found elsewhere, under [`Hit::is_closer_than`]); otherwise
-    /// `best`. Primitives whose test is cheaper than the mailbox's bookkeeping
-    /// ([`Intersector::RETESTS_CHEAP`], static triangles) are tested again in each cell that
-    /// lists them: a second test repeats a miss, or a hit that cannot beat itself.
+    /// `best`. Primitives whose test is cheap ([`Intersector::RETESTS_CHEAP`], static
+    /// triangles) are remembered four at a time, not sixteen: a second test repeats a miss, or a
+    /// hit that cannot beat itself, so what the mailbox forgets costs a test and no bit.
     pub fn closest_with<I: Intersector>(
         &self,
         prims: &mut I,
