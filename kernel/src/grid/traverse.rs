@@ -99,26 +99,12 @@ impl Grid<'_> {
         ray: &Ray,
         best: Option<Hit>,
     ) -> Option<Hit> {
-        if I::RETESTS_CHEAP {
-            self.closest_remembering::<I, 4>(prims, ray, best)
-        } else {
-            self.closest_remembering::<I, 16>(prims, ray, best)
-        }
-    }
-
-    /// [`Grid::closest_with`] with a mailbox of the last `N` primitives tested.
-    #[inline]
-    fn closest_remembering<I: Intersector, const N: usize>(
-        &self,
-        prims: &mut I,
-        ray: &Ray,
-        best: Option<Hit>,
-    ) -> Option<Hit> {
-        let mut search = Closest::<I, N> {
+        let mut search = Closest {
             prims,
             sheared: ShearedRay::beyond(ray, best),
             best,
             mailbox: Mailbox::new(),
+            recent: Mailbox::new(),
         };
         let inv = Vec3::ONE / ray.dir;
         self.walk(0, ray, inv, 0, &mut search);
@@ -486,18 +472,18 @@ trait Visit {
     fn past(&mut self, t: f32) -> Flow;
 }
 
-/// The closest-hit search, remembering the last `N` primitives tested: a few for primitives
-/// whose test is cheap ([`Intersector::RETESTS_CHEAP`]), where a test costs about what a longer
-/// mailbox's lookup and write do but a triangle spanning a row of cells (a floor) is met in
-/// each of them.
-struct Closest<'p, I: Intersector, const N: usize> {
+struct Closest<'p, I: Intersector> {
     prims: &'p mut I,
     sheared: ShearedRay,
     best: Option<Hit>,
-    mailbox: Mailbox<N>,
+    mailbox: Mailbox,
+    /// The last few primitives tested, for those whose test is cheap
+    /// ([`Intersector::RETESTS_CHEAP`]): a test costs about what a longer mailbox's lookup and
+    /// write do, but a triangle spanning many cells in a row (a floor) is met in each of them.
+    recent: Mailbox<4>,
 }
 
-impl<I: Intersector, const N: usize> Visit for Closest<'_, I, N> {
+impl<I: Intersector> Visit for Closest<'_, I> {
     #[inline(always)]
     fn cell(&mut self, run: &[u32], t_exit: f32) -> Flow {
         for &r in run {
@@ -538,10 +524,15 @@ impl<I: Intersector> Visit for Any<'_, I> {
     }
 }
 
-impl<I: Intersector, const N: usize> Closest<'_, I, N> {
+impl<I: Intersector> Closest<'_, I> {
     #[inline]
     fn test(&mut self, r: u32) {
-        if !self.mailbox.first_visit(r) {
+        let first = if I::RETESTS_CHEAP {
+            self.recent.first_visit(r)
+        } else {
+            self.mailbox.first_visit(r)
+        };
+        if !first {
             return;
         }
         if let Some(hit) = self.prims.intersect(&self.sheared, r) {
