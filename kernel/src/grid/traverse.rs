@@ -176,21 +176,26 @@ impl Grid<'_> {
         visit: &mut V,
     ) -> Flow {
         let entry = ray.at(t0);
-        let mut i = [0u32; 3];
-        let mut step = [0i8; 3];
-        let mut next = [f32::INFINITY; 3];
-        for a in 0..3 {
-            i[a] = level.index(a, entry[a]);
+        // Each array is built whole, as a value: filled an element at a time, `step` was read
+        // back in a wider load than its stores, which the processor cannot forward.
+        let mut i: [u32; 3] = core::array::from_fn(|a| level.index(a, entry[a]));
+        let step: [i8; 3] = core::array::from_fn(|a| {
             let d = ray.dir[a];
             if d > 0.0 {
-                step[a] = 1;
+                1
             } else if d < 0.0 {
-                step[a] = -1;
+                -1
             } else {
-                continue;
+                0
             }
-            next[a] = exit_of(level, ray, inv, a, i[a], step[a]);
-        }
+        });
+        let mut next: [f32; 3] = core::array::from_fn(|a| {
+            if step[a] == 0 {
+                f32::INFINITY
+            } else {
+                exit_of(level, ray, inv, a, i[a], step[a])
+            }
+        });
         let octant = super::reach::octant(step);
         let words = super::reach::has_words(index as usize, level);
         // Every step moves one index monotonically, so the walk ends within this many cells.
