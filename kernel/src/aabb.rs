@@ -60,7 +60,8 @@ impl Aabb {
     ///
     /// An axis on which the direction is zero constrains nothing when the origin lies within the
     /// slab (boundary included) and excludes everything otherwise; this avoids the `0 * inf = NaN`
-    /// that the division would give for an origin on a slab plane.
+    /// that the division would give for an origin on a slab plane. A ray whose interval holds a
+    /// NaN meets nothing (as the triangle test has it).
     pub fn clip(&self, ray: &Ray) -> Option<(f32, f32)> {
         self.clip_inv(ray, Vec3::ONE / ray.dir)
     }
@@ -92,8 +93,13 @@ fn slab(lo: f32, hi: f32, o: f32, d: f32, inv: f32, min: f32, max: f32) -> Optio
     }
     let (a, b) = ((min - o) * inv, (max - o) * inv);
     let (near, far) = if a <= b { (a, b) } else { (b, a) };
-    // `f32::max`/`min` return the other operand when one is NaN.
-    Some((lo.max(near), hi.min(far)))
+    // A NaN slab bound (`0 * inf`, from a direction too small for its reciprocal) narrows
+    // nothing, as `f32::max`/`min` would have it; a NaN in the ray's own interval stays and
+    // makes the interval empty. Plain comparisons, one instruction each, where those two are
+    // several.
+    let lo = if near > lo { near } else { lo };
+    let hi = if far < hi { far } else { hi };
+    Some((lo, hi))
 }
 
 #[cfg(test)]
@@ -142,6 +148,16 @@ mod tests {
         assert_eq!(unit().clip(&r), Some((2.0, 3.0)));
         let r = Ray::new(Vec3::new(0.0, 0.0, -2.0), Vec3::Z);
         assert_eq!(unit().clip(&r), Some((2.0, 3.0)));
+    }
+
+    #[test]
+    fn clip_of_a_nan_interval_is_empty() {
+        let r = Ray::new(Vec3::new(-1.0, 0.5, 0.5), Vec3::X);
+        assert_eq!(unit().clip(&r.with_interval(f32::NAN, 5.0)), None);
+        assert_eq!(unit().clip(&r.with_interval(0.0, f32::NAN)), None);
+        // A direction too small for its reciprocal: infinite slab bounds narrow nothing.
+        let tiny = Ray::new(Vec3::new(0.5, 0.5, -2.0), Vec3::new(1e-45, 0.0, 1.0));
+        assert_eq!(unit().clip(&tiny), Some((2.0, 3.0)));
     }
 
     #[test]
