@@ -176,8 +176,9 @@ impl Grid<'_> {
         visit: &mut V,
     ) -> Flow {
         let entry = ray.at(t0);
-        // Each array is built whole, as a value: filled an element at a time, `step` was read
-        // back in a wider load than its stores, which the processor cannot forward.
+        // Each array is built whole, as a value: filled an element at a time, `step` would be
+        // read back in a wider load than its byte stores, which the processor cannot forward
+        // (a stall at every level entered).
         let mut i: [u32; 3] = core::array::from_fn(|a| level.index(a, entry[a]));
         let step: [i8; 3] = core::array::from_fn(|a| {
             let d = ray.dir[a];
