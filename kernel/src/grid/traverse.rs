@@ -43,6 +43,39 @@ enum Entry<'g> {
     Clipped(&'g GridLevel, f32, f32),
 }
 
+/// What a walk knows of its ray at every level: the ray, `1 / ray.dir`, and the direction's
+/// step along each axis (its sign, 0 where it is zero) and octant, worked out once per ray.
+struct Probe<'r> {
+    ray: &'r Ray,
+    inv: Vec3,
+    step: [i8; 3],
+    octant: usize,
+}
+
+impl<'r> Probe<'r> {
+    #[inline]
+    fn new(ray: &'r Ray) -> Self {
+        // Built whole, as a value: filled an element at a time, `step` would be read back in a
+        // wider load than its byte stores, which the processor cannot forward.
+        let step: [i8; 3] = core::array::from_fn(|a| {
+            let d = ray.dir[a];
+            if d > 0.0 {
+                1
+            } else if d < 0.0 {
+                -1
+            } else {
+                0
+            }
+        });
+        Self {
+            ray,
+            inv: Vec3::ONE / ray.dir,
+            step,
+            octant: super::reach::octant(step),
+        }
+    }
+}
+
 /// What a visit tells the walk.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Flow {
@@ -106,8 +139,7 @@ impl Grid<'_> {
             mailbox: Mailbox::new(),
             recent: Mailbox::new(),
         };
-        let inv = Vec3::ONE / ray.dir;
-        self.walk(0, ray, inv, 0, &mut search);
+        self.walk(0, &Probe::new(ray), 0, &mut search);
         search.best
     }
 
@@ -121,23 +153,22 @@ impl Grid<'_> {
             sheared: ShearedRay::new(ray),
             mailbox: Mailbox::new(),
         };
-        let inv = Vec3::ONE / ray.dir;
-        self.walk(0, ray, inv, 0, &mut search) == Flow::Stop
+        self.walk(0, &Probe::new(ray), 0, &mut search) == Flow::Stop
     }
 
-    /// Walks level `index` along `ray` (`inv` is `1 / ray.dir`), handing `visit` the run of
+    /// Walks level `index` along the probe's ray, handing `visit` the run of
     /// each leaf cell with its exit parameter in ray order ([`Visit::cell`]), and the end of
     /// each stretch of cells that list nothing untested ([`Visit::past`]), descending into
     /// nested levels. Boundary parameters use `inv` rather than a division: they only choose
     /// cells, and the padding absorbs the last-place difference.
-    fn walk<V: Visit>(&self, index: u32, ray: &Ray, inv: Vec3, depth: u32, visit: &mut V) -> Flow {
-        match self.enter(index, ray, inv) {
+    fn walk<V: Visit>(&self, index: u32, probe: &Probe<'_>, depth: u32, visit: &mut V) -> Flow {
+        match self.enter(index, probe.ray, probe.inv) {
             Entry::Missed => Flow::Continue,
             Entry::Rounded(level, rounding) => {
-                self.visit_all(index, level, ray, inv, depth, rounding, visit)
+                self.visit_all(index, level, probe, depth, rounding, visit)
             }
             Entry::Clipped(level, t0, t1) => {
-                self.walk_level(index, level, ray, inv, (t0, t1), depth, visit)
+                self.walk_level(index, level, probe, (t0, t1), depth, visit)
             }
         }
     }
@@ -164,32 +195,24 @@ impl Grid<'_> {
     }
 
     /// [`Grid::walk`] of level `index` (`level`), which `ray` meets from `t0` to `t1`.
-    #[allow(clippy::too_many_arguments)]
     fn walk_level<V: Visit>(
         &self,
         index: u32,
         level: &GridLevel,
-        ray: &Ray,
-        inv: Vec3,
+        probe: &Probe<'_>,
         (t0, t1): (f32, f32),
         depth: u32,
         visit: &mut V,
     ) -> Flow {
+        let Probe {
+            ray,
+            inv,
+            step,
+            octant,
+        } = *probe;
         let entry = ray.at(t0);
-        // Each array is built whole, as a value: filled an element at a time, `step` would be
-        // read back in a wider load than its byte stores, which the processor cannot forward
-        // (a stall at every level entered).
+        // Built whole, as values, like the probe's steps.
         let mut i: [u32; 3] = core::array::from_fn(|a| level.index(a, entry[a]));
-        let step: [i8; 3] = core::array::from_fn(|a| {
-            let d = ray.dir[a];
-            if d > 0.0 {
-                1
-            } else if d < 0.0 {
-                -1
-            } else {
-                0
-            }
-        });
         let mut next: [f32; 3] = core::array::from_fn(|a| {
             if step[a] == 0 {
                 f32::INFINITY
@@ -197,7 +220,6 @@ impl Grid<'_> {
                 exit_of(level, ray, inv, a, i[a], step[a])
             }
         });
-        let octant = super::reach::octant(step);
         let words = super::reach::has_words(index as usize, level);
         // Every step moves one index monotonically, so the walk ends within this many cells.
         let limit = level.res[0]
@@ -214,10 +236,10 @@ impl Grid<'_> {
                     let flow = match self.enter(child, ray, inv) {
                         Entry::Missed => Flow::Continue,
                         Entry::Rounded(nested, rounding) => {
-                            self.visit_all(child, nested, ray, inv, depth + 1, rounding, visit)
+                            self.visit_all(child, nested, probe, depth + 1, rounding, visit)
                         }
                         Entry::Clipped(nested, t0, t1) => {
-                            self.walk_level(child, nested, ray, inv, (t0, t1), depth + 1, visit)
+                            self.walk_level(child, nested, probe, (t0, t1), depth + 1, visit)
                         }
                     };
                     match flow {
@@ -282,21 +304,19 @@ impl Grid<'_> {
     /// along it could then miss a triangle the test hits. Only the level's box grown by the
     /// rounding rules the level out. No cell carries an exit parameter, so the closest-hit
     /// search never stops early.
-    #[allow(clippy::too_many_arguments)]
     #[cold]
     fn visit_all<V: Visit>(
         &self,
         index: u32,
         level: &GridLevel,
-        ray: &Ray,
-        inv: Vec3,
+        probe: &Probe<'_>,
         depth: u32,
         rounding: f32,
         visit: &mut V,
     ) -> Flow {
         let grow = Vec3::splat(rounding + level.pad);
         let grown = Aabb::new(level.bounds.min - grow, level.bounds.max + grow);
-        if grown.clip_inv(ray, inv).is_none() {
+        if grown.clip_inv(probe.ray, probe.inv).is_none() {
             return Flow::Continue;
         }
         let first = level.first_cell as usize;
@@ -307,7 +327,7 @@ impl Grid<'_> {
         for cell in cells {
             let flow = match cell.nested() {
                 Some(child) if depth < MAX_WALK_DEPTH && child != index => {
-                    self.walk(child, ray, inv, depth + 1, visit)
+                    self.walk(child, probe, depth + 1, visit)
                 }
                 Some(_) => Flow::Continue,
                 None => visit.cell(self.run(cell), f32::NEG_INFINITY),
