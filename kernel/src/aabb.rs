@@ -71,32 +71,109 @@ impl Aabb {
     #[cfg_attr(not(target_os = "none"), inline(always))]
     #[cfg_attr(target_os = "none", inline(never))]
     pub fn clip_inv(&self, ray: &Ray, inv: Vec3) -> Option<(f32, f32)> {
+        let d = ray.dir;
+        // `d * (1 / d)` is within an ulp of 1, NaN for a zero `d`, and infinite only for a `d`
+        // too small for its reciprocal (below `2^-128`): a product by that infinite `inv` would
+        // give an infinite bound, or `0 * inf`, where the ray meets the slab at a finite, huge
+        // parameter. Such a ray, and an inverted box (the empty one), take the careful path.
+        let tiny = |d: f32, inv: f32| d * inv > 2.0;
+        let inverted = !(self.min.cmple(self.max).all());
+        if tiny(d.x, inv.x) | tiny(d.y, inv.y) | tiny(d.z, inv.z) | inverted {
+            return self.clip_divided(ray);
+        }
+        self.clip_finite(ray, inv)
+    }
+
+    /// [`clip_inv`](Self::clip_inv) for a box that is not inverted and a ray none of whose
+    /// direction components is too small for its reciprocal: the walk's entry into a level,
+    /// whose probe knows that of its ray once for all the levels it enters.
+    #[inline(always)]
+    pub(crate) fn clip_finite(&self, ray: &Ray, inv: Vec3) -> Option<(f32, f32)> {
         // Axis by axis in named components: a loop over indices compiles to a jump table per
         // component, which made this the walk's costliest step.
         let (o, d) = (ray.origin, ray.dir);
         let (lo, hi) = (ray.tmin, ray.tmax);
-        let (lo, hi) = slab(lo, hi, o.x, d.x, inv.x, self.min.x, self.max.x)?;
-        let (lo, hi) = slab(lo, hi, o.y, d.y, inv.y, self.min.y, self.max.y)?;
-        let (lo, hi) = slab(lo, hi, o.z, d.z, inv.z, self.min.z, self.max.z)?;
+        // Of a box that is not inverted, the bound met first is the smaller one: one
+        // instruction each, where choosing by the direction's sign takes several.
+        let order = |a: f32, b: f32| if a <= b { (a, b) } else { (b, a) };
+        let per = |inv: f32| move |x: f32| x * inv;
+        let (lo, hi) = slab(lo, hi, o.x, d.x, per(inv.x), order, self.min.x, self.max.x)?;
+        let (lo, hi) = slab(lo, hi, o.y, d.y, per(inv.y), order, self.min.y, self.max.y)?;
+        let (lo, hi) = slab(lo, hi, o.z, d.z, per(inv.z), order, self.min.z, self.max.z)?;
+        (lo <= hi).then_some((lo, hi))
+    }
+
+    /// [`clip_inv`](Self::clip_inv) of a ray with a direction component too small for its
+    /// reciprocal, or of an inverted box: each such bound divided by the direction (never NaN,
+    /// the divisor not being zero), where the product by `1 / d` would be the same bits
+    /// otherwise, and the bound met first chosen by the direction's sign, so that a NaN bound
+    /// stays on its own side and an inverted box is met by nothing.
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn clip_divided(&self, ray: &Ray) -> Option<(f32, f32)> {
+        let (o, d) = (ray.origin, ray.dir);
+        let per = |d: f32| {
+            let inv = 1.0 / d;
+            move |x: f32| if inv.is_infinite() { x / d } else { x * inv }
+        };
+        let by_sign = |d: f32| move |a: f32, b: f32| if d > 0.0 { (a, b) } else { (b, a) };
+        let (lo, hi) = (ray.tmin, ray.tmax);
+        let (lo, hi) = slab(
+            lo,
+            hi,
+            o.x,
+            d.x,
+            per(d.x),
+            by_sign(d.x),
+            self.min.x,
+            self.max.x,
+        )?;
+        let (lo, hi) = slab(
+            lo,
+            hi,
+            o.y,
+            d.y,
+            per(d.y),
+            by_sign(d.y),
+            self.min.y,
+            self.max.y,
+        )?;
+        let (lo, hi) = slab(
+            lo,
+            hi,
+            o.z,
+            d.z,
+            per(d.z),
+            by_sign(d.z),
+            self.min.z,
+            self.max.z,
+        )?;
         (lo <= hi).then_some((lo, hi))
     }
 }
 
-/// The interval `(lo, hi)` narrowed to where a ray with origin coordinate `o`, direction `d` and
-/// `inv = 1 / d` lies within `[min, max]` on one axis; `None` for a ray parallel to the slab
-/// outside it.
+/// The interval `(lo, hi)` narrowed to where a ray with origin coordinate `o` and direction `d`
+/// lies within `[min, max]` on one axis, `per(x)` being `x / d` and `order` putting the two
+/// bounds in the order the ray meets them; `None` for a ray parallel to the slab outside it.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn slab(lo: f32, hi: f32, o: f32, d: f32, inv: f32, min: f32, max: f32) -> Option<(f32, f32)> {
+fn slab(
+    lo: f32,
+    hi: f32,
+    o: f32,
+    d: f32,
+    per: impl Fn(f32) -> f32,
+    order: impl Fn(f32, f32) -> (f32, f32),
+    min: f32,
+    max: f32,
+) -> Option<(f32, f32)> {
     if d == 0.0 {
         return (o >= min && o <= max).then_some((lo, hi));
     }
-    let (a, b) = ((min - o) * inv, (max - o) * inv);
-    let (near, far) = if a <= b { (a, b) } else { (b, a) };
-    // A NaN slab bound (`0 * inf`, from a direction too small for its reciprocal) narrows
-    // nothing, as `f32::max`/`min` would have it; a NaN in the ray's own interval stays and
-    // makes the interval empty. Plain comparisons, one instruction each, where those two are
-    // several.
+    let (near, far) = order(per(min - o), per(max - o));
+    // A NaN slab bound (from a non-finite origin or box) narrows nothing, as `f32::max`/`min`
+    // would have it; a NaN in the ray's own interval stays and makes the interval empty. Plain
+    // comparisons, one instruction each, where those two are several.
     let lo = if near > lo { near } else { lo };
     let hi = if far < hi { far } else { hi };
     Some((lo, hi))
@@ -158,6 +235,33 @@ mod tests {
         // A direction too small for its reciprocal: infinite slab bounds narrow nothing.
         let tiny = Ray::new(Vec3::new(0.5, 0.5, -2.0), Vec3::new(1e-45, 0.0, 1.0));
         assert_eq!(unit().clip(&tiny), Some((2.0, 3.0)));
+    }
+
+    #[test]
+    fn clip_with_a_direction_too_small_for_its_reciprocal() {
+        // `1 / 1e-45` is infinite: multiplied by it, the bound of the plane the origin lies on
+        // would be `0 * inf`, NaN, and every other bound infinite.
+        let at = |x: f32, dx: f32| Ray::new(Vec3::new(x, 0.5, -2.0), Vec3::new(dx, 0.0, 1.0));
+        // On a face, moving into the slab: within it from the start.
+        assert_eq!(unit().clip(&at(0.0, 1e-45)), Some((2.0, 3.0)));
+        assert_eq!(unit().clip(&at(1.0, -1e-45)), Some((2.0, 3.0)));
+        // On a face, moving out: it leaves at 0, before the other slabs let it in.
+        assert_eq!(unit().clip(&at(0.0, -1e-45)), None);
+        assert_eq!(unit().clip(&at(1.0, 1e-45)), None);
+        // Off the slab, moving away: never enters.
+        assert_eq!(unit().clip(&at(1.5, 1e-45)), None);
+        // Moving so slowly it crosses the slab at a finite but huge parameter.
+        let slow = Ray::new(Vec3::new(-0.5, 0.5, 0.5), Vec3::new(2e-39, 0.0, 0.0));
+        let (t0, t1) = unit().clip(&slow).unwrap();
+        assert_eq!((t0, t1), (0.5 / 2e-39, 1.5 / 2e-39));
+    }
+
+    #[test]
+    fn clip_of_the_empty_box_is_empty() {
+        for dir in [Vec3::X, -Vec3::ONE, Vec3::new(0.3, -0.2, 0.9)] {
+            let r = Ray::new(Vec3::splat(0.5), dir);
+            assert_eq!(Aabb::EMPTY.clip(&r), None, "{dir}");
+        }
     }
 
     #[test]

@@ -251,6 +251,35 @@ fn rays_on_cell_boundaries() {
 }
 
 #[test]
+fn rays_in_cell_planes_with_a_subnormal_component() {
+    // Across the plane, a direction component too small for its reciprocal: `1 / d` is
+    // infinite and the plane's own bound `0 * inf`, which must narrow nothing.
+    for f in [bunny(), teapot()] {
+        let grid = f.grid();
+        let levels = grid.levels();
+        for k in 0..60u32 {
+            let s = Stream::new(11, k, 0);
+            let level = levels[(s.uniform(0) * levels.len() as f32) as usize % levels.len()];
+            let axis = (s.uniform(1) * 3.0) as usize % 3;
+            let at = (s.uniform(2) * (level.res[axis] + 1) as f32) as u32;
+            let mut o = point_in(&f.bounds, 0.1, [s.uniform(3), s.uniform(4), s.uniform(5)]);
+            o[axis] = level.boundary(axis, at.min(level.res[axis]));
+            let mut dir = Vec3::new(s.uniform(6) - 0.5, s.uniform(7) - 0.5, s.uniform(8) - 0.5);
+            dir[axis] = if s.uniform(9) < 0.5 { 1e-45 } else { -1e-45 };
+            assert_agrees(f, &Ray::new(o, dir));
+            assert_agrees(f, &Ray::new(o - dir * 4.0, dir));
+            // Barely moving at all: one component just large enough for its reciprocal, and one
+            // that is not, along which the ray still drifts across cells before it gets anywhere.
+            let other = (axis + 1 + (s.uniform(10) * 2.0) as usize % 2) % 3;
+            let mut slow = Vec3::ZERO;
+            slow[other] = if s.uniform(11) < 0.5 { 3e-39 } else { -3e-39 };
+            slow[axis] = dir[axis].signum() * 2e-39;
+            assert_agrees(f, &Ray::new(o, slow));
+        }
+    }
+}
+
+#[test]
 fn rays_starting_on_the_scene_bounds() {
     for f in [bunny(), teapot()] {
         for k in 0..300u32 {

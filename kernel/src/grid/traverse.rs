@@ -43,13 +43,22 @@ enum Entry<'g> {
     Clipped(&'g GridLevel, f32, f32),
 }
 
-/// What a walk knows of its ray at every level: the ray, `1 / ray.dir`, and the direction's
-/// step along each axis (its sign, 0 where it is zero) and octant, worked out once per ray.
+/// What a walk knows of its ray at every level: the ray, `1 / ray.dir`, the direction's step
+/// along each axis (its sign, 0 where it is zero) and octant, and the size of its origin for
+/// the rounding check ([`rounding_of`]), worked out once per ray.
+///
+/// A direction component too small for its reciprocal (below `2^-128`) is not zero, yet its
+/// boundary parameters would be infinite, or `0 * inf`, a NaN, for an origin on a boundary: the
+/// walk could not follow the ray across that axis. Such a ray counts as rounding past every
+/// level's padding, so that every cell of each level it meets is visited (the box clip divides
+/// where the reciprocal is infinite).
 struct Probe<'r> {
     ray: &'r Ray,
     inv: Vec3,
     step: [i8; 3],
     octant: usize,
+    /// The origin's largest coordinate magnitude, infinite for a ray the walk cannot follow.
+    origin_size: f32,
 }
 
 impl<'r> Probe<'r> {
@@ -67,11 +76,20 @@ impl<'r> Probe<'r> {
                 0
             }
         });
+        let inv = Vec3::ONE / ray.dir;
+        // `d * (1 / d)` is within an ulp of 1, NaN for a zero `d`, infinite for a tiny one.
+        let tiny = |a: usize| ray.dir[a] * inv[a] > 2.0;
+        let origin_size = if tiny(0) | tiny(1) | tiny(2) {
+            f32::INFINITY
+        } else {
+            ray.origin.abs().max_element()
+        };
         Self {
             ray,
-            inv: Vec3::ONE / ray.dir,
+            inv,
             step,
             octant: super::reach::octant(step),
+            origin_size,
         }
     }
 }
@@ -162,7 +180,7 @@ impl Grid<'_> {
     /// nested levels. Boundary parameters use `inv` rather than a division: they only choose
     /// cells, and the padding absorbs the last-place difference.
     fn walk<V: Visit>(&self, index: u32, probe: &Probe<'_>, depth: u32, visit: &mut V) -> Flow {
-        match self.enter(index, probe.ray, probe.inv) {
+        match self.enter(index, probe) {
             Entry::Missed => Flow::Continue,
             Entry::Rounded(level, rounding) => {
                 self.visit_all(index, level, probe, depth, rounding, visit)
@@ -177,18 +195,18 @@ impl Grid<'_> {
     /// nested level whose box the ray misses costs no call. A firmware keeps one copy.
     #[cfg_attr(not(target_os = "none"), inline(always))]
     #[cfg_attr(target_os = "none", inline(never))]
-    fn enter(&self, index: u32, ray: &Ray, inv: Vec3) -> Entry<'_> {
+    fn enter(&self, index: u32, probe: &Probe<'_>) -> Entry<'_> {
         let Some(level) = self.level(index) else {
             return Entry::Missed;
         };
         if level.res.contains(&0) {
             return Entry::Missed;
         }
-        let rounding = rounding_of(level, ray);
+        let rounding = rounding_of(level, probe.origin_size);
         if !(rounding <= level.pad) {
             return Entry::Rounded(level, rounding);
         }
-        match level.padded_bounds().clip_inv(ray, inv) {
+        match level.padded_bounds().clip_finite(probe.ray, probe.inv) {
             Some((t0, t1)) => Entry::Clipped(level, t0, t1),
             None => Entry::Missed,
         }
@@ -209,6 +227,7 @@ impl Grid<'_> {
             inv,
             step,
             octant,
+            ..
         } = *probe;
         let entry = ray.at(t0);
         // Built whole, as values, like the probe's steps.
@@ -233,7 +252,7 @@ impl Grid<'_> {
             };
             let flow = match cell.nested() {
                 Some(child) if depth < MAX_WALK_DEPTH => {
-                    let flow = match self.enter(child, ray, inv) {
+                    let flow = match self.enter(child, probe) {
                         Entry::Missed => Flow::Continue,
                         Entry::Rounded(nested, rounding) => {
                             self.visit_all(child, nested, probe, depth + 1, rounding, visit)
@@ -340,14 +359,15 @@ impl Grid<'_> {
     }
 }
 
-/// How far, in each coordinate, the watertight test and the walk may place a point of `ray`
-/// inside `level`: both round at the scale of the ray's origin and of the level's coordinates,
-/// a few units in the last place each (16 allowed).
+/// How far, in each coordinate, the watertight test and the walk may place a point of a ray
+/// whose origin's largest coordinate is `origin_size` inside `level`: both round at the scale
+/// of the ray's origin and of the level's coordinates, a few units in the last place each (16
+/// allowed).
 #[inline]
-fn rounding_of(level: &GridLevel, ray: &Ray) -> f32 {
+fn rounding_of(level: &GridLevel, origin_size: f32) -> f32 {
     let b = &level.bounds;
     let magnitude = b.min.abs().max(b.max.abs()).max_element();
-    (ray.origin.abs().max_element() + magnitude) * (8.0 * f32::EPSILON)
+    (origin_size + magnitude) * (8.0 * f32::EPSILON)
 }
 
 /// Where a jump over empty cells took the walk.
