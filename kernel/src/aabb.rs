@@ -86,8 +86,10 @@ impl Aabb {
 
     /// [`clip_inv`](Self::clip_inv) for a box that is not inverted and a ray none of whose
     /// direction components is too small for its reciprocal: the walk's entry into a level,
-    /// whose probe knows that of its ray once for all the levels it enters.
-    #[inline(always)]
+    /// whose probe knows that of its ray once for all the levels it enters. A firmware keeps
+    /// one copy, for both callers.
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline(never))]
     pub(crate) fn clip_finite(&self, ray: &Ray, inv: Vec3) -> Option<(f32, f32)> {
         // Axis by axis in named components: a loop over indices compiles to a jump table per
         // component, which made this the walk's costliest step.
@@ -110,44 +112,25 @@ impl Aabb {
     /// stays on its own side and an inverted box is met by nothing.
     #[cold]
     #[inline(never)]
-    pub(crate) fn clip_divided(&self, ray: &Ray) -> Option<(f32, f32)> {
-        let (o, d) = (ray.origin, ray.dir);
-        let per = |d: f32| {
+    fn clip_divided(&self, ray: &Ray) -> Option<(f32, f32)> {
+        let (mut lo, mut hi) = (ray.tmin, ray.tmax);
+        // A loop over the axes: this path is rare, and a firmware keeps it small.
+        for a in 0..3 {
+            let d = ray.dir[a];
             let inv = 1.0 / d;
-            move |x: f32| if inv.is_infinite() { x / d } else { x * inv }
-        };
-        let by_sign = |d: f32| move |a: f32, b: f32| if d > 0.0 { (a, b) } else { (b, a) };
-        let (lo, hi) = (ray.tmin, ray.tmax);
-        let (lo, hi) = slab(
-            lo,
-            hi,
-            o.x,
-            d.x,
-            per(d.x),
-            by_sign(d.x),
-            self.min.x,
-            self.max.x,
-        )?;
-        let (lo, hi) = slab(
-            lo,
-            hi,
-            o.y,
-            d.y,
-            per(d.y),
-            by_sign(d.y),
-            self.min.y,
-            self.max.y,
-        )?;
-        let (lo, hi) = slab(
-            lo,
-            hi,
-            o.z,
-            d.z,
-            per(d.z),
-            by_sign(d.z),
-            self.min.z,
-            self.max.z,
-        )?;
+            let per = move |x: f32| if inv.is_infinite() { x / d } else { x * inv };
+            let by_sign = move |p: f32, q: f32| if d > 0.0 { (p, q) } else { (q, p) };
+            (lo, hi) = slab(
+                lo,
+                hi,
+                ray.origin[a],
+                d,
+                per,
+                by_sign,
+                self.min[a],
+                self.max[a],
+            )?;
+        }
         (lo <= hi).then_some((lo, hi))
     }
 }
