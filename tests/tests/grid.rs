@@ -512,3 +512,36 @@ fn builds_under_a_tight_budget_write_the_same_bytes() {
     }
     assert!(built > 4, "{built} budgets built");
 }
+
+#[test]
+fn scenes_at_extreme_scales_and_far_from_the_origin() {
+    // Far from the origin a level's padding, which grows with the coordinates, can exceed the
+    // cells the triangle count asks for: the cells then coarsen instead of listing every triangle
+    // in ever more of them (a teapot a million units out used to exhaust 32-bit counts). The
+    // scales are powers of two, which keep the teapot's shape exact; the offsets round it.
+    let teapot = model("teapot.obj");
+    for (scale, offset) in [
+        (2f32.powi(-60), 0.0f32),
+        (2f32.powi(60), 0.0),
+        (1.0, 1e6),
+        (1.0, -3e7),
+        (2f32.powi(30), 2f32.powi(40)),
+    ] {
+        let tris: Vec<Triangle> = teapot
+            .iter()
+            .map(|t| Triangle {
+                v: t.v.map(|v| v * scale + Vec3::splat(offset)),
+            })
+            .collect();
+        let f = Fixture::new(tris, &GridParams::DEFAULT);
+        let mut hits = 0;
+        for k in 0..300u32 {
+            let s = Stream::new(12, k, 0);
+            let u: [f32; 6] = core::array::from_fn(|d| s.uniform(d as u32));
+            let ray = chord(&f, u, (0.0, f32::INFINITY));
+            hits += usize::from(brute::closest_hit(&f.triangles, &ray).is_some());
+            assert_agrees(&f, &ray);
+        }
+        assert!(hits > 30, "scale {scale:e}, offset {offset:e}: {hits} hits");
+    }
+}

@@ -19,7 +19,9 @@
 //! few units in the last place, about `2^-22` relative, of each): the walk trusts its choice of
 //! cells when `16` units in the last place of both, `2^-20` of their sum, fit in the padding, so
 //! that a triangle hit anywhere in a cell, as the walk computes cells, is listed in it, and tests
-//! every cell of the level otherwise.
+//! every cell of the level otherwise. A level has no more cells along an axis than four times that
+//! share of the coordinates fits in its extent: a scene far from the origin, small against its
+//! coordinates, gets coarser cells rather than every triangle listed in ever more of them.
 
 use crate::aabb::Aabb;
 use crate::overlap::CellBound;
@@ -69,12 +71,24 @@ impl GridLevel {
         first_cell: u32,
         reach: f32,
     ) -> Self {
-        let res = resolution(bounds.extent(), n, density, max_res);
         let extent = bounds.extent().max(Vec3::ZERO);
+        let magnitude = bounds.min.abs().max(bounds.max.abs()).max_element();
+        // Cells at least four times the coordinates' share of the padding: past that, far from
+        // the origin, every triangle would be listed in ever more cells, and the nested levels
+        // of those cells in ever more again.
+        let finest = magnitude * (4.0 / 262_144.0);
+        let res = resolution(bounds.extent(), n, density, max_res);
+        let res: [u32; 3] = core::array::from_fn(|a| {
+            let cells = extent[a] / finest;
+            if cells < res[a] as f32 {
+                (cells as u32).max(1)
+            } else {
+                res[a]
+            }
+        });
         let r = Vec3::new(res[0] as f32, res[1] as f32, res[2] as f32);
         let cell = extent / r;
         let inv_cell = Vec3::select(cell.cmpgt(Vec3::ZERO), Vec3::ONE / cell, Vec3::ZERO);
-        let magnitude = bounds.min.abs().max(bounds.max.abs()).max_element();
         // The reach's share stops at a quarter of a cell, where every triangle would be listed
         // in ever more cells: rays from further away test the whole level instead.
         let far = (reach.abs() * (1.0 / 1_048_576.0)).min(cell.max_element() * 0.25);
@@ -383,6 +397,25 @@ pub fn resolution(extent: Vec3, n: u32, density: f32, max_res: u32) -> [u32; 3] 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cells_coarsen_far_from_the_origin() {
+        let near = Aabb::new(Vec3::ZERO, Vec3::splat(6.0));
+        let level = GridLevel::new(near, 6000, 1.0, 256, 0, 0.0);
+        assert_eq!(level.res, resolution(near.extent(), 6000, 1.0, 256));
+        // A million units out, the coordinates' share of the padding is about 15 units: one
+        // cell across a box of 6.
+        let far = Aabb::new(Vec3::splat(1e6), Vec3::splat(1e6 + 6.0));
+        let level = GridLevel::new(far, 6000, 1.0, 256, 0, 0.0);
+        assert_eq!(level.res, [1, 1, 1]);
+        // Ten thousand out, a share of 0.15: 40 cells at most, against the rule's 18.
+        let mid = Aabb::new(Vec3::splat(1e4), Vec3::splat(1e4 + 6.0));
+        let level = GridLevel::new(mid, 6000, 1.0, 256, 0, 0.0);
+        assert_eq!(level.res, resolution(mid.extent(), 6000, 1.0, 256));
+        let level = GridLevel::new(mid, 600_000, 1.0, 256, 0, 0.0);
+        assert!(level.res.iter().all(|&r| r <= 40), "{:?}", level.res);
+        assert!(level.pad * 4.0 <= level.cell.min_element() * 1.01);
+    }
 
     #[test]
     fn cube_root_rule() {
