@@ -71,14 +71,11 @@ impl Aabb {
     #[cfg_attr(not(target_os = "none"), inline(always))]
     #[cfg_attr(target_os = "none", inline(never))]
     pub fn clip_inv(&self, ray: &Ray, inv: Vec3) -> Option<(f32, f32)> {
-        let d = ray.dir;
-        // `d * (1 / d)` is within an ulp of 1, NaN for a zero `d`, and infinite only for a `d`
-        // too small for its reciprocal (below `2^-128`): a product by that infinite `inv` would
-        // give an infinite bound, or `0 * inf`, where the ray meets the slab at a finite, huge
-        // parameter. Such a ray, and an inverted box (the empty one), take the careful path.
-        let tiny = |d: f32, inv: f32| d * inv > 2.0;
+        // A product by an infinite `inv` would give an infinite bound, or `0 * inf`, where the
+        // ray meets the slab at a finite, huge parameter. Such a ray, and an inverted box (the
+        // empty one), take the careful path.
         let inverted = !(self.min.cmple(self.max).all());
-        if tiny(d.x, inv.x) | tiny(d.y, inv.y) | tiny(d.z, inv.z) | inverted {
+        if reciprocal_overflows(ray.dir, inv) | inverted {
             return self.clip_divided(ray);
         }
         self.clip_finite(ray, inv)
@@ -133,6 +130,15 @@ impl Aabb {
         }
         (lo <= hi).then_some((lo, hi))
     }
+}
+
+/// Whether a component of `dir` is too small for its reciprocal (below `2^-128`, not zero):
+/// `d * inv`, with `inv = 1 / d`, is within an ulp of 1 for any other non-zero `d`, NaN for a
+/// zero one, and infinite for such a one.
+#[inline(always)]
+pub(crate) fn reciprocal_overflows(dir: Vec3, inv: Vec3) -> bool {
+    let over = |d: f32, inv: f32| d * inv > 2.0;
+    over(dir.x, inv.x) | over(dir.y, inv.y) | over(dir.z, inv.z)
 }
 
 /// The interval `(lo, hi)` narrowed to where a ray with origin coordinate `o` and direction `d`

@@ -77,9 +77,7 @@ impl<'r> Probe<'r> {
             }
         });
         let inv = Vec3::ONE / ray.dir;
-        // `d * (1 / d)` is within an ulp of 1, NaN for a zero `d`, infinite for a tiny one.
-        let tiny = |a: usize| ray.dir[a] * inv[a] > 2.0;
-        let origin_size = if tiny(0) | tiny(1) | tiny(2) {
+        let origin_size = if crate::aabb::reciprocal_overflows(ray.dir, inv) {
             f32::INFINITY
         } else {
             ray.origin.abs().max_element()
