@@ -29,6 +29,9 @@ use crate::primitives::CellTest;
 use crate::triangle::Triangle;
 use glam::Vec3;
 
+/// The share of a level's largest coordinate magnitude in its padding, `2^-18`.
+const COORDINATE_SHARE: f32 = 1.0 / 262_144.0;
+
 /// The most cells any one level may have.
 pub const MAX_LEVEL_CELLS: u64 = 1 << 24;
 
@@ -76,7 +79,7 @@ impl GridLevel {
         // Cells at least four times the coordinates' share of the padding: past that, far from
         // the origin, every triangle would be listed in ever more cells, and the nested levels
         // of those cells in ever more again.
-        let finest = magnitude * (4.0 / 262_144.0);
+        let finest = magnitude * COORDINATE_SHARE * 4.0;
         let res = resolution(bounds.extent(), n, density, max_res);
         let res: [u32; 3] = core::array::from_fn(|a| {
             let cells = extent[a] / finest;
@@ -92,7 +95,7 @@ impl GridLevel {
         // The reach's share stops at a quarter of a cell, where every triangle would be listed
         // in ever more cells: rays from further away test the whole level instead.
         let far = (reach.abs() * (1.0 / 1_048_576.0)).min(cell.max_element() * 0.25);
-        let pad = cell.max_element() * 1e-3 + magnitude * (1.0 / 262_144.0) + far;
+        let pad = cell.max_element() * 1e-3 + magnitude * COORDINATE_SHARE + far;
         Self {
             bounds,
             res,
