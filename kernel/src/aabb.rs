@@ -221,9 +221,6 @@ mod tests {
         let r = Ray::new(Vec3::new(-1.0, 0.5, 0.5), Vec3::X);
         assert_eq!(unit().clip(&r.with_interval(f32::NAN, 5.0)), None);
         assert_eq!(unit().clip(&r.with_interval(0.0, f32::NAN)), None);
-        // A direction too small for its reciprocal: infinite slab bounds narrow nothing.
-        let tiny = Ray::new(Vec3::new(0.5, 0.5, -2.0), Vec3::new(1e-45, 0.0, 1.0));
-        assert_eq!(unit().clip(&tiny), Some((2.0, 3.0)));
     }
 
     #[test]
@@ -237,6 +234,8 @@ mod tests {
         // On a face, moving out: it leaves at 0, before the other slabs let it in.
         assert_eq!(unit().clip(&at(0.0, -1e-45)), None);
         assert_eq!(unit().clip(&at(1.0, 1e-45)), None);
+        // Inside the slab: infinite bounds narrow nothing.
+        assert_eq!(unit().clip(&at(0.5, 1e-45)), Some((2.0, 3.0)));
         // Off the slab, moving away: never enters.
         assert_eq!(unit().clip(&at(1.5, 1e-45)), None);
         // Moving so slowly it crosses the slab at a finite but huge parameter.

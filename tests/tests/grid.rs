@@ -253,7 +253,8 @@ fn rays_on_cell_boundaries() {
 #[test]
 fn rays_in_cell_planes_with_a_subnormal_component() {
     // Across the plane, a direction component too small for its reciprocal: `1 / d` is
-    // infinite and the plane's own bound `0 * inf`, which must narrow nothing.
+    // infinite, so a product by it would put the plane's own bound at `0 * inf` and the walk's
+    // boundary parameters at infinity or NaN.
     for f in [bunny(), teapot()] {
         let grid = f.grid();
         let levels = grid.levels();
