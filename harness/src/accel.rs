@@ -3,6 +3,7 @@
 
 use crate::build::Built;
 use crate::busy;
+use crate::casters::{self, BuiltCasters};
 use crate::error::{Error, Result};
 use crate::memory::{self, Budget};
 use crate::ordered::BuiltOrdered;
@@ -589,6 +590,8 @@ pub struct Accels {
     pub frame_grid: Option<BuiltGrid>,
     /// The photon maps (empty when the scene asks for none).
     pub photons: BuiltPhotons,
+    /// The grids of the first lights' shadow casters (none without a static grid).
+    pub casters: Vec<BuiltCasters>,
 }
 
 impl Accels {
@@ -688,6 +691,20 @@ impl Accels {
                     })?);
                 }
             }
+            if built.casters && !built.lights.is_empty() {
+                let what = format!("choosing the casters of {} lights", built.lights.len());
+                let origins = casters::origins_of(&built.triangles, accels.motion_grid.as_ref());
+                let budget = budget.with(accels.moving_bytes());
+                accels.casters = busy::step(show, &what, || {
+                    Ok(BuiltCasters::build_all(
+                        &built.triangles,
+                        &built.lights,
+                        origins,
+                        &params,
+                        budget,
+                    ))
+                })?;
+            }
         }
         if built.photons.count > 0 {
             let what = format!("tracing {} photons", built.photons.count);
@@ -698,6 +715,15 @@ impl Accels {
             accels.photons = photons;
         }
         Ok(accels)
+    }
+
+    /// The bytes the moving triangles' grids and rest poses hold.
+    fn moving_bytes(&self) -> u64 {
+        let grid = |g: &Option<BuiltGrid>| g.as_ref().map_or(0, BuiltGrid::bytes_held);
+        grid(&self.motion_grid)
+            + grid(&self.rest_pose_grids)
+            + grid(&self.frame_grid)
+            + memory::bytes_of::<[AffineKey; 2]>(self.frame_controls.len())
     }
 
     /// Milliseconds spent building the static grid, the moving grid (when there are moving
@@ -752,7 +778,13 @@ impl Accels {
             .static_grid
             .as_ref()
             .map_or(Accel::Brute, BuiltOrdered::accel);
-        built.scene_with(fixed, moving)
+        let mut scene = built.scene_with(fixed, moving)?;
+        for c in &self.casters {
+            scene = scene
+                .with_casters(c.light, c.casters())
+                .map_err(|e| Error::Render(format!("shadow casters: {e}")))?;
+        }
+        Ok(scene)
     }
 
     /// The kernel's scene of `built` traced with these accelerators and lit also by the photon

@@ -101,6 +101,9 @@ pub struct GridDef {
     pub time_slabs: TimeSlabsDef,
     /// Whether objects keyed by whole transforms get a grid of their rest pose.
     pub rest_poses: bool,
+    /// Whether the first lights get a grid of the static triangles that can block their shadow
+    /// rays ([`fuji_kernel::casters`]).
+    pub casters: bool,
 }
 
 impl Default for GridDef {
@@ -109,6 +112,7 @@ impl Default for GridDef {
             density: Positive(1.0),
             time_slabs: TimeSlabsDef::Auto,
             rest_poses: true,
+            casters: true,
         }
     }
 }

@@ -6,7 +6,8 @@
 //! to one on any other target.
 //!
 //! - [`format`](mod@format): the TOML scene format (serde), with positions for every error.
-//! - [`accel`]: the Fuji grid built in harness-owned storage, and its statistics.
+//! - [`accel`]: the Fuji grid built in harness-owned storage, and its statistics; [`casters`]:
+//!   the grids of each light's shadow casters.
 //! - [`build`]: from a parsed scene to the kernel's triangles, shading, materials and lights.
 //! - [`interrupt`]: the signal handler that deletes unfinished atomic writes' temporary files.
 //! - [`input`]: input files read with bounds: regular files only, sizes checked first.
@@ -32,6 +33,7 @@
 pub mod accel;
 pub mod build;
 pub mod busy;
+pub mod casters;
 pub mod compare;
 pub mod error;
 pub mod farm;

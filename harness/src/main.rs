@@ -3,6 +3,7 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use fuji_harness::accel::Accels;
 use fuji_harness::build::{self, Overrides};
+use fuji_harness::casters::BuiltCasters;
 use fuji_harness::error::{Error, Result};
 use fuji_harness::part::{self, PartMeta, PartSettings, PartStats};
 use fuji_harness::region::{self, Piece, Region};
@@ -561,6 +562,7 @@ fn run_render(args: &RenderArgs) -> Result<()> {
                 .static_grid
                 .as_ref()
                 .map(|g| g.stats(built.triangles.len())),
+            casters: accels.casters.iter().map(BuiltCasters::stats).collect(),
             motion: MotionReport::new(scene.motion(), &accels, ray_stats.motion),
             photons: PhotonReport::new(&accels.photons),
             memory: Memory::of(&built, &accels),

@@ -108,6 +108,11 @@ impl BuiltOrdered {
             + memory::bytes_of::<Vec3>(self.normals.capacity())
     }
 
+    /// The triangles copied.
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
     /// The bytes of the copy, its index and its normals.
     pub fn copy_bytes(&self) -> usize {
         std::mem::size_of_val(self.triangles.as_slice())

@@ -1,6 +1,7 @@
 //! The `--stats` report: what a render did and how long each phase took, as JSON.
 
 use crate::accel::{Accels, BuiltGrid, GridStats};
+use crate::casters::CastersStats;
 use crate::ordered::BuiltOrdered;
 use fuji_kernel::motion::{Motion, MotionStats};
 use fuji_kernel::photon_tracing::PhotonStats;
@@ -172,6 +173,8 @@ pub struct Report {
     pub lights: usize,
     /// The grid over the static triangles, when one was built.
     pub grid: Option<GridStats>,
+    /// The lights' shadow casters, for each light that has them.
+    pub casters: Vec<CastersStats>,
     /// The moving triangles, when there are any.
     pub motion: Option<MotionReport>,
     /// The photon maps, when the scene has any.
@@ -255,6 +258,8 @@ pub struct Memory {
     pub motion_grid: usize,
     /// The grids of moving objects' rest poses and what carries rays into them (0 without).
     pub rest_pose_grids: usize,
+    /// The lights' shadow casters: their copies and grids (0 without).
+    pub casters: usize,
     /// Both photon maps (0 without photons).
     pub photons: usize,
     /// The linear RGB frame.
@@ -292,6 +297,11 @@ impl Memory {
                 + std::mem::size_of_val(accels.frame_controls.as_slice())
                 + std::mem::size_of_val(m.affine.as_slice())
                 + std::mem::size_of_val(m.members.as_slice()),
+            casters: accels
+                .casters
+                .iter()
+                .map(|c| c.grid.bytes_held() as usize)
+                .sum(),
             photons: accels.photons.bytes(),
             frame: built.settings.width as usize * built.settings.height as usize * 12,
         }

@@ -29,7 +29,8 @@
 //! - [`motion`]: motion blur of deforming triangles — keys, splines, bounding spheres, swept
 //!   prisms.
 //! - [`camera`], [`material`], [`light`], [`scene`], [`tile`], [`render`]: the renderer's inputs
-//!   and the rendering of a tile.
+//!   and the rendering of a tile; [`casters`]: for a light, the triangles that can block its
+//!   shadow rays.
 //! - [`raster`]: the scanline pass for primary visibility.
 //! - [`shade`], [`integrator`], `path` (feature `path`), [`photon`], [`photon_tracing`]: the ray
 //!   tracer, the choice of integrator, the reference path tracer, photon maps and the tracing that
@@ -75,6 +76,7 @@ pub mod accel;
 pub mod basis;
 pub mod brute;
 pub mod camera;
+pub mod casters;
 mod contact;
 pub mod disc;
 pub mod final_gather;

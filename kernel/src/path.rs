@@ -114,7 +114,7 @@ fn direct(
                 .with_interval(0.0, 1.0)
                 .at_time(time)
                 .culling(true);
-            if !scene.occluded(&shadow, &mut stats.motion) {
+            if !scene.occluded_toward(index, &shadow, &mut stats.motion) {
                 // The ray tracer's term, in its order of operations.
                 *result += weight * light.intensity * (FRAC_1_PI * cos / dist2);
             }
@@ -142,7 +142,7 @@ fn direct(
                 .with_interval(0.0, 1.0)
                 .at_time(time)
                 .culling(true);
-            if !scene.occluded(&shadow, &mut stats.motion) {
+            if !scene.occluded_toward(index, &shadow, &mut stats.motion) {
                 seen += cos * solid_angle;
             }
         }

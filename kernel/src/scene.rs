@@ -6,6 +6,7 @@
 
 use crate::accel::Accel;
 use crate::camera::Camera;
+use crate::casters::{self, LightCasters};
 use crate::integrator::Integrator;
 use crate::light::{DiscSampling, Light};
 use crate::material::Material;
@@ -154,6 +155,9 @@ pub enum SceneError {
     /// Final gathering asks for no gather rays or more than
     /// [`MAX_GATHER_RAYS`](crate::photon::MAX_GATHER_RAYS).
     BadFinalGather,
+    /// Casters were given for light `0`, which is past the first
+    /// [`MAX_LIGHTS`](casters::MAX_LIGHTS) or not the light they were chosen for.
+    CastersLight(u32),
     /// The camera was made for another image size than the settings'.
     CameraSize {
         /// The camera's width and height.
@@ -226,6 +230,12 @@ impl core::fmt::Display for SceneError {
                 "final gathering must send 1 to {} gather rays per point",
                 crate::photon::MAX_GATHER_RAYS
             ),
+            Self::CastersLight(i) => write!(
+                f,
+                "shadow casters were given for light {i}, which is past the first {} or not \
+                 the light they were chosen for",
+                casters::MAX_LIGHTS
+            ),
             Self::CameraSize { camera, settings } => write!(
                 f,
                 "the camera was made for a {} x {} image but the settings ask for {} x {}",
@@ -264,6 +274,7 @@ pub struct Scene<'a> {
     photons: PhotonMaps<'a>,
     motion: Motion<'a>,
     motion_accel: Accel<'a>,
+    casters: [Option<LightCasters<'a>>; casters::MAX_LIGHTS],
 }
 
 fn non_negative(v: Vec3) -> bool {
@@ -375,6 +386,7 @@ impl<'a> Scene<'a> {
             photons: PhotonMaps::NONE,
             motion: Motion::EMPTY,
             motion_accel: Accel::Brute,
+            casters: [None; casters::MAX_LIGHTS],
         })
     }
 
@@ -405,6 +417,21 @@ impl<'a> Scene<'a> {
         Ok(Self {
             motion,
             motion_accel: accel,
+            ..self
+        })
+    }
+
+    /// The same scene with `casters` answering the shadow rays of light `light`: refused unless
+    /// the light is among the first [`casters::MAX_LIGHTS`] and is the one they were chosen for.
+    pub fn with_casters(self, light: u32, casters: LightCasters<'a>) -> Result<Self, SceneError> {
+        let index = light as usize;
+        if index >= casters::MAX_LIGHTS || self.lights.get(index) != Some(casters.light()) {
+            return Err(SceneError::CastersLight(light));
+        }
+        let mut all = self.casters;
+        all[index] = Some(casters);
+        Ok(Self {
+            casters: all,
             ..self
         })
     }
@@ -461,8 +488,24 @@ impl<'a> Scene<'a> {
     /// the caustic-casting refractors it passes otherwise. Without such materials in the scene
     /// this is the plain any-hit test.
     pub fn shadow_transmission(&self, ray: &Ray, stats: &mut MotionStats) -> f32 {
+        self.transmission(None, ray, stats)
+    }
+
+    /// [`Scene::shadow_transmission`] of a shadow ray toward a point of light `light` (its
+    /// centre, or a point of its ball), which that light's casters may answer: the same value.
+    #[inline]
+    pub fn light_transmission(&self, light: u32, ray: &Ray, stats: &mut MotionStats) -> f32 {
+        self.transmission(Some(light), ray, stats)
+    }
+
+    #[inline]
+    fn transmission(&self, light: Option<u32>, ray: &Ray, stats: &mut MotionStats) -> f32 {
         if !self.caustics {
-            return if self.occluded(ray, stats) { 0.0 } else { 1.0 };
+            return if self.blocked(light, ray, stats) {
+                0.0
+            } else {
+                1.0
+            };
         }
         let d = ray.dir.normalize_or_zero();
         let mut ray = *ray;
@@ -503,9 +546,13 @@ impl<'a> Scene<'a> {
             settings,
             self.accel,
         )?;
-        scene
+        let scene = scene
             .with_motion(self.motion, self.motion_accel)?
-            .with_photons(self.photons)
+            .with_photons(self.photons)?;
+        Ok(Self {
+            casters: self.casters,
+            ..scene
+        })
     }
 
     /// The triangles.
@@ -595,7 +642,24 @@ impl<'a> Scene<'a> {
     /// Whether `ray` hits anything, static or moving; `stats` counts the MB triangle tests.
     #[inline]
     pub fn occluded(&self, ray: &Ray, stats: &mut MotionStats) -> bool {
-        if self.accel.any_hit(self.triangles, ray) {
+        self.blocked(None, ray, stats)
+    }
+
+    /// [`Scene::occluded`] of a shadow ray toward a point of light `light`, which that light's
+    /// casters may answer: the same answer.
+    #[inline]
+    pub fn occluded_toward(&self, light: u32, ray: &Ray, stats: &mut MotionStats) -> bool {
+        self.blocked(Some(light), ray, stats)
+    }
+
+    #[inline]
+    fn blocked(&self, light: Option<u32>, ray: &Ray, stats: &mut MotionStats) -> bool {
+        let casters = light.and_then(|l| self.casters.get(l as usize)?.as_ref());
+        let fixed = match casters.and_then(|c| c.blocks(ray)) {
+            Some(blocked) => blocked,
+            None => self.accel.any_hit(self.triangles, ray),
+        };
+        if fixed {
             return true;
         }
         !self.motion.is_empty()

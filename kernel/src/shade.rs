@@ -74,7 +74,7 @@ fn ball_visibility(
             .with_interval(0.0, 1.0)
             .at_time(time)
             .culling(true);
-        visible += scene.shadow_transmission(&shadow, &mut stats.motion);
+        visible += scene.light_transmission(index, &shadow, &mut stats.motion);
     }
     visible / n as f32
 }
@@ -241,7 +241,7 @@ fn follow(
                     .with_interval(0.0, 1.0)
                     .at_time(ray.time)
                     .culling(true);
-                let seen = scene.shadow_transmission(&shadow, &mut stats.motion);
+                let seen = scene.light_transmission(index, &shadow, &mut stats.motion);
                 if !(seen > 0.0) {
                     continue;
                 }

@@ -38,6 +38,9 @@ pub struct Built {
     /// ([`fuji_kernel::motion::frame`]; settled when the scene is built, see
     /// [`Built::without_rest_poses`]); the image is the same either way.
     pub rest_poses: bool,
+    /// Whether the first lights get grids of the static triangles that can block their shadow
+    /// rays ([`fuji_kernel::casters`]); the image is the same either way.
+    pub casters: bool,
     /// Photon maps to build.
     pub photons: PhotonSettings,
     /// Moving triangles; scene triangle `triangles.len() + i` is MB triangle `i`.

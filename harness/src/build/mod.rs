@@ -265,6 +265,7 @@ pub fn build_within(
             crate::format::TimeSlabsDef::Count(n) => Some(n),
         },
         rest_poses: file.grid.rest_poses,
+        casters: file.grid.casters,
         motion: geometry.motion,
         photons: PhotonSettings {
             count: file.photons.count.0,
