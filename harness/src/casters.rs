@@ -1,8 +1,8 @@
 //! Grids of the lights' shadow casters ([`fuji_kernel::casters`]): for each of the first
 //! lights, the static triangles that can block its shadow rays, copied into the walk's order
 //! with a grid of their own. A light whose casters would be nearly all the triangles gets none,
-//! and neither does one they would not fit the build's memory for: the image is the same, only
-//! slower.
+//! and neither does one they would not fit the build's memory for, nor any light of a scene
+//! without static triangles: the image is the same, only slower.
 
 use crate::accel::BuiltGrid;
 use crate::memory::{self, Budget};
@@ -83,6 +83,9 @@ impl BuiltCasters {
         params: &GridParams,
         budget: Budget,
     ) -> Option<Self> {
+        if triangles.is_empty() {
+            return None;
+        }
         let start = Instant::now();
         let casting = Casting::new(light, &origins)?;
         let count = triangles
