@@ -121,7 +121,8 @@ impl BuiltCasters {
 
     /// The kernel's view, for [`fuji_kernel::scene::Scene::with_casters`].
     pub fn casters(&self) -> LightCasters<'_> {
-        LightCasters::new(self.value, self.origins, self.grid.ordered())
+        // An ordered grid answers from its own copy of the triangles, not from the slice.
+        LightCasters::new(self.value, self.origins, &[], self.grid.accel())
     }
 
     /// Statistics for `--stats`.

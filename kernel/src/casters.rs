@@ -29,7 +29,7 @@
 //! triangles instead ([`LightCasters::blocks`]).
 
 use crate::aabb::Aabb;
-use crate::grid::OrderedGrid;
+use crate::accel::Accel;
 use crate::light::Light;
 use crate::ray::Ray;
 use crate::triangle::Triangle;
@@ -97,23 +97,26 @@ impl Casting {
     }
 }
 
-/// A light's casters: a grid over the static triangles that can block its shadow rays from
-/// origins in a box ([`Casting::can_block`]), and what it was built for.
+/// A light's casters: an accelerator over the static triangles that can block its shadow rays
+/// from origins in a box ([`Casting::can_block`]), and what they were chosen for.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LightCasters<'a> {
     light: Light,
     origins: Aabb,
-    grid: OrderedGrid<'a>,
+    triangles: &'a [Triangle],
+    accel: Accel<'a>,
 }
 
 impl<'a> LightCasters<'a> {
-    /// `grid`, built over those of a scene's static triangles that [`Casting::new`]`(&light,
-    /// &origins)` says can block; a grid over other triangles gives wrong shadows, never a panic.
-    pub fn new(light: Light, origins: Aabb, grid: OrderedGrid<'a>) -> Self {
+    /// `triangles`, those of a scene's static triangles that [`Casting::new`]`(&light,
+    /// &origins)` says can block, traced with `accel` (built over them, or an ordered grid over a
+    /// copy of them). Other triangles give wrong shadows, never a panic.
+    pub fn new(light: Light, origins: Aabb, triangles: &'a [Triangle], accel: Accel<'a>) -> Self {
         Self {
             light,
             origins,
-            grid,
+            triangles,
+            accel,
         }
     }
 
@@ -126,7 +129,8 @@ impl<'a> LightCasters<'a> {
     /// when the casters cannot tell (a ray that does not cull, or starts outside the box).
     #[inline]
     pub fn blocks(&self, ray: &Ray) -> Option<bool> {
-        (ray.cull_back && self.origins.contains(ray.origin)).then(|| self.grid.any_hit(ray))
+        (ray.cull_back && self.origins.contains(ray.origin))
+            .then(|| self.accel.any_hit(self.triangles, ray))
     }
 }
 
@@ -191,6 +195,45 @@ mod tests {
                 &origins()
             )
         );
+    }
+
+    /// An embedder's casters: chosen into a buffer, traced by brute force, they answer as all
+    /// the triangles do for shadow rays from the cube's faces and from around it.
+    #[test]
+    fn casters_in_a_caller_buffer_answer_as_all_triangles() {
+        let mut all = [Triangle::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO); 14];
+        all[..12].copy_from_slice(&crate::shapes::cube());
+        all[12..].copy_from_slice(&[
+            floor(-2.0),
+            Triangle::new(
+                Vec3::new(-1.0, -2.0, -1.0),
+                Vec3::new(1.0, -2.0, -1.0),
+                Vec3::new(1.0, -2.0, 1.0),
+            ),
+        ]);
+        let origins = Aabb::new(Vec3::splat(-2.5), Vec3::splat(2.5));
+        let light = Light::point(Vec3::new(0.7, 2.0, 0.4), Vec3::ONE);
+        let casting = Casting::new(&light, &origins).unwrap();
+        let mut chosen = [all[0]; 14];
+        let mut n = 0;
+        for t in all.iter().filter(|t| casting.can_block(t)) {
+            chosen[n] = *t;
+            n += 1;
+        }
+        assert!(n > 0 && n < all.len(), "{n} casters");
+        let casters = LightCasters::new(light, origins, &chosen[..n], Accel::Brute);
+        let (mut blocked, mut open) = (0, 0);
+        for k in 0..400u32 {
+            let s = crate::rng::Stream::new(5, k, 0);
+            let o = Vec3::new(s.uniform(0), s.uniform(1), s.uniform(2)) * 4.8 - 2.4;
+            let ray = Ray::new(o, light.position - o)
+                .with_interval(0.0, 1.0)
+                .culling(true);
+            let any = crate::brute::any_hit(&all, &ray);
+            assert_eq!(casters.blocks(&ray), Some(any), "{ray:?}");
+            if any { blocked += 1 } else { open += 1 }
+        }
+        assert!(blocked > 20 && open > 20, "{blocked} blocked, {open} open");
     }
 
     #[test]
