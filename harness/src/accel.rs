@@ -693,7 +693,11 @@ impl Accels {
             }
             if built.casters && !built.lights.is_empty() {
                 let what = format!("choosing the casters of {} lights", built.lights.len());
-                let origins = casters::origins_of(&built.triangles, accels.motion_grid.as_ref());
+                let origins = casters::origins_of(
+                    &built.triangles,
+                    accels.motion_grid.as_ref(),
+                    &accels.frames,
+                );
                 let budget = budget.with(accels.moving_bytes());
                 accels.casters = busy::step(show, &what, || {
                     Ok(BuiltCasters::build_all(

@@ -11,6 +11,7 @@ use fuji_kernel::aabb::Aabb;
 use fuji_kernel::casters::{Casting, LightCasters, MAX_LIGHTS};
 use fuji_kernel::grid::GridParams;
 use fuji_kernel::light::Light;
+use fuji_kernel::motion::Frame;
 use fuji_kernel::triangle::Triangle;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -19,6 +20,10 @@ use std::time::Instant;
 
 /// A light gets casters when they are at most this share of the static triangles.
 const MAX_SHARE: f64 = 7.0 / 8.0;
+
+/// All lights' casters together are at most this many times the static triangles: a scene of
+/// many lights holds at most two more copies of its triangles and their grids.
+const MAX_COPIES: f64 = 2.0;
 
 /// How far the origins' box is grown past the geometry, as a share of its largest coordinate
 /// and in absolute terms: shadow rays start a few hundred units in the last place off their
@@ -66,15 +71,20 @@ impl BuiltCasters {
     ) -> Vec<Self> {
         let mut out = Vec::new();
         let mut budget = budget;
+        let mut room = MAX_COPIES * triangles.len() as f64;
         for (light, index) in lights.iter().zip(0u32..).take(MAX_LIGHTS) {
-            if let Some(casters) = Self::build(triangles, light, index, origins, params, budget) {
+            let built = Self::build(triangles, light, index, origins, params, budget, room);
+            if let Some(casters) = built {
                 budget = budget.with(casters.grid.bytes_held());
+                room -= casters.grid.triangle_count() as f64;
                 out.push(casters);
             }
         }
         out
     }
 
+    /// The casters of `light`, if they are at most [`MAX_SHARE`] of `triangles` and `room`, and
+    /// fit `budget`.
     fn build(
         triangles: &[Triangle],
         light: &Light,
@@ -82,6 +92,7 @@ impl BuiltCasters {
         origins: Aabb,
         params: &GridParams,
         budget: Budget,
+        room: f64,
     ) -> Option<Self> {
         if triangles.is_empty() {
             return None;
@@ -92,7 +103,7 @@ impl BuiltCasters {
             .par_iter()
             .filter(|t| casting.can_block(t))
             .count();
-        if count as f64 > MAX_SHARE * triangles.len() as f64 {
+        if count as f64 > (MAX_SHARE * triangles.len() as f64).min(room) {
             return None;
         }
         // The copy, and about what a grid over as many triangles takes: checked before it is made.
@@ -139,19 +150,23 @@ impl BuiltCasters {
     }
 }
 
-/// The box shadow rays start in: that of `triangles` and of the boxes of `moving`'s levels,
-/// grown past the surface offsets. Empty when there is no finite geometry.
-pub fn origins_of(triangles: &[Triangle], moving: Option<&BuiltGrid>) -> Aabb {
+/// The box shadow rays start in: that of `triangles`, of the boxes of `moving`'s levels and of
+/// `frames` (the objects walked in a rest pose, at every time), grown past the surface offsets.
+/// Empty when there is no finite geometry.
+pub fn origins_of(triangles: &[Triangle], moving: Option<&BuiltGrid>, frames: &[Frame]) -> Aabb {
     let mut b = triangles
         .iter()
         .filter(|t| t.is_finite())
         .flat_map(|t| t.v)
         .fold(Aabb::EMPTY, Aabb::grow);
-    if let Some(g) = moving {
-        for level in g.grid().levels() {
-            if level.bounds.min.is_finite() && level.bounds.max.is_finite() {
-                b = b.union(level.bounds);
-            }
+    let levels = moving.map_or(&[][..], |g| g.grid().levels());
+    let boxes = levels
+        .iter()
+        .map(|l| l.bounds)
+        .chain(frames.iter().map(|f| f.bounds));
+    for bounds in boxes {
+        if bounds.min.is_finite() && bounds.max.is_finite() {
+            b = b.union(bounds);
         }
     }
     if b.is_empty() {

@@ -93,7 +93,7 @@ fn target(light: &Light, s: &Stream) -> Vec3 {
 /// each, the casters' answer against all triangles'. Returns (blocked, open).
 fn compare(tris: &[Triangle], light: &Light, casters: &BuiltCasters, rays: u32) -> (u32, u32) {
     let view = casters.casters();
-    let origins = origins_of(tris, None);
+    let origins = origins_of(tris, None, &[]);
     let (mut blocked, mut open) = (0, 0);
     for k in 0..rays {
         let s = Stream::new(31, k, 0);
@@ -133,7 +133,7 @@ fn build(tris: &[Triangle], lights: &[Light]) -> Vec<BuiltCasters> {
     BuiltCasters::build_all(
         tris,
         lights,
-        origins_of(tris, None),
+        origins_of(tris, None, &[]),
         &GridParams::DEFAULT,
         Budget::new(1 << 32),
     )
@@ -159,7 +159,7 @@ fn check(name: &str, tris: &[Triangle], lights: &[Light], rays: u32) -> usize {
 #[test]
 fn casters_answer_as_all_triangles_on_meshes() {
     let bunny = bunny_on_floor();
-    let b = origins_of(&bunny, None);
+    let b = origins_of(&bunny, None, &[]);
     let (lo, hi, mid) = (b.min, b.max, (b.min + b.max) * 0.5);
     let vertex = bunny[1234].v[1];
     let lights = [
@@ -172,7 +172,7 @@ fn casters_answer_as_all_triangles_on_meshes() {
     assert!(with >= 3, "only {with} lights had casters");
 
     let teapot = model("teapot.obj");
-    let b = origins_of(&teapot, None);
+    let b = origins_of(&teapot, None, &[]);
     let lights = [
         Light::point(b.max + Vec3::splat(1.0), Vec3::ONE),
         Light::ball(Vec3::new(b.min.x - 0.5, b.max.y, 0.0), Vec3::ONE, 0.5, 8),
@@ -212,12 +212,42 @@ fn lights_in_and_near_a_floors_plane() {
     }));
     for y in [0.0, 1e-9, 1e-7, 1e-5, 1e-3, 0.5] {
         let light = Light::point(Vec3::new(2.0, y, 0.3), Vec3::ONE);
-        let casting = Casting::new(&light, &origins_of(&tris, None)).unwrap();
+        let casting = Casting::new(&light, &origins_of(&tris, None, &[])).unwrap();
         // In the plane or a hair above it, the floor stays; well above, it goes.
         assert_eq!(casting.can_block(&floor[0]), y < 1e-3, "light at {y}");
         for c in build(&tris, &[light]) {
             compare(&tris, &light, &c, 2000);
         }
+    }
+}
+
+/// However many lights, their casters together hold at most two copies of the triangles: with
+/// three in four triangles facing away from lights above, two such lights get casters.
+#[test]
+fn many_lights_hold_at_most_two_copies() {
+    let tris: Vec<Triangle> = (0..2000u32)
+        .map(|k| {
+            let s = Stream::new(78, k, 0);
+            let a = Vec3::new(s.uniform(0), s.uniform(1), s.uniform(2));
+            let (b, c) = (a + Vec3::X * 0.05, a + Vec3::Z * 0.05);
+            // Counter-clockwise from below (facing down) for three in four.
+            if k % 4 == 0 {
+                Triangle::new(a, c, b)
+            } else {
+                Triangle::new(a, b, c)
+            }
+        })
+        .collect();
+    assert!(tris[1].normal().y < 0.0 && tris[0].normal().y > 0.0);
+    let lights: Vec<Light> = (0..6)
+        .map(|k| Light::point(Vec3::new(k as f32 * 0.2, 3.0, 0.5), Vec3::ONE))
+        .collect();
+    let built = build(&tris, &lights);
+    let held: usize = built.iter().map(|c| c.stats().triangles).sum();
+    assert_eq!(built.len(), 2, "{held} of {} held", tris.len());
+    assert!(held <= 2 * tris.len());
+    for c in &built {
+        compare(&tris, &lights[c.light as usize], c, 500);
     }
 }
 
@@ -298,6 +328,8 @@ fn renders_are_the_same_with_and_without_casters() {
         "soft_shadows.toml",
         "shadows.toml",
         "cornell.toml",
+        "motion_translate.toml",
+        "motion_mixed.toml",
     ] {
         let built = build::load(Some(&root.join(name)), &small).unwrap();
         let image = |casters: bool| {
