@@ -7,7 +7,9 @@
 //! with a non-finite origin or direction, or an interval that is not a number, is a miss, and is
 //! counted. Output: `index` (`int32`, the hit triangle, -1 for a miss), `t`, `u`, `v` (`float32`,
 //! the hit's parameter and the barycentrics of its second and third vertices, NaN for a miss);
-//! with `--any`, `hit` (`uint8`, 1 when anything is hit) alone.
+//! with `--any`, `hit` (`uint8`, 1 when anything is hit) alone. Each array is deflated at the
+//! fastest level: the answers' floats barely compress (1.6 to 1, against 1.7 at the default
+//! level, which took three times as long, more than the tracing).
 
 use crate::error::{Error, Result};
 use crate::memory::Budget;
@@ -183,14 +185,22 @@ impl Answers {
             // The zip's own clock would stamp each entry with the time of writing: a fixed
             // time keeps the archive a function of the answers.
             let options = npyz::zip::write::FileOptions::default()
-                .last_modified_time(npyz::zip::DateTime::default());
-            let mut w = npz
-                .array::<T>(name, options)?
+                .last_modified_time(npyz::zip::DateTime::default())
+                .compression_level(Some(1));
+            // The array is written out whole, then compressed in one piece: the compressor's
+            // cost per write (it clears its output buffer each time) made a write per element
+            // cost more than the tracing.
+            let mut bytes = Vec::new();
+            let mut w = npyz::WriteOptions::<T>::new()
                 .default_dtype()
                 .shape(&[values.len() as u64])
+                .writer(&mut bytes)
                 .begin_nd()?;
             w.extend(values)?;
-            w.finish()
+            w.finish()?;
+            let zip = npz.zip_writer();
+            zip.start_file(npyz::npz::file_name_from_array_name(name), options)?;
+            std::io::Write::write_all(zip, &bytes)
         }
         match self {
             Self::Closest(hits) => {
