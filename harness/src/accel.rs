@@ -699,6 +699,18 @@ impl Accels {
                     &accels.frames,
                 );
                 let budget = budget.with(accels.moving_bytes());
+                let s = &built.settings;
+                let lens = if built.camera.has_lens() {
+                    s.lens_samples
+                } else {
+                    1
+                };
+                let time = if motion.is_empty() { 1 } else { s.time_samples };
+                let samples = f64::from(s.width)
+                    * f64::from(s.height)
+                    * f64::from(s.spp)
+                    * f64::from(lens)
+                    * f64::from(time);
                 accels.casters = busy::step(show, &what, || {
                     Ok(BuiltCasters::build_all(
                         &built.triangles,
@@ -706,6 +718,7 @@ impl Accels {
                         origins,
                         &params,
                         budget,
+                        samples,
                     ))
                 })?;
             }

@@ -1,8 +1,9 @@
 //! Grids of the lights' shadow casters ([`fuji_kernel::casters`]): for each of the first
 //! lights, the static triangles that can block its shadow rays, copied into the walk's order
 //! with a grid of their own. A light whose casters would be nearly all the triangles gets none,
-//! and neither does one they would not fit the build's memory for, nor any light of a scene
-//! without static triangles: the image is the same, only slower.
+//! and neither does one they would not fit the build's memory for, one whose casters are many
+//! more than its shadow rays could pay for, nor any light of a scene without static triangles:
+//! the image is the same, only slower.
 
 use crate::accel::BuiltGrid;
 use crate::memory::{self, Budget};
@@ -24,6 +25,14 @@ const MAX_SHARE: f64 = 7.0 / 8.0;
 /// All lights' casters together are at most this many times the static triangles: a scene of
 /// many lights holds at most two more copies of its triangles and their grids.
 const MAX_COPIES: f64 = 2.0;
+
+/// Casters at most this many are always built: their grid takes milliseconds.
+const ALWAYS: usize = 100_000;
+
+/// More casters are built only for at least this many shadow rays each, as the render's camera
+/// samples count them: a grid costs about half a microsecond a triangle to build, and saves a
+/// shadow ray a few tens of nanoseconds, so a quick preview of a large scene does without.
+const RAYS_PER_CASTER: f64 = 8.0;
 
 /// How far the origins' box is grown past the geometry, as a share of its largest coordinate
 /// and in absolute terms: shadow rays start a few hundred units in the last place off their
@@ -60,23 +69,34 @@ pub struct CastersStats {
 
 impl BuiltCasters {
     /// The casters of the first [`MAX_LIGHTS`] lights over `triangles` (the static ones), for
-    /// shadow rays from `origins`, each grid built with `params` within `budget`: those lights
-    /// that pass the share and fit.
+    /// shadow rays from `origins`, each grid built with `params` within `budget`, for a render
+    /// of `samples` camera samples: those lights that pass the share, fit and, when they are
+    /// many, have the rays to pay for them.
     pub fn build_all(
         triangles: &[Triangle],
         lights: &[Light],
         origins: Aabb,
         params: &GridParams,
         budget: Budget,
+        samples: f64,
     ) -> Vec<Self> {
         let mut out = Vec::new();
         let mut budget = budget;
-        let mut room = MAX_COPIES * triangles.len() as f64;
+        let mut left = MAX_COPIES * triangles.len() as f64;
         for (light, index) in lights.iter().zip(0u32..).take(MAX_LIGHTS) {
+            // A ball casts its shadow rays at every shading point; a point light one.
+            let rays = samples
+                * f64::from(if light.is_point() {
+                    1
+                } else {
+                    light.shadow_rays
+                });
+            let worth = (rays / RAYS_PER_CASTER).max(ALWAYS as f64);
+            let room = left.min(worth);
             let built = Self::build(triangles, light, index, origins, params, budget, room);
             if let Some(casters) = built {
                 budget = budget.with(casters.grid.bytes_held());
-                room -= casters.grid.triangle_count() as f64;
+                left -= casters.grid.triangle_count() as f64;
                 out.push(casters);
             }
         }

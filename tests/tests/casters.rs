@@ -136,6 +136,7 @@ fn build(tris: &[Triangle], lights: &[Light]) -> Vec<BuiltCasters> {
         origins_of(tris, None, &[]),
         &GridParams::DEFAULT,
         Budget::new(1 << 32),
+        1e9,
     )
 }
 
@@ -249,6 +250,42 @@ fn many_lights_hold_at_most_two_copies() {
     for c in &built {
         compare(&tris, &lights[c.light as usize], c, 500);
     }
+}
+
+/// Many casters (over a hundred thousand) are built only for a render with the shadow rays to
+/// pay for them.
+#[test]
+fn many_casters_wait_for_the_rays_to_pay_for_them() {
+    let tris: Vec<Triangle> = (0..150_000u32)
+        .map(|k| {
+            let s = Stream::new(79, k, 0);
+            let a = Vec3::new(s.uniform(0), s.uniform(1), s.uniform(2));
+            let (b, c) = (a + Vec3::X * 0.01, a + Vec3::Z * 0.01);
+            // Three in four face down, away from the light, and can block.
+            if k % 4 == 0 {
+                Triangle::new(a, c, b)
+            } else {
+                Triangle::new(a, b, c)
+            }
+        })
+        .collect();
+    let lights = [Light::point(Vec3::new(0.5, 3.0, 0.5), Vec3::ONE)];
+    let build = |samples: f64| {
+        BuiltCasters::build_all(
+            &tris,
+            &lights,
+            origins_of(&tris, None, &[]),
+            &GridParams::DEFAULT,
+            Budget::new(1 << 32),
+            samples,
+        )
+    };
+    // A preview: 320 x 180 at one sample.
+    assert!(build(57_600.0).is_empty());
+    // 1280 x 720 at 4 samples: about 25 rays a caster.
+    let built = build(3_686_400.0);
+    assert_eq!(built.len(), 1);
+    assert_eq!(built[0].stats().triangles, tris.len() / 4 * 3);
 }
 
 /// A ray from outside the box the casters were chosen for, or one that does not cull, is not
