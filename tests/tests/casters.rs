@@ -222,23 +222,28 @@ fn lights_in_and_near_a_floors_plane() {
     }
 }
 
-/// However many lights, their casters together hold at most two copies of the triangles: with
-/// three in four triangles facing away from lights above, two such lights get casters.
-#[test]
-fn many_lights_hold_at_most_two_copies() {
-    let tris: Vec<Triangle> = (0..2000u32)
+/// `n` level right triangles of legs `size` at random points of the unit cube (seed `seed`),
+/// three in four facing down (counter-clockwise from below), the others up.
+fn mostly_facing_down(n: u32, seed: u64, size: f32) -> Vec<Triangle> {
+    (0..n)
         .map(|k| {
-            let s = Stream::new(78, k, 0);
+            let s = Stream::new(seed, k, 0);
             let a = Vec3::new(s.uniform(0), s.uniform(1), s.uniform(2));
-            let (b, c) = (a + Vec3::X * 0.05, a + Vec3::Z * 0.05);
-            // Counter-clockwise from below (facing down) for three in four.
+            let (b, c) = (a + Vec3::X * size, a + Vec3::Z * size);
             if k % 4 == 0 {
                 Triangle::new(a, c, b)
             } else {
                 Triangle::new(a, b, c)
             }
         })
-        .collect();
+        .collect()
+}
+
+/// However many lights, their casters together hold at most two copies of the triangles: with
+/// three in four triangles facing away from lights above, two such lights get casters.
+#[test]
+fn many_lights_hold_at_most_two_copies() {
+    let tris = mostly_facing_down(2000, 78, 0.05);
     assert!(tris[1].normal().y < 0.0 && tris[0].normal().y > 0.0);
     let lights: Vec<Light> = (0..6)
         .map(|k| Light::point(Vec3::new(k as f32 * 0.2, 3.0, 0.5), Vec3::ONE))
@@ -256,19 +261,7 @@ fn many_lights_hold_at_most_two_copies() {
 /// pay for them.
 #[test]
 fn many_casters_wait_for_the_rays_to_pay_for_them() {
-    let tris: Vec<Triangle> = (0..150_000u32)
-        .map(|k| {
-            let s = Stream::new(79, k, 0);
-            let a = Vec3::new(s.uniform(0), s.uniform(1), s.uniform(2));
-            let (b, c) = (a + Vec3::X * 0.01, a + Vec3::Z * 0.01);
-            // Three in four face down, away from the light, and can block.
-            if k % 4 == 0 {
-                Triangle::new(a, c, b)
-            } else {
-                Triangle::new(a, b, c)
-            }
-        })
-        .collect();
+    let tris = mostly_facing_down(150_000, 79, 0.01);
     let lights = [Light::point(Vec3::new(0.5, 3.0, 0.5), Vec3::ONE)];
     let build = |samples: f64| {
         BuiltCasters::build_all(
