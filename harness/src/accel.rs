@@ -699,18 +699,11 @@ impl Accels {
                     &accels.frames,
                 );
                 let budget = budget.with(accels.moving_bytes());
+                let per_pixel = built
+                    .scene_with(Accel::Brute, Accel::Brute)
+                    .map_or(1, |scene| fuji_kernel::render::rays_per_pixel(&scene));
                 let s = &built.settings;
-                let lens = if built.camera.has_lens() {
-                    s.lens_samples
-                } else {
-                    1
-                };
-                let time = if motion.is_empty() { 1 } else { s.time_samples };
-                let samples = f64::from(s.width)
-                    * f64::from(s.height)
-                    * f64::from(s.spp)
-                    * f64::from(lens)
-                    * f64::from(time);
+                let samples = f64::from(s.width) * f64::from(s.height) * f64::from(per_pixel);
                 accels.casters = busy::step(show, &what, || {
                     Ok(BuiltCasters::build_all(
                         &built.triangles,
